@@ -1,0 +1,213 @@
+"""Chunk-by-chunk evaluation for simulators: weighted signals, r.m.s., VDV and ISO 2631-5 dose.
+
+An environment calls ``process`` once per step with the accelerations of that step's physics
+substeps. Each call filters only the new samples (``scipy.signal.sosfilt`` carrying its state)
+and adds their contributions to running sums, so the cost of a call does not grow with the
+episode.
+
+Guarantees, for any split of a record into chunks (one sample per chunk included):
+
+- :class:`StreamingWeighting`: the weighted chunks put together are the output of
+  :func:`~hislo_env.iso2631.weighting.weight` on the whole record (the same recursion from the
+  same zero state), and ``aw`` / ``vdv`` equal :func:`~hislo_env.iso2631.metrics.rms` /
+  :func:`~hislo_env.iso2631.metrics.vdv` of it to about 1e-15 relative: the sums are
+  compensated (Kahan), so rounding does not grow with the number of chunks.
+- :class:`StreamingSpineDose`: the dose equals
+  ``acceleration_dose(record, fs_hz, method="sos")`` of the record so far. It differs from the
+  standard's FFT method only by the recursive filter's gain error (within 1 % over 0.5-80 Hz;
+  on the shock records of ``bench/iso2631_accuracy.py`` the doses agree within 0.04 %).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import signal
+
+from ._checks import positive_number
+from .metrics import total_value
+from .spine import dose_from_sixth_powers, positive_excursions, spine_sos
+from .weighting import weighting_sos
+
+
+class _CompensatedSum:
+    """Running sums with Kahan compensation: the rounding error does not grow with the number of adds."""
+
+    def __init__(self, shape):
+        self._sum = np.zeros(shape)
+        self._compensation = np.zeros(shape)
+
+    def add(self, values) -> None:
+        corrected = values - self._compensation
+        total = self._sum + corrected
+        self._compensation = (total - self._sum) - corrected
+        self._sum = total
+
+    @property
+    def value(self) -> np.ndarray:
+        return self._sum - self._compensation
+
+    def reset(self) -> None:
+        self._sum = np.zeros_like(self._sum)
+        self._compensation = np.zeros_like(self._compensation)
+
+
+def _chunk(values, n_axes: int | None) -> np.ndarray:
+    """Validate one chunk of finite floats: ``(n_samples, n_axes)``, or 1-D if ``n_axes`` is None."""
+    chunk = np.asarray(values, dtype=float)
+    if chunk.ndim != (1 if n_axes is None else 2) or (n_axes is not None and chunk.shape[1] != n_axes):
+        wanted = "(n_samples,)" if n_axes is None else f"(n_samples, {n_axes})"
+        raise ValueError(f"chunk must have shape {wanted}, got {chunk.shape}")
+    if not np.isfinite(chunk).all():
+        raise ValueError("chunk contains NaN or infinite samples")
+    return chunk
+
+
+class StreamingWeighting:
+    """Frequency weighting and running ISO 2631-1 sums of several axes, fed chunk by chunk.
+
+    Args:
+        fs_hz: sample rate (Hz); refused below the weightings'
+            :func:`~hislo_env.iso2631.weighting.minimum_fs_hz`.
+        weightings: one weighting name per axis (default seat pan x, y, z: Wd, Wd, Wk).
+        k_factors: multiplying factors per axis for the total values (default health 1.4, 1.4, 1).
+
+    ``process(chunk)`` takes ``(n_samples, n_axes)`` accelerations (m/s^2) and returns the
+    weighted chunk. At any time: ``aw`` (m/s^2, per axis, since the start or the last
+    ``reset``), ``vdv`` (m/s^1.75, per axis), ``aw_total`` and ``vdv_total`` (with the k
+    factors), ``energy`` (integral of aw^2 dt, m^2/s^3) and ``fourth_power_integral``
+    (integral of aw^4 dt, m^4/s^7), ``n_samples`` and ``duration_s``. Before the first sample
+    ``aw`` is zero.
+    """
+
+    def __init__(self, fs_hz: float, weightings=("Wd", "Wd", "Wk"), k_factors=(1.4, 1.4, 1.0)):
+        self.fs_hz = positive_number(fs_hz, "fs_hz")
+        self.weightings = tuple(weightings)
+        self.k_factors = tuple(float(k) for k in k_factors)
+        if len(self.k_factors) != len(self.weightings) or not self.weightings:
+            raise ValueError(f"k_factors {k_factors!r} must give one factor per weighting {weightings!r}")
+        self.n_axes = len(self.weightings)
+        # Axes sharing a weighting go through one sosfilt call: the call overhead (25-30 us)
+        # dominates at the chunk sizes of an env step. Contiguous axes are addressed by a slice,
+        # which avoids a fancy-index copy.
+        self._sos, self._columns, self._states = [], [], []
+        for name in dict.fromkeys(self.weightings):
+            columns = [i for i, w in enumerate(self.weightings) if w == name]
+            contiguous = columns == list(range(columns[0], columns[-1] + 1))
+            self._columns.append(slice(columns[0], columns[-1] + 1) if contiguous else np.array(columns))
+            self._sos.append(weighting_sos(name, self.fs_hz))
+            self._states.append(np.zeros((self._sos[-1].shape[0], 2, len(columns))))
+        self._sums = _CompensatedSum((2, self.n_axes))
+        self.n_samples = 0
+
+    def reset(self) -> None:
+        """Return to rest: zero filter state, sums and sample count."""
+        self._states = [np.zeros_like(state) for state in self._states]
+        self._sums.reset()
+        self.n_samples = 0
+
+    def process(self, chunk) -> np.ndarray:
+        """Weight one chunk ``(n_samples, n_axes)`` (m/s^2) and add it to the running sums."""
+        samples = _chunk(chunk, self.n_axes)
+        weighted = np.empty_like(samples)
+        if samples.shape[0] == 0:
+            return weighted
+        for group, (sos, columns) in enumerate(zip(self._sos, self._columns, strict=True)):
+            weighted[:, columns], self._states[group] = signal.sosfilt(
+                sos, samples[:, columns], axis=0, zi=self._states[group]
+            )
+        squared = weighted * weighted
+        self._sums.add(np.array((squared.sum(axis=0), np.einsum("ij,ij->j", squared, squared))))
+        self.n_samples += samples.shape[0]
+        return weighted
+
+    @property
+    def duration_s(self) -> float:
+        return self.n_samples / self.fs_hz
+
+    @property
+    def energy(self) -> np.ndarray:
+        """Integral of aw^2 dt per axis (m^2/s^3)."""
+        return self._sums.value[0] / self.fs_hz
+
+    @property
+    def fourth_power_integral(self) -> np.ndarray:
+        """Integral of aw^4 dt per axis (m^4/s^7)."""
+        return self._sums.value[1] / self.fs_hz
+
+    @property
+    def aw(self) -> np.ndarray:
+        """Weighted r.m.s. per axis since the start (m/s^2); zero before the first sample."""
+        return np.sqrt(self._sums.value[0] / max(self.n_samples, 1))
+
+    @property
+    def vdv(self) -> np.ndarray:
+        """Vibration dose value per axis since the start (m/s^1.75)."""
+        return self.fourth_power_integral**0.25
+
+    @property
+    def aw_total(self) -> float:
+        """Vibration total value ``sqrt(sum (k a_w)^2)`` (m/s^2)."""
+        return total_value(self.aw, self.k_factors)
+
+    @property
+    def vdv_total(self) -> float:
+        """Total vibration dose value ``(sum (k VDV)^4)^(1/4)`` (m/s^1.75)."""
+        return total_value(self.vdv, self.k_factors, exponent=4.0)
+
+
+class StreamingSpineDose:
+    """ISO 2631-5 acceleration dose of a seat z record fed chunk by chunk (causal, recursive).
+
+    ``process(az_chunk)`` takes a 1-D chunk of seat z acceleration (m/s^2, gravity removed,
+    upward positive) and returns the spine response of those samples. ``dose_mps2`` is
+    D_z of the record so far (the excursion in progress counts with its maximum so far),
+    ``n_peaks`` the number of positive peaks in it. ``fs_hz`` must be at least
+    :func:`~hislo_env.iso2631.spine.minimum_sos_fs_hz` (about 454 Hz).
+    """
+
+    def __init__(self, fs_hz: float):
+        self.fs_hz = positive_number(fs_hz, "fs_hz")
+        self._sos = spine_sos(self.fs_hz)
+        self._state = np.zeros((self._sos.shape[0], 2))
+        self._closed = _CompensatedSum(())
+        self._open_peak = 0.0
+        self.n_samples = 0
+        self._n_closed = 0
+
+    def reset(self) -> None:
+        """Return to rest: zero filter state, no peaks."""
+        self._state = np.zeros_like(self._state)
+        self._closed.reset()
+        self._open_peak = 0.0
+        self.n_samples = 0
+        self._n_closed = 0
+
+    def process(self, az_chunk) -> np.ndarray:
+        """Filter one 1-D chunk (m/s^2) and update the peaks; returns the response (m/s^2)."""
+        samples = _chunk(az_chunk, None)
+        if samples.size == 0:
+            return samples.copy()
+        response, self._state = signal.sosfilt(self._sos, samples, zi=self._state)
+        peaks, starts_positive, ends_positive = positive_excursions(response)
+        if self._open_peak > 0.0:
+            if starts_positive:
+                peaks[0] = max(peaks[0], self._open_peak)
+            else:
+                peaks = np.concatenate(([self._open_peak], peaks))
+        self._open_peak = 0.0
+        if ends_positive:
+            self._open_peak = float(peaks[-1])
+            peaks = peaks[:-1]
+        self._closed.add(float(np.sum(peaks**6)))
+        self._n_closed += peaks.size
+        self.n_samples += samples.size
+        return response
+
+    @property
+    def n_peaks(self) -> int:
+        return self._n_closed + (self._open_peak > 0.0)
+
+    @property
+    def dose_mps2(self) -> float:
+        """D_z = 1.07 (sum A_i^6)^(1/6) (m/s^2) of the record so far."""
+        return dose_from_sixth_powers(self._closed.value + self._open_peak**6)
