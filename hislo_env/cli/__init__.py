@@ -1,0 +1,1 @@
+"""cli stage of hislo_env."""

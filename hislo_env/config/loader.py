@@ -1,0 +1,196 @@
+"""Load parameter files from YAML, check their provenance, validate them.
+
+A parameter file is a mapping with three reserved keys:
+
+- ``extends``: name of another file of the same kind whose values this file overrides;
+- ``sources``: mapping from a dotted field path (``masses.body_kg``) or a section
+  prefix (``operator.segments``) to the citation of that value;
+- everything else is data, validated by the schema of its kind.
+
+Every leaf value must be covered by a source, every source must name a field that
+exists, and a file that overrides a value must cite the new value itself. Errors are
+`ConfigError` and name the file, the field and the offending value.
+"""
+
+from __future__ import annotations
+
+import copy
+import importlib.resources
+from collections.abc import Iterator, Mapping
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, TypeAdapter, ValidationError
+
+from hislo_env.config import schema
+
+KINDS: dict[str, Any] = {
+    "truck": schema.TruckConfig,
+    "operator": schema.OperatorConfig,
+    "ground": schema.HalfSpaceGround,
+    "simulation": schema.SimulationConfig,
+    "ninedof": schema.NineDofConfig,
+}
+_RESERVED = ("extends", "sources")
+
+
+class ConfigError(ValueError):
+    """A parameter file or dict is malformed, out of range or lacks a source."""
+
+
+def config_dir(kind: str) -> Path:
+    """Folder of the embedded parameter files of one kind."""
+    _check_kind(kind)
+    return Path(str(importlib.resources.files("hislo_env.configs") / kind))
+
+
+def available(kind: str) -> list[str]:
+    """Names of the embedded parameter files of one kind."""
+    return sorted(p.stem for p in config_dir(kind).glob("*.yaml"))
+
+
+def load(kind: str, name_or_path: str | Path) -> BaseModel:
+    """Load, resolve ``extends``, check sources and validate one parameter file.
+
+    ``name_or_path`` is an embedded name (``"cat793d"``) or a path to a YAML file.
+    """
+    data, sources, where = _read_resolved(kind, name_or_path)
+    _check_sources(data, sources, where)
+    return validate(kind, data, where=where)
+
+
+def load_with_sources(kind: str, name_or_path: str | Path) -> tuple[BaseModel, dict[str, str]]:
+    """Like `load`, and also return the resolved ``sources`` mapping."""
+    data, sources, where = _read_resolved(kind, name_or_path)
+    _check_sources(data, sources, where)
+    return validate(kind, data, where=where), sources
+
+
+def validate(kind: str, data: Mapping[str, Any], where: str = "<dict>") -> BaseModel:
+    """Validate a plain mapping against the schema of ``kind`` (no provenance check)."""
+    _check_kind(kind)
+    try:
+        return TypeAdapter(KINDS[kind]).validate_python(dict(data))
+    except ValidationError as err:
+        raise ConfigError(_format_validation_error(err, where, data)) from None
+
+
+def source_of(sources: Mapping[str, str], path: str) -> str:
+    """The citation that covers a dotted field path (the longest matching prefix)."""
+    parts = path.split(".")
+    for n in range(len(parts), 0, -1):
+        key = ".".join(parts[:n])
+        if key in sources:
+            return sources[key]
+    raise KeyError(path)
+
+
+# ---------------------------------------------------------------------------- helpers
+def _check_kind(kind: str) -> None:
+    if kind not in KINDS:
+        raise ConfigError(f"unknown config kind {kind!r}; expected one of {sorted(KINDS)}")
+
+
+def _resolve_path(kind: str, name_or_path: str | Path) -> Path:
+    path = Path(name_or_path)
+    if path.suffix in (".yaml", ".yml"):
+        if not path.is_file():
+            raise ConfigError(f"{kind} config file not found: {path}")
+        return path
+    embedded = config_dir(kind) / f"{name_or_path}.yaml"
+    if not embedded.is_file():
+        raise ConfigError(f"no embedded {kind} config named {name_or_path!r}; available: {available(kind)}")
+    return embedded
+
+
+def _read_yaml(path: Path) -> dict[str, Any]:
+    try:
+        with path.open() as fh:
+            data = yaml.safe_load(fh)
+    except yaml.YAMLError as err:
+        raise ConfigError(f"{path}: not valid YAML: {err}") from None
+    if not isinstance(data, dict):
+        raise ConfigError(f"{path}: top level must be a mapping, got {type(data).__name__}")
+    return data
+
+
+def _read_resolved(kind: str, name_or_path: str | Path, _seen: tuple[Path, ...] = ()) -> tuple[
+    dict[str, Any], dict[str, str], str
+]:
+    path = _resolve_path(kind, name_or_path).resolve()
+    if path in _seen:
+        raise ConfigError(f"{path}: circular 'extends' chain {[str(p) for p in _seen]}")
+    raw = _read_yaml(path)
+    sources = raw.get("sources", {})
+    if not isinstance(sources, dict) or not all(isinstance(v, str) for v in sources.values()):
+        raise ConfigError(f"{path}: 'sources' must map field paths to citation strings")
+    data = {k: v for k, v in raw.items() if k not in _RESERVED}
+    parent = raw.get("extends")
+    if parent is None:
+        return data, dict(sources), str(path)
+    base_data, base_sources, _ = _read_resolved(kind, parent, _seen + (path,))
+    for leaf_path, _ in leaves(data):
+        if not any(leaf_path == key or leaf_path.startswith(key + ".") for key in sources):
+            raise ConfigError(f"{path}: overrides '{leaf_path}' of '{parent}' without citing a source for it")
+    merged = _deep_merge(base_data, data)
+    merged_sources = {k: v for k, v in base_sources.items() if k not in sources}
+    merged_sources.update(sources)
+    return merged, merged_sources, str(path)
+
+
+def _deep_merge(base: dict[str, Any], override: Mapping[str, Any]) -> dict[str, Any]:
+    out = copy.deepcopy(base)
+    for key, value in override.items():
+        if isinstance(value, Mapping) and isinstance(out.get(key), dict):
+            out[key] = _deep_merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def leaves(data: Any, prefix: str = "") -> Iterator[tuple[str, Any]]:
+    if isinstance(data, Mapping):
+        for key, value in data.items():
+            yield from leaves(value, f"{prefix}.{key}" if prefix else str(key))
+    elif isinstance(data, list) and data and all(isinstance(v, Mapping) for v in data):
+        for i, value in enumerate(data):
+            yield from leaves(value, f"{prefix}.{i}")
+    else:
+        yield prefix, data
+
+
+def _check_sources(data: Mapping[str, Any], sources: Mapping[str, str], where: str) -> None:
+    paths = [p for p, _ in leaves(data)]
+    uncovered = [p for p in paths if not any(p == k or p.startswith(k + ".") for k in sources)]
+    if uncovered:
+        raise ConfigError(f"{where}: no source cited for {', '.join(uncovered)}")
+    dangling = [k for k in sources if not any(p == k or p.startswith(k + ".") for p in paths)]
+    if dangling:
+        raise ConfigError(f"{where}: 'sources' names fields that do not exist: {', '.join(dangling)}")
+
+
+def _value_at(data: Any, loc: tuple[Any, ...]) -> Any:
+    for key in loc:
+        try:
+            data = data[key]
+        except (KeyError, IndexError, TypeError):
+            return "<missing>"
+    return data
+
+
+def _format_validation_error(err: ValidationError, where: str, data: Mapping[str, Any]) -> str:
+    lines = []
+    for e in err.errors():
+        # Tagged unions put the tag in the location; drop it so the path matches the file.
+        loc = tuple(part for part in e["loc"] if part not in ("half_space",))
+        path = ".".join(str(p) for p in loc) or "<top level>"
+        if e["type"] == "missing":
+            lines.append(f"{path}: missing required field")
+        elif e["type"] == "extra_forbidden":
+            lines.append(f"{path}: unknown field (value {e['input']!r})")
+        elif e["type"] in ("value_error", "assertion_error") and not loc:
+            lines.append(e["msg"].removeprefix("Value error, "))
+        else:
+            lines.append(f"{path} = {_value_at(data, loc)!r}: {e['msg']}")
+    return f"{where}: " + "; ".join(lines)

@@ -1,0 +1,292 @@
+"""Typed, range-checked parameter schema of the truck, operator, ground and simulation.
+
+Every model in this module is frozen and forbids unknown keys, so a typo in a YAML file
+is an error rather than a silently ignored value. Ranges encode physics (masses and
+stiffnesses strictly positive, damping non-negative, shares in [0, 1]) plus the few
+geometric consistency checks that a wrong number would otherwise turn into a broken
+model much later. Units are SI and appear in every field name.
+
+Where each value comes from is not part of these models: it lives in the `sources`
+section of each YAML file and is enforced by `hislo_env.config.loader`.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+Positive = Annotated[float, Field(gt=0.0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0.0, allow_inf_nan=False)]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Share = Annotated[float, Field(gt=0.0, lt=1.0, allow_inf_nan=False)]
+DampingRatio = Annotated[float, Field(gt=0.0, le=2.0, allow_inf_nan=False)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+
+
+# ----------------------------------------------------------------------------- truck
+class TruckGeometry(_Strict):
+    """Positions in the truck frame: origin on the ground under the rear axle centre,
+    x forward, y to the left, z up (the dissertation's Figure 3.1 axes)."""
+
+    wheelbase_m: Positive
+    front_track_m: Positive
+    rear_dual_outer_width_m: Positive
+    rear_dual_spacing_m: Positive
+    tire_free_radius_m: Positive
+    tire_width_m: Positive
+    rear_strut_spacing_m: Positive
+
+    chassis_rear_x_m: Finite
+    chassis_length_m: Positive
+    chassis_width_m: Positive
+    chassis_bottom_z_m: Positive
+    chassis_height_m: Positive
+
+    body_tail_x_m: Finite
+    body_headboard_x_m: Finite
+    body_floor_z_m: Positive
+    body_side_top_z_m: Positive
+    body_inside_width_m: Positive
+    body_plate_thickness_m: Positive
+    body_pivot_x_m: Finite
+    body_pivot_z_m: Positive
+    body_pad_x_m: Finite
+    body_canopy_front_x_m: Finite
+    body_canopy_z_m: Positive
+
+    cab_mount_x_m: Finite
+    cab_mount_y_m: Finite
+    cab_mount_z_m: Positive
+    cab_length_m: Positive
+    cab_width_m: Positive
+    cab_height_m: Positive
+    cab_mount_spacing_x_m: Positive
+    cab_mount_spacing_y_m: Positive
+
+    seat_x_in_cab_m: Finite
+    seat_y_in_cab_m: Finite
+    seat_height_above_floor_m: Positive
+
+    @model_validator(mode="after")
+    def _consistent(self) -> TruckGeometry:
+        if not self.body_tail_x_m < self.body_pivot_x_m < self.body_pad_x_m < self.body_headboard_x_m:
+            raise ValueError(
+                "body geometry must satisfy body_tail_x_m < body_pivot_x_m < body_pad_x_m < "
+                f"body_headboard_x_m, got {self.body_tail_x_m} < {self.body_pivot_x_m} < "
+                f"{self.body_pad_x_m} < {self.body_headboard_x_m}"
+            )
+        if not self.body_floor_z_m < self.body_side_top_z_m:
+            raise ValueError(
+                f"body_side_top_z_m ({self.body_side_top_z_m}) must be above body_floor_z_m ({self.body_floor_z_m})"
+            )
+        if not self.body_pivot_z_m < self.body_floor_z_m:
+            raise ValueError(
+                f"body_pivot_z_m ({self.body_pivot_z_m}) must lie below the body floor ({self.body_floor_z_m})"
+            )
+        if self.rear_dual_spacing_m + self.tire_width_m > self.rear_dual_outer_width_m / 2:
+            raise ValueError(
+                f"rear duals overlap the centre: rear_dual_spacing_m + tire_width_m = "
+                f"{self.rear_dual_spacing_m + self.tire_width_m} > rear_dual_outer_width_m / 2 = "
+                f"{self.rear_dual_outer_width_m / 2}"
+            )
+        if self.chassis_bottom_z_m >= self.tire_free_radius_m * 2:
+            raise ValueError(f"chassis_bottom_z_m ({self.chassis_bottom_z_m}) is above the tires")
+        return self
+
+
+class TruckMasses(_Strict):
+    gross_machine_mass_kg: Positive
+    rated_payload_kg: Positive
+    empty_front_axle_share: Share
+    loaded_front_axle_share: Share
+    chassis_kg: Positive
+    body_kg: Positive
+    cab_kg: Positive
+    wheel_assembly_kg: Positive
+    tire_patch_kg: Positive
+    seat_kg: Positive
+
+    @model_validator(mode="after")
+    def _consistent(self) -> TruckMasses:
+        if self.tire_patch_kg >= self.wheel_assembly_kg:
+            raise ValueError(
+                f"tire_patch_kg ({self.tire_patch_kg}) must be a small part of wheel_assembly_kg "
+                f"({self.wheel_assembly_kg})"
+            )
+        if self.rated_payload_kg >= self.gross_machine_mass_kg:
+            raise ValueError(
+                f"rated_payload_kg ({self.rated_payload_kg}) must be below gross_machine_mass_kg "
+                f"({self.gross_machine_mass_kg})"
+            )
+        return self
+
+
+class Suspension(_Strict):
+    """Hydro-pneumatic struts, linearised (the dissertation's K = M g / stroke)."""
+
+    rear_stiffness_n_per_m: Positive
+    rear_damping_ns_per_m: NonNegative
+    front_stiffness_n_per_m: Positive
+    front_damping_ns_per_m: NonNegative
+    rear_stroke_m: Positive
+    front_stroke_m: Positive
+
+
+class BodyMount(_Strict):
+    """Body pads between dump body and frame (K1, C1), as an equivalent vertical
+    spring at the pad centroid; the body also pivots on its rear hinge pins."""
+
+    stiffness_n_per_m: Positive
+    damping_ns_per_m: NonNegative
+
+
+class Tire(_Strict):
+    """One 40.00R57 tire, linear in each direction at the contact patch."""
+
+    vertical_stiffness_n_per_m: Positive
+    vertical_damping_ns_per_m: NonNegative
+    lateral_stiffness_n_per_m: Positive
+    lateral_damping_ns_per_m: NonNegative
+    longitudinal_stiffness_n_per_m: Positive
+    longitudinal_damping_ns_per_m: NonNegative
+
+
+class CabMount(_Strict):
+    """All cab (ROPS) isolation mounts together (K4, C4 for the vertical direction)."""
+
+    vertical_stiffness_n_per_m: Positive
+    vertical_damping_ns_per_m: NonNegative
+    shear_stiffness_ratio: Annotated[float, Field(gt=0.0, le=5.0)]
+
+
+class Seat(_Strict):
+    """Suspension seat (K5, C5) with end stops."""
+
+    stiffness_n_per_m: Positive
+    damping_ns_per_m: NonNegative
+    travel_m: Annotated[float, Field(gt=0.0, le=0.2)]
+    end_stop_frequency_hz: Annotated[float, Field(gt=0.5, le=200.0)]
+    end_stop_damping_ratio: DampingRatio
+
+
+class TruckConfig(_Strict):
+    name: str
+    geometry: TruckGeometry
+    masses: TruckMasses
+    suspension: Suspension
+    body_mount: BodyMount
+    tire: Tire
+    cab_mount: CabMount
+    seat: Seat
+
+
+# -------------------------------------------------------------------------- operator
+class OperatorLink(_Strict):
+    """Spring-damper between two segments of the seated operator."""
+
+    vertical_stiffness_n_per_m: Positive
+    vertical_damping_ns_per_m: NonNegative
+    horizontal_stiffness_n_per_m: Positive
+    horizontal_damping_ns_per_m: NonNegative
+
+
+class OperatorSegment(_Strict):
+    name: str
+    mass_kg: Positive
+    cg_height_m: Positive
+    link: OperatorLink
+
+
+class OperatorConfig(_Strict):
+    """A chain of lumped masses above the seat pan, lowest first. Each segment's link
+    connects it to the one below (the first to the seat pan)."""
+
+    name: str
+    segments: Annotated[list[OperatorSegment], Field(min_length=1, max_length=8)]
+    lumbar_segment: str
+    lumbar_height_m: Positive
+    cervical_segment: str
+    cervical_height_m: Positive
+
+    @model_validator(mode="after")
+    def _consistent(self) -> OperatorConfig:
+        names = [s.name for s in self.segments]
+        if len(set(names)) != len(names):
+            raise ValueError(f"operator segment names must be unique, got {names}")
+        for field in ("lumbar_segment", "cervical_segment"):
+            if getattr(self, field) not in names:
+                raise ValueError(f"{field} = {getattr(self, field)!r} is not one of the segments {names}")
+        heights = [s.cg_height_m for s in self.segments]
+        if heights != sorted(heights):
+            raise ValueError(f"operator segments must be listed from the seat upwards, got heights {heights}")
+        return self
+
+    @property
+    def mass_kg(self) -> float:
+        return float(sum(s.mass_kg for s in self.segments))
+
+
+# ---------------------------------------------------------------------------- ground
+class HalfSpaceGround(_Strict):
+    """Elastic half-space under each tire contact patch (rigid circular footing:
+    Lysmer's vertical and Hall's horizontal analogs, `hislo_env.model.ground`)."""
+
+    name: str
+    youngs_modulus_pa: Positive
+    poisson_ratio: Annotated[float, Field(ge=0.0, lt=0.5)]
+    density_kg_per_m3: Positive
+    contact_radius_m: Positive
+
+
+GroundConfig = HalfSpaceGround
+
+
+# --------------------------------------------------------------- 9-DOF (as printed)
+class NineDofConfig(_Strict):
+    """Lumped parameters of the dissertation's 9-DOF model (eq. 3.35), given directly.
+
+    Used for the dissertation's own parameter set, where masses, springs and the
+    geometry implied by its matrix A.3 are taken as printed. The project's 9-DOF model
+    is instead derived from the 3D truck configuration (`hislo_env.model.ninedof`).
+    """
+
+    name: str
+    m0_rear_kg: Positive
+    m0_front_kg: Positive
+    m1_body_kg: Positive
+    m2_chassis_kg: Positive
+    m3_rear_unsprung_kg: Positive
+    m4_front_unsprung_kg: Positive
+    m5_cab_kg: Positive
+    m6_seat_kg: Positive
+    i2_chassis_pitch_kg_m2: Positive
+    k0_ground_n_per_m: Positive
+    c0_ground_ns_per_m: NonNegative
+    k1_body_n_per_m: Positive
+    c1_body_ns_per_m: NonNegative
+    k2r_rear_suspension_n_per_m: Positive
+    c2r_rear_suspension_ns_per_m: NonNegative
+    k2f_front_suspension_n_per_m: Positive
+    c2f_front_suspension_ns_per_m: NonNegative
+    k3r_rear_tires_n_per_m: Positive
+    c3r_rear_tires_ns_per_m: NonNegative
+    k3f_front_tires_n_per_m: Positive
+    c3f_front_tires_ns_per_m: NonNegative
+    k4_cab_n_per_m: Positive
+    c4_cab_ns_per_m: NonNegative
+    k5_seat_n_per_m: Positive
+    c5_seat_ns_per_m: NonNegative
+    a_body_offset_m: Finite
+    d_rear_axle_offset_m: Positive
+    e_front_axle_offset_m: Positive
+    f_cab_offset_m: Finite
+
+
+# ------------------------------------------------------------------------ simulation
+class SimulationConfig(_Strict):
+    timestep_s: Annotated[float, Field(gt=1e-6, le=0.01)]
+    integrator: Literal["implicitfast", "implicit", "Euler", "RK4"]
