@@ -20,7 +20,7 @@ from hislo_env.model.truck import TruckSetup
 from hislo_env.simulation import impulse_case
 
 SITES = ("seat", "lumbar", "cervical", "cab_floor")
-SETTINGS = (("RK4", 1e-3), ("RK4", 2e-3), ("implicitfast", 1e-3), ("implicitfast", 5e-4), ("implicitfast", 2.5e-4), ("Euler", 1e-3))
+SETTINGS = (("RK4", 1e-3), ("RK4", 2e-3), ("implicitfast", 2e-3), ("implicitfast", 1e-3), ("implicitfast", 5e-4), ("implicitfast", 2.5e-4), ("Euler", 1e-3))
 
 
 def run(integrator: str, timestep_s: float, streamed: bool) -> tuple[dict, float]:

@@ -2,8 +2,23 @@
 
 Data flow, one subpackage per stage:
 ``configs`` (YAML parameters) -> ``config`` (typed validation) -> ``model`` (MuJoCo
-truck and the dissertation's 9-DOF reference) -> ``simulation`` (running the truck)
--> ``iso2631`` (whole-body-vibration measures) -> environments and agents.
+truck, loading scene and the dissertation's 9-DOF reference) -> ``simulation`` (the
+truck, the material, the loading cycle) -> ``measurement`` (ISO 2631 at the operator,
+with ``iso2631`` the measures themselves) -> ``envs`` (reward, Gymnasium interface) ->
+``agents``.
+
+Importing the package registers ``hislo/GentleDump-v0`` with Gymnasium.
 """
 
+import gymnasium
+
 __version__ = "0.1.0"
+
+ENV_ID = "hislo/GentleDump-v0"
+
+if ENV_ID not in gymnasium.registry:
+    gymnasium.register(
+        id=ENV_ID,
+        entry_point="hislo_env.envs.gentle_dump:GentleDumpEnv",
+        max_episode_steps=1000,
+    )

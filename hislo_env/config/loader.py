@@ -31,6 +31,9 @@ KINDS: dict[str, Any] = {
     "ground": schema.HalfSpaceGround,
     "simulation": schema.SimulationConfig,
     "ninedof": schema.NineDofConfig,
+    "material": schema.MaterialConfig,
+    "shovel": schema.ShovelConfig,
+    "env": schema.EnvConfig,
 }
 _RESERVED = ("extends", "sources")
 

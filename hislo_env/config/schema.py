@@ -286,6 +286,95 @@ class NineDofConfig(_Strict):
     f_cab_offset_m: Finite
 
 
+# -------------------------------------------------------------------------- material
+class ContactModel(_Strict):
+    """MuJoCo soft-contact parameters of one kind of contact (solref = time constant
+    and damping ratio; friction = sliding, torsional, rolling)."""
+
+    timeconst_s: Annotated[float, Field(gt=0.0, le=0.2)]
+    damping_ratio: DampingRatio
+    sliding_friction: Annotated[float, Field(gt=0.0, le=2.0)]
+    torsional_friction_m: NonNegative
+    rolling_friction_m: NonNegative
+
+
+class MaterialConfig(_Strict):
+    """Dug material as discrete lumps (spheres) with a log-normal size distribution."""
+
+    name: str
+    particle_density_kg_per_m3: Annotated[float, Field(gt=500.0, lt=5000.0)]
+    bulk_density_kg_per_m3: Annotated[float, Field(gt=300.0, lt=5000.0)]
+    median_diameter_m: Positive
+    geometric_std: Annotated[float, Field(ge=1.0, le=5.0)]
+    min_diameter_m: Positive
+    max_diameter_m: Positive
+    on_steel: ContactModel
+    on_material: ContactModel
+    on_pile: ContactModel
+
+    @model_validator(mode="after")
+    def _consistent(self) -> MaterialConfig:
+        if not self.min_diameter_m <= self.median_diameter_m <= self.max_diameter_m:
+            raise ValueError(
+                f"need min_diameter_m <= median_diameter_m <= max_diameter_m, got {self.min_diameter_m}, "
+                f"{self.median_diameter_m}, {self.max_diameter_m}"
+            )
+        if self.bulk_density_kg_per_m3 > self.particle_density_kg_per_m3:
+            raise ValueError(
+                f"bulk_density_kg_per_m3 ({self.bulk_density_kg_per_m3}) cannot exceed particle_density_kg_per_m3 "
+                f"({self.particle_density_kg_per_m3})"
+            )
+        return self
+
+
+# ---------------------------------------------------------------------------- shovel
+class ShovelConfig(_Strict):
+    """Rope shovel dipper over the truck: capacity, bottom door, hoist, loading cycle."""
+
+    name: str
+    pass_mass_kg: Positive
+    max_release_rate_kg_per_s: Positive
+    door_opening_time_s: Annotated[float, Field(ge=0.0, le=10.0)]
+    door_length_m: Positive
+    door_width_m: Positive
+    hoist_speed_mps: Positive
+    max_door_height_above_ground_m: Positive
+    min_height_above_floor_m: Positive
+    pile_clearance_m: NonNegative
+    swing_dig_swing_s: Positive
+    spot_noise_m: NonNegative
+
+
+# ------------------------------------------------------------------- environment
+class RewardConfig(_Strict):
+    """Reward = exposure term + time term + spill term (all <= 0)."""
+
+    measure: Literal["vdv", "aw_energy", "iso2631_5"]
+    exposure_scale: Positive
+    time_cost_per_s: NonNegative
+    spill_cost_per_t: NonNegative
+
+
+class EnvConfig(_Strict):
+    """The GentleDump environment: which parts, the loading cycle, the control loop."""
+
+    truck: str
+    ground: str
+    operator: str
+    material: str
+    shovel: str
+    simulation: str
+    n_passes: Annotated[int, Field(ge=1, le=10)]
+    control_period_s: Annotated[float, Field(gt=0.0, le=1.0)]
+    absorb_settled: bool
+    n_lumps: Annotated[int, Field(ge=1, le=2000)]
+    settle_speed_mps: Positive
+    settled_seat_rms_mps2: Positive
+    settle_time_limit_s: Positive
+    max_episode_steps: Annotated[int, Field(ge=1)]
+    reward: RewardConfig
+
+
 # ------------------------------------------------------------------------ simulation
 class SimulationConfig(_Strict):
     timestep_s: Annotated[float, Field(gt=1e-6, le=0.01)]

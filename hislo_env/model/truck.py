@@ -77,6 +77,7 @@ class TruckModel:
             self.model.body_inertia[self.body_id].copy(),
         )
         self.payload: RigidPart | None = None
+        self._scratch = mujoco.MjData(self.model)
         self.design_qpos = self.model.qpos0.copy()
         self.empty_qpos = equilibrium.preload(self.model, self.design_qpos, self.names.preloaded_joints)
         # Keep the spec in step with the compiled model, so an exported MJCF is the same model.
@@ -88,24 +89,38 @@ class TruckModel:
     def set_payload(self, payload: RigidPart | None) -> None:
         """Carry ``payload`` (truck-frame centre of mass, at the design pose) rigidly in
         the dump body, or nothing. Replaces any previous payload."""
-        mass, ipos, iquat, inertia = self._empty_body
-        m, b = self.model, self.body_id
-        if payload is None:
-            m.body_mass[b], m.body_ipos[b], m.body_iquat[b], m.body_inertia[b] = mass, ipos, iquat, inertia
-        else:
-            pivot = self.layout.body_pivot_m
-            empty = self.body_part_in_truck_frame()
-            both = RigidPart.combine([empty, payload])
-            moments, axes = both.principal()
-            quat = np.zeros(4)
-            mujoco.mju_mat2Quat(quat, axes.flatten())
-            m.body_mass[b], m.body_ipos[b], m.body_iquat[b], m.body_inertia[b] = both.mass_kg, both.com_m - pivot, quat, moments
+        self.apply_payload(self.model, payload, self._scratch)
         self.payload = payload
-        mujoco.mj_setConst(m, mujoco.MjData(m))
 
-    def body_part_in_truck_frame(self) -> RigidPart:
-        """The empty dump body as a rigid part in truck coordinates."""
-        return self.layout.body
+    def apply_payload(
+        self, model: mujoco.MjModel, payload: RigidPart | None, scratch: mujoco.MjData | None = None, refresh: bool = True
+    ) -> None:
+        """Write the dump body's inertial properties with ``payload`` on board into
+        ``model`` (this truck's model or a scene built on it).
+
+        With ``refresh`` (default), `mj_setConst` recomputes every derived constant;
+        ``scratch`` is an MjData of ``model`` it may overwrite (never the simulation's
+        own data). Without it only the subtree masses are updated: the bodies' reference
+        inverse weights, which scale constraint softness, keep their empty-body values
+        (for a contact between a lump and the body the lump's own, far smaller, inertia
+        dominates them), and the call costs microseconds instead of milliseconds."""
+        b = model.body("dump_body").id
+        if payload is None:
+            mass, ipos, iquat, inertia = self._empty_body
+        else:
+            both = RigidPart.combine([self.layout.body, payload])
+            inertia, axes = both.principal()
+            iquat = np.zeros(4)
+            mujoco.mju_mat2Quat(iquat, axes.flatten())
+            mass, ipos = both.mass_kg, both.com_m - self.layout.body_pivot_m
+        delta_kg = mass - float(model.body_mass[b])
+        model.body_mass[b], model.body_ipos[b], model.body_iquat[b], model.body_inertia[b] = mass, ipos, iquat, inertia
+        if refresh:
+            mujoco.mj_setConst(model, scratch if scratch is not None else mujoco.MjData(model))
+            return
+        while b >= 0:  # the body and all its ancestors carry the change in their subtrees
+            model.body_subtreemass[b] += delta_kg
+            b = int(model.body_parentid[b]) if b > 0 else -1
 
     @property
     def payload_kg(self) -> float:

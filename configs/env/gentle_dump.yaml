@@ -1,0 +1,40 @@
+# GentleDump-v0: two 100 t passes into an empty CAT 793D on frozen ground (the
+# dissertation's case), the agent controlling the dipper's release rate and height.
+truck: cat793d
+ground: frozen
+operator: two_mass
+material: frozen_oil_sand
+shovel: ph4100xpc
+simulation: env
+n_passes: 2
+control_period_s: 0.1
+absorb_settled: true
+n_lumps: 60
+settle_speed_mps: 0.3
+settled_seat_rms_mps2: 0.05
+settle_time_limit_s: 30.0
+max_episode_steps: 1000
+reward:
+  measure: vdv
+  exposure_scale: 1.0
+  time_cost_per_s: 0.05
+  spill_cost_per_t: 0.5
+sources:
+  truck: "configs/truck/cat793d.yaml"
+  ground: "Diss. section 1.6.1: frozen winter ground, the worst case and Kumar's conditions"
+  operator: "configs/operator/two_mass.yaml (the dissertation's ADAMS operator)"
+  material: "configs/material/frozen_oil_sand.yaml"
+  shovel: "configs/shovel/ph4100xpc.yaml"
+  simulation: "configs/simulation/env.yaml"
+  n_passes: "Diss. section 3.1: the two-pass case (218 t payload / ~100 t per pass)"
+  control_period_s: "modelling choice: 10 Hz, faster than the hoist and door can change the flow"
+  absorb_settled: "modelling choice validated in docs/environment.md (settled lumps join the body's payload and the pile)"
+  n_lumps: "modelling choice: pool of free lump bodies, sized so the door never waits for one (docs/environment.md)"
+  settle_speed_mps: "modelling choice validated against the full-contact model (docs/environment.md): a lump in the body moving slower than this relative to it has settled"
+  settled_seat_rms_mps2: "modelling choice: the truck has settled when the seat's 1 s r.m.s. z falls below this"
+  settle_time_limit_s: "modelling choice: the episode ends at the latest this long after the last pass left the dipper"
+  max_episode_steps: "modelling choice: 100 s of control before the TimeLimit truncates"
+  reward.measure: "modelling choice: ISO 2631-1 VDV with the health factors (shocks: hislo-facts.md section 5)"
+  reward.exposure_scale: "modelling choice: one reward unit per m/s^1.75 of seat VDV"
+  reward.time_cost_per_s: "modelling choice: a second of dipper time over the truck costs 0.05 m/s^1.75 of VDV (docs/environment.md)"
+  reward.spill_cost_per_t: "modelling choice: a spilled tonne costs ten seconds over the truck"

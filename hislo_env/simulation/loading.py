@@ -1,0 +1,377 @@
+"""The loading cycle: passes arrive, the dipper dumps them, lumps fall, the truck rings.
+
+`LoadingSim` owns the scene's MuJoCo data and steps it one control period at a time.
+A pass arrives over the truck with a full dipper at its top height (spotted over the
+payload centre, give or take ``spot_noise_m``); while it is there the controller sets the
+release rate and the door height. When the dipper is empty it swings away, and the
+next pass arrives ``swing_dig_swing_s`` later; meanwhile the physics runs on (the last
+lumps land and settle, the truck rings down) without asking the controller, which has
+nothing to control. After the last pass the simulation runs until the truck has
+settled: no loose material left and the seat's 1 s r.m.s. below
+``settled_seat_rms_mps2``, or ``settle_time_limit_s`` at the latest.
+
+Every physics step is sampled: the sensor rows go to `VibrationMeter`, and lumps are
+emitted at the physics step their mass has flowed through the door.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from enum import Enum
+
+import mujoco
+import numpy as np
+
+from hislo_env.config import loader
+from hislo_env.config.schema import EnvConfig
+from hislo_env.measurement.vibration import StepVibration, VibrationMeter
+from hislo_env.model.scene import LoadingScene
+from hislo_env.model.truck import TruckModel, TruckSetup
+from hislo_env.simulation.dipper import Dipper, DoorPlan
+from hislo_env.simulation.material import FlyingLump, LumpSizer, MaterialModel
+from hislo_env.simulation.pile import Pile
+
+LUMP_GAP_M = 0.02
+# Free fall hands over to the physics this far above the material under a lump ...
+INSERT_HEIGHT_M = 1.0
+# ... counting loose lumps within this distance of its path as if they were this much
+# higher: how far a loose lump moves in one control period (when it is checked again).
+BOUNCE_ALLOWANCE_M = 1.0
+# Loose lumps faster than this are falling themselves and cannot be hit from above.
+FREE_FALL_SPEED_MPS = 3.0
+# A lump that found the door opening full tries again this many physics steps later.
+DOOR_RETRY_STEPS = 5
+# Below these the truck counts as at rest (joint speeds in m/s or rad/s).
+QUIET_SPEED = 1e-4
+QUIET_ACCELERATION_MPS2 = 1e-3
+
+
+class Phase(Enum):
+    DUMPING = "dumping"
+    AWAY = "away"
+    SETTLING = "settling"
+    DONE = "done"
+
+
+@dataclass
+class StepReport:
+    """What one control step did (the automatic away/settling time included)."""
+
+    duration_s: float
+    over_truck_s: float
+    vibration: StepVibration
+    bed_force_peak_n: float
+    spilled_kg: float
+    terminated: bool
+    pool_waits: int  # physics steps a due lump waited for a free place or pool slot
+
+
+class LoadingSim:
+    def __init__(self, cfg: EnvConfig, record: bool = False):
+        self.cfg = cfg
+        setup = TruckSetup.default(cfg.truck, cfg.ground, cfg.operator, cfg.simulation)
+        self.truck = TruckModel(setup)
+        self.material_cfg = loader.load("material", cfg.material)
+        self.shovel = loader.load("shovel", cfg.shovel)
+        self.scene = LoadingScene(self.truck, self.material_cfg, self.shovel, cfg.n_lumps)
+        self.model = self.scene.model
+        self.data = mujoco.MjData(self.model)
+        self.dt = float(self.model.opt.timestep)
+        self.n_sub = max(1, int(round(cfg.control_period_s / self.dt)))
+        self.pile = Pile(self.scene)
+        self.material = MaterialModel(self.scene, self.data, self.pile, cfg.absorb_settled, cfg.settle_speed_mps)
+        self.sizer = LumpSizer(self.material_cfg)
+        self.meter = VibrationMeter(self.scene, record)
+        self.qpos0 = self.model.qpos0.copy()
+        self.qpos0[: self.truck.model.nq] = self.truck.empty_qpos
+        self.floor_z_m = self._design_floor_z()
+        self.dipper = Dipper(self.shovel, self.material_cfg, self.floor_z_m)
+        self._rows = np.zeros((self.n_sub, self.model.nsensordata))
+        self.rng = np.random.default_rng(0)
+        self.reset(self.rng)
+
+    def _design_floor_z(self) -> float:
+        data = mujoco.MjData(self.model)
+        data.qpos[:] = self.qpos0
+        mujoco.mj_kinematics(self.model, data)
+        return float(data.site("body_floor_center").xpos[2])
+
+    # ----------------------------------------------------------------- reset
+    def reset(self, rng: np.random.Generator) -> None:
+        self.rng = rng
+        mujoco.mj_resetData(self.model, self.data)
+        self.data.qpos[:] = self.qpos0
+        self.material.reset()
+        self.meter.reset()
+        self.dipper.reset()
+        self.pass_index = 0
+        self.phase = Phase.DUMPING
+        self.pass_arrival_s = 0.0
+        self.over_truck_s = 0.0
+        self.fast_forward_s = 0.0
+        self.loading_done_s: float | None = None
+        self.pass_over_truck_s: list[float] = []
+        self._recent_seat = deque(maxlen=max(1, int(round(1.0 / (self.n_sub * self.dt)))))
+        mujoco.mj_forward(self.model, self.data)
+        self._arrive()
+
+    def _arrive(self) -> None:
+        spot = np.array([self.truck.layout.payload_cg_x_m, 0.0]) + self.shovel.spot_noise_m * self.rng.uniform(-1, 1, size=2)
+        self.material.load_pass(self.shovel.pass_mass_kg)
+        self.dipper.arrive(spot)
+        self.pass_arrival_s = float(self.data.time)
+        self._place_dipper()
+
+    def _place_dipper(self) -> None:
+        mid = self.scene.dipper_mocap
+        if self.dipper.present:
+            self.data.mocap_pos[mid] = (*self.dipper.spot_m, self.floor_z_m + self.dipper.height_m)
+        else:
+            self.data.mocap_pos[mid] = (self.dipper.spot_m[0], 25.0, self.floor_z_m + self.dipper.height_m)
+
+    # -------------------------------------------------------------- stepping
+    @property
+    def dipper_remaining_kg(self) -> float:
+        return self.material.ledger.dipper_kg
+
+    def door_floor_limit_m(self) -> float:
+        """Lowest door height above the floor the material under the door allows."""
+        half = np.array([self.shovel.door_length_m, self.shovel.door_width_m]) / 2
+        local = self.material.to_truck_frame(np.array([*self.dipper.spot_m, self.floor_z_m]))[0]
+        pile = self.pile.height_under(local[0], local[1], half[0], half[1])
+        loose = 0.0
+        pos, radii = self.material.active_positions()
+        if radii.size:
+            under = np.all(np.abs(pos[:, :2] - self.dipper.spot_m) < half + radii[:, None], axis=1)
+            if np.any(under):
+                loose = float(np.max(pos[under, 2] + radii[under]) - self.floor_z_m)
+        return max(pile, loose) + self.shovel.pile_clearance_m
+
+    def step(self, rate_u: float, height_u: float) -> StepReport:
+        """One control step with the action (rate, height) in [-1, 1]^2."""
+        if self.phase is Phase.DONE:
+            raise RuntimeError("the episode is over: call reset()")
+        spilled_before = self.material.ledger.spilled_kg
+        plan = self.dipper.plan(
+            self.dipper.command_to_rate(rate_u), self.dipper.command_to_height(height_u),
+            self.door_floor_limit_m(), self.dipper_remaining_kg, self.n_sub, self.dt,
+        )  # fmt: skip
+        start = float(self.data.time)
+        vib, waits = self._advance(plan)
+        over = self.n_sub * self.dt
+        self.over_truck_s += over
+        peak = vib.bed_force_peak_n
+        terminated = False
+        if self.dipper_remaining_kg <= 1e-9 and self.dipper.pending is None:
+            self.pass_over_truck_s.append(float(self.data.time) - self.pass_arrival_s)
+            self.dipper.leave()
+            self._place_dipper()
+            if self.pass_index + 1 < self.cfg.n_passes:
+                self.phase = Phase.AWAY
+                arrival = self.pass_arrival_s + self.pass_over_truck_s[-1] + self.shovel.swing_dig_swing_s
+                vib, p = self._idle_until(lambda: float(self.data.time) >= arrival - 1e-9, arrival)
+                peak = max(peak, p)
+                self.pass_index += 1
+                self.phase = Phase.DUMPING
+                self._arrive()
+            else:
+                self.loading_done_s = float(self.data.time)
+                self.phase = Phase.SETTLING
+                limit = float(self.data.time) + self.cfg.settle_time_limit_s
+                vib, p = self._idle_until(lambda: self._settled() or float(self.data.time) >= limit)
+                peak = max(peak, p)
+                self.phase = Phase.DONE
+                terminated = True
+        return StepReport(
+            duration_s=float(self.data.time) - start, over_truck_s=over, vibration=vib, bed_force_peak_n=peak,
+            spilled_kg=self.material.ledger.spilled_kg - spilled_before, terminated=terminated, pool_waits=waits,
+        )  # fmt: skip
+
+    def loading_time_s(self) -> float:
+        """From the first pass's arrival until the last pass left the dipper (or now)."""
+        return self.loading_done_s if self.loading_done_s is not None else float(self.data.time)
+
+    def _settled(self) -> bool:
+        if self.material.active and self.cfg.absorb_settled:
+            return False
+        if self.material.active:
+            slots = np.fromiter(self.material.active, dtype=int)
+            pos = self.material.positions(slots)
+            if np.max(np.linalg.norm(self.material._velocity_relative_to_body(slots, pos), axis=1)) >= self.cfg.settle_speed_mps:
+                return False
+        return len(self._recent_seat) == self._recent_seat.maxlen and float(np.sqrt(np.mean(self._recent_seat))) < self.cfg.settled_seat_rms_mps2
+
+    def _idle_until(self, done, until_s: float | None = None) -> tuple[StepVibration, float]:
+        """Run control periods with the door shut until ``done()``; returns the last
+        period's vibration and the largest bed force seen. With ``until_s`` (the next
+        pass's arrival), a truck that has come to rest with no material moving is
+        fast-forwarded there (`_quiet`)."""
+        peak = 0.0
+        vib = None
+        while vib is None or not done():
+            if until_s is not None and vib is not None and self._quiet(vib):
+                n = int(round((until_s - float(self.data.time)) / self.dt))
+                if n > 0:
+                    self.meter.process_quiet(float(self.data.time), n)
+                    self.data.time += n * self.dt
+                    self.fast_forward_s += n * self.dt
+                continue
+            vib, _ = self._advance(None)
+            peak = max(peak, vib.bed_force_peak_n)
+        return vib, peak
+
+    def _quiet(self, vib: StepVibration) -> bool:
+        """At rest: nothing in flight or loose, the truck's joints slower than
+        QUIET_SPEED, the seat's last-period r.m.s. below QUIET_ACCELERATION. Stepping a
+        system at rest with no input leaves it at rest, so the physics can be skipped;
+        the ISO filters still receive the (zero) samples of the skipped time."""
+        if self.material.flying or self.material.active:
+            return False
+        truck_dofs = self.truck.model.nv
+        return (
+            float(np.max(np.abs(self.data.qvel[:truck_dofs]))) < QUIET_SPEED
+            and float(np.max(vib.seat_rms_mps2)) < QUIET_ACCELERATION_MPS2
+        )
+
+    def _advance(self, plan: DoorPlan | None) -> tuple[StepVibration, int]:
+        """Step the physics one control period: lumps leave the door when ``plan`` has
+        let their mass through, and enter the physics when their free fall brings them
+        near the material or the floor under them; the sensors are sampled at every
+        physics step."""
+        m, d, rows = self.model, self.data, self._rows
+        n, dt = self.n_sub, self.dt
+        t0 = float(d.time)
+        t = t0 + dt * np.arange(n)
+        self._waits = 0
+        if plan is not None:
+            self._released = self.dipper.released_kg + np.cumsum(plan.rate_kg_per_s) * dt
+            self._emitted = 0.0
+        self._plan = plan
+        if self.material.flying:
+            self._refresh_insert_times(t0)
+        next_event = self._events(0, t0)
+        for i in range(n):
+            if i >= next_event:
+                next_event = self._events(i, t0)
+            mujoco.mj_step(m, d)
+            rows[i] = d.sensordata
+        if plan is not None:
+            self.dipper.released_kg = float(self._released[-1] - self._emitted)
+            self._place_dipper()
+        vib = self.meter.process(t, rows)
+        self._recent_seat.append(float(vib.seat_rms_mps2[2] ** 2))
+        self.material.update()
+        return vib, self._waits
+
+    # ------------------------------------------------------------------ events
+    def _events(self, i: int, t0: float) -> int:
+        """Launch the lumps due at the door and insert the flying lumps due at
+        substep ``i``; return the substep of the next event (n if none this period)."""
+        n, dt = self.n_sub, self.dt
+        t = t0 + i * dt
+        nxt = n
+        if self._plan is not None:
+            while True:
+                due = self._next_door_lump(i)
+                if due > i:
+                    nxt = min(nxt, due)
+                    break
+                if not self._launch(i, t):
+                    self._waits += 1
+                    nxt = min(nxt, i + DOOR_RETRY_STEPS)
+                    break
+        if self.material.flying:
+            for fl in [f for f in self.material.flying if f.insert_s <= t + 1e-12]:
+                if not self._insert(fl, t):
+                    self._waits += 1
+                    nxt = min(nxt, i + 1)
+            pending = [f.insert_s for f in self.material.flying if f.insert_s > t + 1e-12]
+            if pending:
+                nxt = min(nxt, i + max(1, int(np.ceil((min(pending) - t) / dt - 1e-9))))
+        return nxt
+
+    def _next_door_lump(self, start: int) -> int:
+        """First substep (>= start) at whose start the door has let the next lump out."""
+        if self.dipper_remaining_kg <= 1e-9:
+            return self.n_sub
+        if self.dipper.pending is None:
+            self.dipper.pending = self.sizer.draw(self.rng, self.dipper_remaining_kg)
+        mass = self.dipper.pending[0]
+        # Mass through the door before substep i is released[i-1]; substep 0 sees what came earlier.
+        before = np.concatenate(([self.dipper.released_kg], self._released[:-1]))[start:] - self._emitted
+        hits = np.flatnonzero(before >= mass * (1 - 1e-12))
+        return start + int(hits[0]) if hits.size else self.n_sub
+
+    def _occupied(self, t: float) -> tuple[np.ndarray, np.ndarray]:
+        """Positions and radii of every lump in the scene at time ``t`` (free bodies
+        and flying lumps)."""
+        pa, ra = self.material.active_positions()
+        pf, rf = self.material.flying_positions(t)
+        return np.concatenate((pa, pf)), np.concatenate((ra, rf))
+
+    def _launch(self, i: int, t: float) -> bool:
+        """The pending lump leaves the door at the start of substep ``i``, at a free
+        place in the opening; False if there is none, or if every body of the lump pool
+        is already in use or promised to a lump in flight (the door then waits: the
+        pool is sized so that this does not happen with the default parameters, and
+        `StepReport.pool_waits` counts it)."""
+        if len(self.material.flying) + len(self.material.active) >= self.scene.n_lumps:
+            return False
+        mass, radius = self.dipper.pending
+        plan = self._plan
+        pos, radii = self._occupied(t)
+        z = self.floor_z_m + plan.height_m[i] - radius - LUMP_GAP_M
+        for _ in range(6):
+            xy = self.dipper.candidate_position(self.rng, radius)
+            centre = np.array([xy[0], xy[1], z])
+            if radii.size == 0 or np.all(np.linalg.norm(pos - centre, axis=1) > radii + radius + LUMP_GAP_M):
+                break
+        else:
+            return False
+        rate = float(plan.rate_kg_per_s[i])
+        velocity = np.array([0.0, 0.0, plan.hoist_speed_mps[i] - self.dipper.exit_speed_mps(rate)])
+        self.material.launch(FlyingLump(mass, radius, self.pass_index, t, centre, velocity, t + self._fall_time(centre, velocity, radius)))
+        self._emitted += mass
+        self.dipper.pending = None
+        return True
+
+    def _surface_under_z(self, p: np.ndarray, radius: float) -> float:
+        """Height (world z) of the highest material under a falling lump at ``p``: the
+        pile columns under it and every loose lump near its path that is not itself
+        falling freely (a lump in free fall cannot be hit from above)."""
+        local = self.material.to_truck_frame(p)[0]
+        top = self.floor_z_m + self.pile.height_under(local[0], local[1], radius, radius)
+        pa, ra = self.material.active_positions()
+        if ra.size:
+            slots = np.fromiter(self.material.active, dtype=int)
+            speed = np.linalg.norm(self.data.qvel[self.scene.lump_dof[slots][:, None] + np.arange(3)], axis=1)
+            near = (speed < FREE_FALL_SPEED_MPS) & (pa[:, 2] < p[2]) & (
+                np.linalg.norm(pa[:, :2] - p[:2], axis=1) < ra + radius + BOUNCE_ALLOWANCE_M
+            )
+            if np.any(near):
+                top = max(top, float(np.max(pa[near, 2] + ra[near])) + BOUNCE_ALLOWANCE_M)
+        return top
+
+    def _fall_time(self, p0: np.ndarray, v0: np.ndarray, radius: float) -> float:
+        """Time until a free-falling lump is INSERT_HEIGHT_M above the material under
+        it (0 if it already is that low)."""
+        drop = p0[2] - (self._surface_under_z(p0, radius) + radius + INSERT_HEIGHT_M)
+        if drop <= 0.0:
+            return 0.0
+        g = float(-self.model.opt.gravity[2])
+        vz = -v0[2]  # downward speed
+        return float((-vz + np.sqrt(vz * vz + 2.0 * g * drop)) / g)
+
+    def _insert(self, fl: FlyingLump, t: float) -> bool:
+        """Hand a flying lump to the physics; False if no pool body is free."""
+        return self.material.insert(fl, t)
+
+    def _refresh_insert_times(self, t: float) -> None:
+        """Bring insertions forward when the material has risen since a lump's launch
+        (checked every control period; the insertion height leaves room for how far a
+        bouncing lump rises in one)."""
+        g = float(-self.model.opt.gravity[2])
+        for fl in self.material.flying:
+            p, v = fl.state(t, g)
+            fl.insert_s = min(fl.insert_s, t + self._fall_time(p, v, fl.radius_m))

@@ -1,0 +1,340 @@
+"""Material as discrete lumps: sizes, emission, settling into the truck, spilling, and
+the mass ledger that says where every kilogram is.
+
+Life of a lump: launched at the dipper door with a size, mass, position and velocity ->
+in free flight (computed in closed form: nothing acts on it but gravity, so there is
+nothing to integrate) -> inserted into MuJoCo as a free body (a parked pool body is
+woken) about a metre above whatever lies under it -> hitting, bouncing, piling (contacts)
+-> either *settled* in the body or *spilled*:
+
+- settled: once it moves at less than ``settle_speed_mps`` relative to the body at
+  ``settle_checks`` consecutive checks (one per control period) while inside the body,
+  it joins the body's rigid payload (its
+  mass, centre of mass and sphere inertia; its small remaining momentum relative to
+  the body is handed to the body as an impulse, so momentum is conserved) and its bulk
+  volume is added to the pile columns; the free body is parked again for reuse;
+- spilled: a lump that falls outside the body below its rim, or reaches the ground, is
+  parked and counted as spilled.
+
+With ``absorb=False`` settled lumps stay free bodies to the end: the full-contact model
+that the absorption shortcut is validated against.
+
+Ledger (kg): dug = in dipper + airborne + in body + spilled, exactly, at every check;
+"in body" is the absorbed payload plus the loose lumps inside the body volume.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from hislo_env.config.schema import MaterialConfig
+from hislo_env.model.layout import RigidPart
+from hislo_env.model.scene import LoadingScene
+from hislo_env.model.truck_mjcf import MATERIAL_CONTYPE, SURFACE_CONTYPE
+from hislo_env.simulation.pile import Pile
+
+
+def sphere_mass_kg(diameter_m: float | np.ndarray, density_kg_per_m3: float) -> float | np.ndarray:
+    return density_kg_per_m3 * np.pi / 6.0 * np.asarray(diameter_m) ** 3
+
+
+def sphere_diameter_m(mass_kg: float, density_kg_per_m3: float) -> float:
+    return float((6.0 * mass_kg / (np.pi * density_kg_per_m3)) ** (1.0 / 3.0))
+
+
+class LumpSizer:
+    """Draws lump diameters from the material's clipped log-normal distribution and
+    makes the masses of one pass add up exactly to the pass mass: when what would be
+    left after the next lump is less than the smallest lump, the next lump takes it all
+    (so every lump is at least ``min_diameter_m``)."""
+
+    def __init__(self, material: MaterialConfig):
+        self.material = material
+        self.min_mass_kg = float(sphere_mass_kg(material.min_diameter_m, material.particle_density_kg_per_m3))
+
+    def draw(self, rng: np.random.Generator, remaining_kg: float) -> tuple[float, float]:
+        """(mass_kg, radius_m) of the next lump out of ``remaining_kg``."""
+        mat = self.material
+        d = float(np.clip(mat.median_diameter_m * mat.geometric_std ** rng.standard_normal(), mat.min_diameter_m, mat.max_diameter_m))
+        mass = float(sphere_mass_kg(d, mat.particle_density_kg_per_m3))
+        if remaining_kg - mass < self.min_mass_kg:
+            mass = remaining_kg
+        return mass, sphere_diameter_m(mass, mat.particle_density_kg_per_m3) / 2.0
+
+
+@dataclass
+class Lump:
+    slot: int
+    mass_kg: float
+    radius_m: float
+    pass_index: int
+    emitted_s: float
+    slow_checks: int = 0
+
+
+@dataclass(eq=False)
+class FlyingLump:
+    """A lump between the door and its insertion into the physics: free fall."""
+
+    mass_kg: float
+    radius_m: float
+    pass_index: int
+    t0_s: float
+    p0_m: np.ndarray
+    v0_mps: np.ndarray
+    insert_s: float
+
+    def state(self, t_s: float, g_mps2: float) -> tuple[np.ndarray, np.ndarray]:
+        tau = t_s - self.t0_s
+        return (
+            self.p0_m + self.v0_mps * tau - np.array([0.0, 0.0, 0.5 * g_mps2 * tau * tau]),
+            self.v0_mps - np.array([0.0, 0.0, g_mps2 * tau]),
+        )
+
+
+@dataclass
+class Ledger:
+    """Where the dug material is (kg)."""
+
+    dug_kg: float = 0.0
+    dipper_kg: float = 0.0
+    absorbed_kg: float = 0.0
+    spilled_kg: float = 0.0
+    pile_overflow_m3: float = 0.0  # bulk volume that found no pile column
+    absorbed_count: int = 0
+    spilled_count: int = 0
+    emitted_count: int = 0
+    by_pass_spilled_kg: dict[int, float] = field(default_factory=dict)
+
+
+class MaterialModel:
+    """The lump pool of one scene and the bookkeeping of the material."""
+
+    def __init__(self, scene: LoadingScene, data: mujoco.MjData, pile: Pile, absorb: bool = True,
+                 settle_speed_mps: float = 0.3, settle_checks: int = 1):  # fmt: skip
+        self.scene = scene
+        self.model = scene.model
+        self.data = data
+        self.pile = pile
+        self.absorb = absorb
+        self.settle_speed_mps = settle_speed_mps
+        self.settle_checks = settle_checks
+        self.material = scene.material
+        self.truck = scene.truck
+        g = self.truck.setup.truck.geometry
+        # Body volume in the truck frame at the design pose (x from tail to canopy front).
+        self._inside_x = (g.body_tail_x_m - 0.2, g.body_canopy_front_x_m + 0.2)
+        self._inside_y = g.body_inside_width_m / 2 + 0.3
+        self._rim_z = g.body_side_top_z_m
+        self._pivot = self.truck.layout.body_pivot_m
+        self.reset()
+
+    # ------------------------------------------------------------------ state
+    def reset(self) -> None:
+        self.active: dict[int, Lump] = {}
+        self.flying: list[FlyingLump] = []
+        self.free_slots = list(range(self.scene.n_lumps))
+        self.ledger = Ledger()
+        self.payload: RigidPart | None = None
+        for slot in range(self.scene.n_lumps):
+            self._park(slot)
+        self.pile.reset()
+        self.truck.apply_payload(self.model, None, refresh=False)
+
+    def load_pass(self, mass_kg: float) -> None:
+        """A new pass fills the dipper (it has been dug)."""
+        self.ledger.dug_kg += mass_kg
+        self.ledger.dipper_kg += mass_kg
+
+    # --------------------------------------------------------------- emission
+    def launch(self, lump: FlyingLump) -> None:
+        """A lump leaves the dipper door: from now on it is airborne."""
+        self.flying.append(lump)
+        self.ledger.dipper_kg -= lump.mass_kg
+        self.ledger.emitted_count += 1
+
+    def flying_positions(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        if not self.flying:
+            return np.zeros((0, 3)), np.zeros(0)
+        g = float(-self.model.opt.gravity[2])
+        return np.array([f.state(t_s, g)[0] for f in self.flying]), np.array([f.radius_m for f in self.flying])
+
+    def insert(self, flying: FlyingLump, t_s: float) -> bool:
+        """Hand a flying lump to the physics at time ``t_s``; False if no pool body is free."""
+        pos, vel = flying.state(t_s, float(-self.model.opt.gravity[2]))
+        if not self.emit(pos, vel, flying.mass_kg, flying.radius_m, flying.pass_index):
+            return False
+        self.flying.remove(flying)
+        return True
+
+    def emit(self, position_m: np.ndarray, velocity_mps: np.ndarray, mass_kg: float, radius_m: float,
+             pass_index: int) -> bool:  # fmt: skip
+        """Wake a parked lump as a free body; False if the pool is exhausted. (Lumps
+        launched at the door reach this through `insert`; their mass left the dipper
+        at launch.)"""
+        if not self.free_slots:
+            return False
+        slot = self.free_slots.pop(0)
+        m, d, sc = self.model, self.data, self.scene
+        body, geom, qadr, dadr = sc.lump_body[slot], sc.lump_geom[slot], sc.lump_qpos[slot], sc.lump_dof[slot]
+        inertia = 0.4 * mass_kg * radius_m**2
+        m.geom_size[geom, 0] = radius_m
+        m.body_mass[body] = mass_kg
+        m.body_inertia[body] = inertia
+        # What mj_setConst would compute for a lone sphere: it scales the lump's contact softness.
+        m.body_invweight0[body] = (1.0 / mass_kg, 1.0 / inertia)
+        m.dof_invweight0[dadr : dadr + 3] = 1.0 / mass_kg
+        m.dof_invweight0[dadr + 3 : dadr + 6] = 1.0 / inertia
+        m.body_subtreemass[body] = mass_kg
+        m.body_gravcomp[body] = 0.0
+        # The broadphase filters bodies by the OR of their geoms' bits: keep both in step.
+        m.geom_contype[geom] = m.body_contype[body] = MATERIAL_CONTYPE
+        m.geom_conaffinity[geom] = m.body_conaffinity[body] = MATERIAL_CONTYPE | SURFACE_CONTYPE
+        d.qpos[qadr : qadr + 3] = position_m
+        d.qpos[qadr + 3 : qadr + 7] = (1.0, 0.0, 0.0, 0.0)
+        d.qvel[dadr : dadr + 3] = velocity_mps
+        d.qvel[dadr + 3 : dadr + 6] = 0.0
+        self.active[slot] = Lump(slot, mass_kg, radius_m, pass_index, float(d.time))
+        return True
+
+    def positions(self, slots: np.ndarray) -> np.ndarray:
+        """World positions of lumps, from their free-joint coordinates (current even
+        for a lump emitted since the last kinematics pass)."""
+        return self.data.qpos[self.scene.lump_qpos[slots][:, None] + np.arange(3)]
+
+    def active_positions(self) -> tuple[np.ndarray, np.ndarray]:
+        """World positions and radii of the active lumps."""
+        slots = np.fromiter(self.active, dtype=int, count=len(self.active))
+        if slots.size == 0:
+            return np.zeros((0, 3)), np.zeros(0)
+        return self.positions(slots), np.array([self.active[s].radius_m for s in slots])
+
+    # ------------------------------------------------------------ body frame
+    def to_truck_frame(self, points_m: np.ndarray) -> np.ndarray:
+        """World points -> truck frame at the design pose, riding with the dump body."""
+        b = self.scene.body_id
+        rot = self.data.xmat[b].reshape(3, 3)
+        return (np.atleast_2d(points_m) - self.data.xpos[b]) @ rot + self._pivot
+
+    def _inside(self, local: np.ndarray) -> np.ndarray:
+        return (
+            (local[:, 0] > self._inside_x[0]) & (local[:, 0] < self._inside_x[1]) & (np.abs(local[:, 1]) < self._inside_y)
+        )
+
+    # ---------------------------------------------------------------- checks
+    def update(self) -> None:
+        """Classify the active lumps: spill the ones outside the body, absorb the
+        settled ones (one payload update for all of them)."""
+        if not self.active:
+            self._grow_pile(np.zeros((0, 3)), np.zeros(0))
+            return
+        slots = np.fromiter(self.active, dtype=int, count=len(self.active))
+        pos = self.positions(slots)
+        local = self.to_truck_frame(pos)
+        inside = self._inside(local)
+        radii = np.array([self.active[s].radius_m for s in slots])
+        spilled = (~inside & (local[:, 2] < self._rim_z)) | (pos[:, 2] < radii + 0.05)
+        for s in slots[spilled]:
+            lump = self.active.pop(int(s))
+            self.ledger.spilled_kg += lump.mass_kg
+            self.ledger.spilled_count += 1
+            self.ledger.by_pass_spilled_kg[lump.pass_index] = self.ledger.by_pass_spilled_kg.get(lump.pass_index, 0.0) + lump.mass_kg
+            self._park(int(s))
+        keep = ~spilled
+        if not self.absorb:
+            return
+        slots, pos, local = slots[keep], pos[keep], local[keep]
+        if slots.size == 0:
+            self._grow_pile(np.zeros((0, 3)), np.zeros(0))
+            return
+        v_rel = self._velocity_relative_to_body(slots, pos)
+        slow = (np.linalg.norm(v_rel, axis=1) < self.settle_speed_mps) & inside[keep]
+        ready = []
+        for k, s in enumerate(slots):
+            lump = self.active[int(s)]
+            lump.slow_checks = lump.slow_checks + 1 if slow[k] else 0
+            if lump.slow_checks >= self.settle_checks:
+                ready.append(k)
+        if ready:
+            self._absorb(slots[ready], pos[ready], local[ready], v_rel[ready])
+        remaining = np.array([k not in ready for k in range(len(slots))], dtype=bool)
+        self._grow_pile(local[remaining], np.array([self.active[int(s)].radius_m for s in slots[remaining]]))
+
+    def _grow_pile(self, active_local: np.ndarray, active_radii: np.ndarray) -> None:
+        """Let the pile columns rise, below every free body and every flying lump."""
+        fp, fr = self.flying_positions(float(self.data.time))
+        if fr.size:
+            active_local = np.concatenate((active_local, self.to_truck_frame(fp)))
+            active_radii = np.concatenate((active_radii, fr))
+        self.pile.grow(active_local, active_radii)
+
+    def _velocity_relative_to_body(self, slots: np.ndarray, pos: np.ndarray) -> np.ndarray:
+        vel6 = np.zeros(6)
+        mujoco.mj_objectVelocity(self.model, self.data, mujoco.mjtObj.mjOBJ_BODY, self.scene.body_id, vel6, 0)
+        body_point_v = vel6[3:] + np.cross(vel6[:3], pos - self.data.xpos[self.scene.body_id])
+        lump_v = self.data.qvel[self.scene.lump_dof[slots][:, None] + np.arange(3)]
+        return lump_v - body_point_v
+
+    def _absorb(self, slots: np.ndarray, pos: np.ndarray, local: np.ndarray, v_rel: np.ndarray) -> None:
+        parts = [] if self.payload is None else [self.payload]
+        impulses = []
+        for s, p_world, p_local, dv in zip(slots, pos, local, v_rel, strict=True):
+            lump = self.active.pop(int(s))
+            inertia = 0.4 * lump.mass_kg * lump.radius_m**2 * np.eye(3)
+            parts.append(RigidPart(lump.mass_kg, p_local.copy(), inertia))
+            overflow = self.pile.add(float(p_local[0]), float(p_local[1]), lump.radius_m, lump.mass_kg / self.material.bulk_density_kg_per_m3)
+            self.ledger.pile_overflow_m3 += overflow
+            self.ledger.absorbed_kg += lump.mass_kg
+            self.ledger.absorbed_count += 1
+            impulses.append((lump.mass_kg * dv, p_world.copy()))
+            self._park(int(s))
+        self.payload = RigidPart.combine(parts)
+        self.truck.apply_payload(self.model, self.payload, refresh=False)
+        # Hand the lumps' remaining momentum relative to the body to the body.
+        mujoco.mj_forward(self.model, self.data)
+        jacp = np.zeros((3, self.model.nv))
+        total = np.zeros(self.model.nv)
+        for impulse, point in impulses:
+            mujoco.mj_jac(self.model, self.data, jacp, None, point, self.scene.body_id)
+            total += jacp.T @ impulse
+        dv = np.zeros(self.model.nv)
+        mujoco.mj_solveM(self.model, self.data, dv.reshape(1, -1), total.reshape(1, -1))
+        self.data.qvel[:] += dv
+
+    def _park(self, slot: int) -> None:
+        m, d, sc = self.model, self.data, self.scene
+        body, geom, qadr, dadr = sc.lump_body[slot], sc.lump_geom[slot], sc.lump_qpos[slot], sc.lump_dof[slot]
+        m.geom_contype[geom] = m.body_contype[body] = 0
+        m.geom_conaffinity[geom] = m.body_conaffinity[body] = 0
+        m.body_gravcomp[body] = 1.0
+        d.qpos[qadr : qadr + 3] = sc.park_position(slot)
+        d.qpos[qadr + 3 : qadr + 7] = (1.0, 0.0, 0.0, 0.0)
+        d.qvel[dadr : dadr + 6] = 0.0
+        if slot not in self.free_slots:
+            self.free_slots.append(slot)
+
+    # ---------------------------------------------------------------- ledger
+    def masses(self) -> dict[str, float]:
+        """The ledger at this instant (kg)."""
+        ledger = self.ledger
+        airborne = float(sum(f.mass_kg for f in self.flying))
+        loose = 0.0
+        if self.active:
+            pos, _ = self.active_positions()
+            inside = self._inside(self.to_truck_frame(pos))
+            masses = np.array([lump.mass_kg for lump in self.active.values()])
+            loose = float(masses[inside].sum())
+            airborne += float(masses[~inside].sum())
+        body = ledger.absorbed_kg + loose
+        return {
+            "mass_dipper_kg": ledger.dipper_kg,
+            "mass_airborne_kg": airborne,
+            "mass_body_kg": body,
+            "mass_loose_kg": loose,
+            "mass_spilled_kg": ledger.spilled_kg,
+            "mass_total_kg": ledger.dipper_kg + airborne + body + ledger.spilled_kg,
+            "mass_dug_kg": ledger.dug_kg,
+        }

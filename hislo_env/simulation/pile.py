@@ -1,0 +1,106 @@
+"""The settled pile: column heights over the body floor, mirrored into the scene's geoms.
+
+When a lump has come to rest in the body it leaves the simulation as a free body and
+joins the body's rigid payload (`hislo_env.simulation.material`); its bulk volume
+(mass / loose bulk density, so the voids between lumps are counted) is added to the
+columns under its footprint. Later lumps land on those columns, whose contact
+parameters are the pile's (softer, rougher): the pile cushions later passes.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hislo_env.model.scene import LoadingScene
+from hislo_env.model.truck_mjcf import SURFACE_CONTYPE
+
+# Columns thinner than this are switched off, so a lump on the bare floor touches only
+# the floor plate (two coplanar surfaces would double its contact stiffness).
+ACTIVE_HEIGHT_M = 0.05
+
+
+def _disc_stencil() -> np.ndarray:
+    """16 points spread over the unit disc (centre, a ring of 6, a ring of 9)."""
+    rings = [(0.5, 6), (0.9, 9)]
+    pts = [(0.0, 0.0)] + [(r * np.cos(a), r * np.sin(a)) for r, n in rings for a in np.linspace(0, 2 * np.pi, n, endpoint=False)]
+    return np.array(pts)
+
+
+# Points of the footprint disc over which a lump's volume is spread.
+_STENCIL = _disc_stencil()
+
+
+class Pile:
+    """Heights (m above the floor) of the pile columns of one scene."""
+
+    def __init__(self, scene: LoadingScene):
+        self.scene = scene
+        self.grid = scene.pile_grid
+        self.heights_m = np.zeros(self.grid.shape)
+        self.pending_m3 = np.zeros(self.grid.shape)  # volume waiting for room above its column
+        m = scene.model
+        self._geoms = scene.pile_geom.reshape(self.grid.shape)
+        self._half_z = m.geom_size[self._geoms, 2].copy()
+        self._base_z = m.geom_pos[self._geoms, 2] - self._half_z  # floor level in the body frame
+
+    def reset(self) -> None:
+        self.heights_m[:] = 0.0
+        self.pending_m3[:] = 0.0
+        self._write(np.ones(self.grid.shape, dtype=bool))
+
+    def cell_of(self, x_m: np.ndarray, y_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Column indices of truck-frame points, and whether each point is over the floor."""
+        ix = np.searchsorted(self.grid.x_edges_m, x_m) - 1
+        iy = np.searchsorted(self.grid.y_edges_m, y_m) - 1
+        inside = (ix >= 0) & (ix < self.grid.shape[0]) & (iy >= 0) & (iy < self.grid.shape[1])
+        return np.clip(ix, 0, self.grid.shape[0] - 1), np.clip(iy, 0, self.grid.shape[1] - 1), inside
+
+    def add(self, x_m: float, y_m: float, radius_m: float, bulk_volume_m3: float) -> float:
+        """Queue ``bulk_volume_m3`` for the columns under a disc of ``radius_m`` at
+        (x, y) in the truck frame. Returns the volume that found no column (outside the
+        floor). The columns grow in `grow`."""
+        px = x_m + radius_m * _STENCIL[:, 0]
+        py = y_m + radius_m * _STENCIL[:, 1]
+        ix, iy, inside = self.cell_of(px, py)
+        if not np.any(inside):
+            return bulk_volume_m3
+        np.add.at(self.pending_m3, (ix[inside], iy[inside]), bulk_volume_m3 / len(_STENCIL))
+        return bulk_volume_m3 * float(np.mean(~inside))
+
+    def grow(self, lump_local_m: np.ndarray, lump_radius_m: np.ndarray) -> None:
+        """Raise the columns by their queued volume, but never into a lump that is
+        still moving: a column stops just under any active lump above it (the rest of
+        its volume waits for the next call). A column rising through a free body would
+        eject it."""
+        if not np.any(self.pending_m3 > 0):
+            return
+        ceiling = np.full(self.grid.shape, self.grid.max_height_m)
+        for (x, y, z), r in zip(lump_local_m, lump_radius_m, strict=True):
+            ix0, iy0, _ = self.cell_of(np.array([x - r]), np.array([y - r]))
+            ix1, iy1, _ = self.cell_of(np.array([x + r]), np.array([y + r]))
+            sl = (slice(ix0[0], ix1[0] + 1), slice(iy0[0], iy1[0] + 1))
+            ceiling[sl] = np.minimum(ceiling[sl], max(z - r - self.grid.floor_z_m - 0.02, 0.0))
+        target = self.heights_m + self.pending_m3 / self.grid.cell_area_m2
+        new = np.maximum(self.heights_m, np.minimum(target, ceiling))
+        changed = new > self.heights_m
+        if np.any(changed):
+            self.pending_m3 -= (new - self.heights_m) * self.grid.cell_area_m2
+            self.pending_m3[self.pending_m3 < 1e-12] = 0.0
+            self.heights_m = new
+            self._write(changed)
+
+    def height_under(self, x_m: float, y_m: float, half_x_m: float, half_y_m: float) -> float:
+        """Highest column under an axis-aligned rectangle (m above the floor)."""
+        ix0, iy0, _ = self.cell_of(np.array([x_m - half_x_m]), np.array([y_m - half_y_m]))
+        ix1, iy1, _ = self.cell_of(np.array([x_m + half_x_m]), np.array([y_m + half_y_m]))
+        return float(self.heights_m[ix0[0] : ix1[0] + 1, iy0[0] : iy1[0] + 1].max())
+
+    def _write(self, changed: np.ndarray) -> None:
+        m = self.scene.model
+        geoms = self._geoms[changed]
+        h = np.maximum(self.heights_m[changed], 1e-3)
+        m.geom_size[geoms, 2] = h / 2
+        m.geom_pos[geoms, 2] = self._base_z[changed] + h / 2
+        on = self.heights_m[changed] >= ACTIVE_HEIGHT_M
+        m.geom_contype[geoms] = np.where(on, SURFACE_CONTYPE, 0)
+        m.geom_rgba[geoms, 3] = np.where(on, 1.0, 0.0)

@@ -1,0 +1,172 @@
+"""GentleDump-v0: the Gymnasium contract, determinism, mass accounting, reward terms,
+vector envs, pickling, rendering and bad input."""
+
+import hashlib
+import pickle
+import subprocess
+import sys
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from hislo_env.agents import make_policy
+from hislo_env.agents.scripted import Limits
+
+import hislo_env  # noqa: F401  (registers the env)
+from hislo_env.config.loader import ConfigError
+from hislo_env.envs import GentleDumpEnv
+
+ENV_ID = "hislo/GentleDump-v0"
+
+
+def _digest(seed: int, n_steps: int, action_seed: int = 7) -> str:
+    env = gym.make(ENV_ID)
+    rng = np.random.default_rng(action_seed)
+    obs, _ = env.reset(seed=seed)
+    h = hashlib.sha256(obs.tobytes())
+    for _ in range(n_steps):
+        obs, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, size=2).astype(np.float32))
+        h.update(obs.tobytes())
+        h.update(np.float64(reward).tobytes())
+        h.update(np.asarray(info["seat_acc_mps2"]).tobytes())
+        if terminated or truncated:
+            break
+    return h.hexdigest()
+
+
+def test_both_registered_ids_and_config_conventions():
+    env = gym.make(ENV_ID)
+    assert env.spec.max_episode_steps == 1000
+    env2 = gym.make("hislo_env:hislo/GentleDump-v0", n_passes=1)
+    assert env2.unwrapped.cfg.n_passes == 1
+    env3 = GentleDumpEnv({"n_passes": 3, "reward": {"measure": "aw_energy"}}, control_period_s=0.2)
+    assert (env3.cfg.n_passes, env3.cfg.reward.measure, env3.cfg.control_period_s) == (3, "aw_energy", 0.2)
+    assert env3.cfg.reward.time_cost_per_s == env.unwrapped.cfg.reward.time_cost_per_s  # merged, not replaced
+
+
+def test_bad_config_names_field_and_value():
+    with pytest.raises(ConfigError, match=r"n_passes = 0"):
+        GentleDumpEnv(n_passes=0)
+    with pytest.raises(ConfigError, match=r"reward.measure = 'energy'"):
+        GentleDumpEnv({"reward": {"measure": "energy"}})
+    with pytest.raises(ConfigError, match=r"pass_count: unknown field"):
+        GentleDumpEnv(pass_count=2)
+    with pytest.raises(ValueError, match="render_mode"):
+        GentleDumpEnv(render_mode="video")
+
+
+def test_checkers_pass_without_warnings():
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    env = GentleDumpEnv()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, skip_render_check=True)
+        sb3_check_env(env, warn=True)
+
+
+def test_bad_actions_raise():
+    env = GentleDumpEnv()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(3))
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([np.nan, 0.0]))
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([0.0, np.inf]))
+
+
+def test_same_seed_same_episode_in_process_and_across_processes():
+    a = _digest(seed=11, n_steps=60)
+    assert a == _digest(seed=11, n_steps=60)
+    assert a != _digest(seed=12, n_steps=60)
+    code = "from tests.test_env import _digest; print(_digest(11, 60))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == a
+
+
+def test_mass_accounting_and_reward_terms_every_step():
+    env = gym.make(ENV_ID)
+    rng = np.random.default_rng(3)
+    obs, info = env.reset(seed=5)
+    dug_seen = []
+    for _ in range(400):
+        obs, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, size=2).astype(np.float32))
+        parts = info["mass_dipper_kg"] + info["mass_airborne_kg"] + info["mass_body_kg"] + info["mass_spilled_kg"]
+        assert abs(parts - info["mass_dug_kg"]) <= 1e-9 * info["mass_dug_kg"]
+        assert info["mass_total_kg"] == pytest.approx(info["mass_dug_kg"], rel=1e-9)
+        assert min(info["mass_dipper_kg"], info["mass_airborne_kg"], info["mass_body_kg"], info["mass_spilled_kg"]) >= -1e-6
+        assert reward == info["reward_exposure"] + info["reward_time"] + info["reward_spill"]
+        assert info["reward_exposure"] <= 0 and info["reward_time"] <= 0 and info["reward_spill"] <= 0
+        assert obs in env.observation_space
+        dug_seen.append(info["mass_dug_kg"])
+        if terminated or truncated:
+            break
+    assert terminated, "random actions should finish two passes within 400 steps"
+    assert dug_seen[-1] == pytest.approx(2 * 100000.0)
+
+
+def test_episode_structure_with_the_impulse_policy():
+    env = gym.make(ENV_ID)
+    policy = make_policy("impulse")
+    limits = Limits.of(env)
+    obs, info = env.reset(seed=1)
+    returns, steps, long_steps = 0.0, 0, []
+    while True:
+        obs, reward, terminated, truncated, info = env.step(policy.act(obs, limits))
+        returns += reward
+        steps += 1
+        if info["step_duration_s"] > 1.0:
+            long_steps.append((info["pass_index"], info["step_duration_s"]))
+        if terminated or truncated:
+            break
+    assert terminated and not truncated
+    # One automatic swing (pass 1 -> 2) and the final settling: the agent is not asked to act then.
+    assert len(long_steps) == 2 and long_steps[0][0] == 1
+    assert info["cycle_time_s"] == pytest.approx(info["over_truck_s"] + 35.0, abs=0.2)
+    assert info["seat_vdv"][3] > 0 and info["bed_force_peak_n"] >= 0
+    assert info["mass_body_kg"] + info["mass_spilled_kg"] == pytest.approx(2e5, rel=1e-9)
+    assert returns == pytest.approx(-(info["seat_vdv"][3]) - 0.05 * info["over_truck_s"] - 0.5 * info["mass_spilled_kg"] / 1000, rel=1e-6)
+
+
+def test_pickle_and_vector_envs():
+    from gymnasium.vector import AsyncVectorEnv
+    from stable_baselines3.common.vec_env import SubprocVecEnv
+
+    env = GentleDumpEnv(n_passes=1)
+    clone = pickle.loads(pickle.dumps(env))
+    o1, _ = env.reset(seed=3)
+    o2, _ = clone.reset(seed=3)
+    assert np.array_equal(o1, o2)
+    assert np.array_equal(env.step(np.ones(2))[0], clone.step(np.ones(2))[0])
+
+    def make():
+        # The module-prefixed id imports hislo_env in fresh worker processes too.
+        return gym.make("hislo_env:hislo/GentleDump-v0", n_passes=1)
+
+    venv = AsyncVectorEnv([make, make])
+    obs, _ = venv.reset(seed=[1, 2])
+    for _ in range(3):
+        obs, *_ = venv.step(np.ones((2, 2), dtype=np.float32))
+    assert obs.shape == (2, 16)
+    venv.close()
+    sb3 = SubprocVecEnv([make, make])
+    sb3.seed(4)
+    obs = sb3.reset()
+    for _ in range(3):
+        obs, rewards, dones, infos = sb3.step(np.ones((2, 2), dtype=np.float32))
+    assert obs.shape == (2, 16) and len(infos) == 2
+    sb3.close()
+
+
+def test_rgb_array_render_shows_the_scene():
+    env = gym.make(ENV_ID, render_mode="rgb_array")
+    env.reset(seed=0)
+    for _ in range(8):
+        env.step(np.ones(2, dtype=np.float32))
+    frame = env.render()
+    assert frame.shape == (480, 640, 3) and frame.dtype == np.uint8
+    assert frame.std() > 10  # not a blank image
+    env.close()
