@@ -6,6 +6,7 @@ median_diameter_m: 0.9
 geometric_std: 1.4
 min_diameter_m: 0.5
 max_diameter_m: 1.5
+angle_of_repose_deg: 37.0
 on_steel:
   timeconst_s: 0.008
   damping_ratio: 1.0
@@ -32,6 +33,7 @@ sources:
   geometric_std: "estimate: most of the mass between 0.5 and 1.5 m"
   min_diameter_m: "hislo-facts.md section 4; finer material rides with the smallest lumps (docs/environment.md)"
   max_diameter_m: "hislo-facts.md section 4"
+  angle_of_repose_deg: "estimate: loose angular broken rock and frozen lumps stand at about 35-40 degrees; the pile columns slump to it"
   on_steel: "modelling choice (docs/environment.md, contacts): an 8 ms critically damped contact, a frozen lump crushing on a steel liner; the ~20 Hz it implies sits inside the ISO 2631 band on purpose; friction of sand on steel about 0.5; rolling and torsional resistance of 0.1 m (about a quarter of a lump radius) stand in for angular shapes: with spheres that roll freely a fifth of a slowly dumped load rolls out of the open tail (docs/environment.md)"
   on_material: "modelling choice (docs/environment.md, contacts): lump on lump, softer (15 ms) and rougher (0.7), same rolling resistance"
   on_pile: "modelling choice (docs/environment.md, contacts): lump on settled material, the granular bed that cushions later passes (30 ms, critically damped, 0.8, rolling resistance 0.2 m)"

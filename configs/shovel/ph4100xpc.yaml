@@ -3,8 +3,8 @@ name: P&H 4100XPC class rope shovel
 pass_mass_kg: 100000.0
 max_release_rate_kg_per_s: 50000.0
 door_opening_time_s: 0.5
-door_length_m: 3.6
-door_width_m: 4.2
+door_length_m: 4.0
+door_width_m: 4.4
 hoist_speed_mps: 1.0
 max_door_height_above_ground_m: 9.0
 min_height_above_floor_m: 1.0
@@ -14,10 +14,10 @@ spot_noise_m: 0.3
 sources:
   name: "project label"
   pass_mass_kg: "Diss. section 6.2 (Kumar's 100 t pass) and section 1.1 (100-ton passes); hislo-facts.md section 3 (100-110 t)"
-  max_release_rate_kg_per_s: "the dissertation dumps a pass in 3 s (section 3.1); a full door empties 100 t in 2 s here, 'about 3 s or faster'"
+  max_release_rate_kg_per_s: "the dissertation dumps a pass in 3 s (section 3.1); the door passes up to 50 t/s, and with lumps clearing the opening a full pass takes about 3.5 s of flow (docs/environment.md)"
   door_opening_time_s: "estimate: the bottom door drops open by gravity, damped by snubbers (hislo-facts.md section 3)"
-  door_length_m: "estimate: bottom door of a 45-60 m^3 dipper"
-  door_width_m: "estimate: bottom door of a 45-60 m^3 dipper"
+  door_length_m: "estimate: bottom door nearly as long as a 45-60 m^3 dipper (a 4100XPC dipper is about 4.3-4.9 m wide)"
+  door_width_m: "estimate: bottom door nearly as wide as the dipper"
   hoist_speed_mps: "estimate: rope-shovel hoist speed near a full dipper"
   max_door_height_above_ground_m: "estimate: maximum dumping height of a 4100XPC is about 9 m (hislo-facts.md section 3: up to ~12 m by variant)"
   min_height_above_floor_m: "modelling choice: the dipper never comes closer than 1 m to the body floor"

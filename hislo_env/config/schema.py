@@ -308,6 +308,7 @@ class MaterialConfig(_Strict):
     geometric_std: Annotated[float, Field(ge=1.0, le=5.0)]
     min_diameter_m: Positive
     max_diameter_m: Positive
+    angle_of_repose_deg: Annotated[float, Field(gt=10.0, lt=60.0)]
     on_steel: ContactModel
     on_material: ContactModel
     on_pile: ContactModel

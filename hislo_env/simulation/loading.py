@@ -38,10 +38,15 @@ INSERT_HEIGHT_M = 1.0
 # ... counting loose lumps within this distance of its path as if they were this much
 # higher: how far a loose lump moves in one control period (when it is checked again).
 BOUNCE_ALLOWANCE_M = 1.0
-# Loose lumps faster than this are falling themselves and cannot be hit from above.
-FREE_FALL_SPEED_MPS = 3.0
+# Loose lumps whose bottom is within this of the pile columns under them lie on the heap.
+HEAP_LAYER_M = 2.0
+# A loose lump whose acceleration is within this of gravity is in free fall itself:
+# falling with the stream, it cannot be hit from above.
+FREE_FALL_TOLERANCE_MPS2 = 0.5
 # A lump that found the door opening full tries again this many physics steps later.
-DOOR_RETRY_STEPS = 5
+DOOR_RETRY_STEPS = 2
+# Random places tried in the door opening before the lump waits.
+DOOR_CANDIDATES = 12
 # Below these the truck counts as at rest (joint speeds in m/s or rad/s).
 QUIET_SPEED = 1e-4
 QUIET_ACCELERATION_MPS2 = 1e-3
@@ -141,7 +146,7 @@ class LoadingSim:
         local = self.material.to_truck_frame(np.array([*self.dipper.spot_m, self.floor_z_m]))[0]
         pile = self.pile.height_under(local[0], local[1], half[0], half[1])
         loose = 0.0
-        pos, radii = self.material.active_positions()
+        pos, radii = self._heap_lumps()
         if radii.size:
             under = np.all(np.abs(pos[:, :2] - self.dipper.spot_m) < half + radii[:, None], axis=1)
             if np.any(under):
@@ -322,7 +327,7 @@ class LoadingSim:
         plan = self._plan
         pos, radii = self._occupied(t)
         z = self.floor_z_m + plan.height_m[i] - radius - LUMP_GAP_M
-        for _ in range(6):
+        for _ in range(DOOR_CANDIDATES):
             xy = self.dipper.candidate_position(self.rng, radius)
             centre = np.array([xy[0], xy[1], z])
             if radii.size == 0 or np.all(np.linalg.norm(pos - centre, axis=1) > radii + radius + LUMP_GAP_M):
@@ -331,37 +336,51 @@ class LoadingSim:
             return False
         rate = float(plan.rate_kg_per_s[i])
         velocity = np.array([0.0, 0.0, plan.hoist_speed_mps[i] - self.dipper.exit_speed_mps(rate)])
-        self.material.launch(FlyingLump(mass, radius, self.pass_index, t, centre, velocity, t + self._fall_time(centre, velocity, radius)))
+        fall = float(self._fall_times(centre[None], velocity[None], np.array([radius]))[0])
+        self.material.launch(FlyingLump(mass, radius, self.pass_index, t, centre, velocity, t + fall))
         self._emitted += mass
         self.dipper.pending = None
         return True
 
-    def _surface_under_z(self, p: np.ndarray, radius: float) -> float:
-        """Height (world z) of the highest material under a falling lump at ``p``: the
-        pile columns under it and every loose lump near its path that is not itself
-        falling freely (a lump in free fall cannot be hit from above)."""
-        local = self.material.to_truck_frame(p)[0]
-        top = self.floor_z_m + self.pile.height_under(local[0], local[1], radius, radius)
+    def _heap_lumps(self) -> tuple[np.ndarray, np.ndarray]:
+        """World positions and radii of the loose lumps that lie on the heap: not in free
+        fall (a lump in free fall accelerates at exactly g; one inserted since the last
+        physics step has no acceleration of its own yet and is falling), and with its
+        bottom within HEAP_LAYER_M of the pile columns under it (lumps knocking into
+        each other up in the stream are not part of the heap)."""
         pa, ra = self.material.active_positions()
-        if ra.size:
-            slots = np.fromiter(self.material.active, dtype=int)
-            speed = np.linalg.norm(self.data.qvel[self.scene.lump_dof[slots][:, None] + np.arange(3)], axis=1)
-            near = (speed < FREE_FALL_SPEED_MPS) & (pa[:, 2] < p[2]) & (
-                np.linalg.norm(pa[:, :2] - p[:2], axis=1) < ra + radius + BOUNCE_ALLOWANCE_M
-            )
-            if np.any(near):
-                top = max(top, float(np.max(pa[near, 2] + ra[near])) + BOUNCE_ALLOWANCE_M)
-        return top
+        if ra.size == 0:
+            return pa, ra
+        slots = np.fromiter(self.material.active, dtype=int)
+        acc = self.data.qacc[self.scene.lump_dof[slots][:, None] + np.arange(3)] - self.model.opt.gravity
+        fresh = np.array([self.material.active[int(k)].emitted_s for k in slots]) >= float(self.data.time) - 0.5 * self.dt
+        la = self.material.to_truck_frame(pa)
+        ground = np.array([self.pile.height_under(x, y, 0.0, 0.0) for x, y in zip(la[:, 0].tolist(), la[:, 1].tolist(), strict=True)])
+        on_heap = la[:, 2] - ra - (self.truck.setup.truck.geometry.body_floor_z_m + ground) < HEAP_LAYER_M
+        keep = (np.linalg.norm(acc, axis=1) > FREE_FALL_TOLERANCE_MPS2) & ~fresh & on_heap
+        return pa[keep], ra[keep]
 
-    def _fall_time(self, p0: np.ndarray, v0: np.ndarray, radius: float) -> float:
-        """Time until a free-falling lump is INSERT_HEIGHT_M above the material under
-        it (0 if it already is that low)."""
-        drop = p0[2] - (self._surface_under_z(p0, radius) + radius + INSERT_HEIGHT_M)
-        if drop <= 0.0:
-            return 0.0
+    def _surfaces_under_z(self, points: np.ndarray, radii: np.ndarray) -> np.ndarray:
+        """Height (world z) of the highest material under falling lumps at ``points``:
+        the pile columns under each and the heap's loose lumps near its path."""
+        local = self.material.to_truck_frame(points)
+        tops = np.array([self.pile.height_under(x, y, r, r) for (x, y, _), r in zip(local.tolist(), radii.tolist(), strict=True)])
+        tops = self.floor_z_m + tops
+        pa, ra = self._heap_lumps()
+        if ra.size:
+            horizontal = np.linalg.norm(points[:, None, :2] - pa[None, :, :2], axis=2)
+            near = (pa[None, :, 2] < points[:, None, 2]) & (horizontal < ra[None, :] + radii[:, None] + BOUNCE_ALLOWANCE_M)
+            lump_top = np.where(near, pa[None, :, 2] + ra[None, :] + BOUNCE_ALLOWANCE_M, -np.inf).max(axis=1)
+            tops = np.maximum(tops, lump_top)
+        return tops
+
+    def _fall_times(self, p0: np.ndarray, v0: np.ndarray, radii: np.ndarray) -> np.ndarray:
+        """Time until each free-falling lump is INSERT_HEIGHT_M above the material
+        under it (0 if it already is that low)."""
+        drop = p0[:, 2] - (self._surfaces_under_z(p0, radii) + radii + INSERT_HEIGHT_M)
         g = float(-self.model.opt.gravity[2])
-        vz = -v0[2]  # downward speed
-        return float((-vz + np.sqrt(vz * vz + 2.0 * g * drop)) / g)
+        vz = -v0[:, 2]  # downward speed
+        return np.where(drop > 0.0, (-vz + np.sqrt(vz * vz + 2.0 * g * np.maximum(drop, 0.0))) / g, 0.0)
 
     def _insert(self, fl: FlyingLump, t: float) -> bool:
         """Hand a flying lump to the physics; False if no pool body is free."""
@@ -372,6 +391,9 @@ class LoadingSim:
         (checked every control period; the insertion height leaves room for how far a
         bouncing lump rises in one)."""
         g = float(-self.model.opt.gravity[2])
-        for fl in self.material.flying:
-            p, v = fl.state(t, g)
-            fl.insert_s = min(fl.insert_s, t + self._fall_time(p, v, fl.radius_m))
+        states = [fl.state(t, g) for fl in self.material.flying]
+        p = np.array([s[0] for s in states])
+        v = np.array([s[1] for s in states])
+        fall = self._fall_times(p, v, np.array([fl.radius_m for fl in self.material.flying]))
+        for fl, dt_fall in zip(self.material.flying, fall.tolist(), strict=True):
+            fl.insert_s = min(fl.insert_s, t + dt_fall)

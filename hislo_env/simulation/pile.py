@@ -35,10 +35,14 @@ class Pile:
 
     def __init__(self, scene: LoadingScene):
         self.scene = scene
+        self.max_slope = float(np.tan(np.radians(scene.material.angle_of_repose_deg)))
         self.grid = scene.pile_grid
         self.heights_m = np.zeros(self.grid.shape)
         self.pending_m3 = np.zeros(self.grid.shape)  # volume waiting for room above its column
         m = scene.model
+        self._x0, self._y0 = float(self.grid.x_edges_m[0]), float(self.grid.y_edges_m[0])
+        self._dx = float(self.grid.x_edges_m[1] - self.grid.x_edges_m[0])
+        self._dy = float(self.grid.y_edges_m[1] - self.grid.y_edges_m[0])
         self._geoms = scene.pile_geom.reshape(self.grid.shape)
         self._half_z = m.geom_size[self._geoms, 2].copy()
         self._base_z = m.geom_pos[self._geoms, 2] - self._half_z  # floor level in the body frame
@@ -50,10 +54,20 @@ class Pile:
 
     def cell_of(self, x_m: np.ndarray, y_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Column indices of truck-frame points, and whether each point is over the floor."""
-        ix = np.searchsorted(self.grid.x_edges_m, x_m) - 1
-        iy = np.searchsorted(self.grid.y_edges_m, y_m) - 1
-        inside = (ix >= 0) & (ix < self.grid.shape[0]) & (iy >= 0) & (iy < self.grid.shape[1])
-        return np.clip(ix, 0, self.grid.shape[0] - 1), np.clip(iy, 0, self.grid.shape[1] - 1), inside
+        ix = np.floor((np.asarray(x_m) - self._x0) / self._dx).astype(int)
+        iy = np.floor((np.asarray(y_m) - self._y0) / self._dy).astype(int)
+        nx, ny = self.grid.shape
+        inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
+        return np.minimum(np.maximum(ix, 0), nx - 1), np.minimum(np.maximum(iy, 0), ny - 1), inside
+
+    def _cell_range(self, x_m: float, y_m: float, half_x_m: float, half_y_m: float) -> tuple[slice, slice]:
+        """Columns under an axis-aligned rectangle (clamped to the floor)."""
+        nx, ny = self.grid.shape
+        i0 = min(max(int((x_m - half_x_m - self._x0) // self._dx), 0), nx - 1)
+        i1 = min(max(int((x_m + half_x_m - self._x0) // self._dx), 0), nx - 1)
+        j0 = min(max(int((y_m - half_y_m - self._y0) // self._dy), 0), ny - 1)
+        j1 = min(max(int((y_m + half_y_m - self._y0) // self._dy), 0), ny - 1)
+        return slice(i0, i1 + 1), slice(j0, j1 + 1)
 
     def add(self, x_m: float, y_m: float, radius_m: float, bulk_volume_m3: float) -> float:
         """Queue ``bulk_volume_m3`` for the columns under a disc of ``radius_m`` at
@@ -68,32 +82,56 @@ class Pile:
         return bulk_volume_m3 * float(np.mean(~inside))
 
     def grow(self, lump_local_m: np.ndarray, lump_radius_m: np.ndarray) -> None:
-        """Raise the columns by their queued volume, but never into a lump that is
-        still moving: a column stops just under any active lump above it (the rest of
-        its volume waits for the next call). A column rising through a free body would
-        eject it."""
+        """Raise the columns by their queued volume, slumped to the angle of repose, but
+        never into a lump that is still moving: a column stops just under any active lump
+        above it (the rest of its volume waits for the next call). A column rising
+        through a free body would eject it."""
         if not np.any(self.pending_m3 > 0):
             return
         ceiling = np.full(self.grid.shape, self.grid.max_height_m)
-        for (x, y, z), r in zip(lump_local_m, lump_radius_m, strict=True):
-            ix0, iy0, _ = self.cell_of(np.array([x - r]), np.array([y - r]))
-            ix1, iy1, _ = self.cell_of(np.array([x + r]), np.array([y + r]))
-            sl = (slice(ix0[0], ix1[0] + 1), slice(iy0[0], iy1[0] + 1))
+        for (x, y, z), r in zip(lump_local_m.tolist(), lump_radius_m.tolist(), strict=True):
+            sl = self._cell_range(x, y, r, r)
             ceiling[sl] = np.minimum(ceiling[sl], max(z - r - self.grid.floor_z_m - 0.02, 0.0))
-        target = self.heights_m + self.pending_m3 / self.grid.cell_area_m2
-        new = np.maximum(self.heights_m, np.minimum(target, ceiling))
-        changed = new > self.heights_m
+        area = self.grid.cell_area_m2
+        target = self._slumped(self.heights_m + self.pending_m3 / area)
+        # Columns may sink freely (the heap spreads) but rise only up to the ceiling;
+        # what the ceiling holds back stays queued in its cell.
+        new = np.where(target < self.heights_m, target, np.minimum(target, np.maximum(ceiling, self.heights_m)))
+        changed = new != self.heights_m
+        self.pending_m3 = np.maximum(target - new, 0.0) * area
         if np.any(changed):
-            self.pending_m3 -= (new - self.heights_m) * self.grid.cell_area_m2
-            self.pending_m3[self.pending_m3 < 1e-12] = 0.0
             self.heights_m = new
             self._write(changed)
 
+    def _slumped(self, h: np.ndarray, iterations: int = 200) -> np.ndarray:
+        """Let a heap steeper than the angle of repose slide down: wherever two
+        neighbouring columns differ by more than the slope allows, material moves from
+        the higher to the lower until it does not (volume conserved; the walls of the
+        body hold the heap at the edges)."""
+        h = h.copy()
+        limit_x = self.max_slope * self._dx
+        limit_y = self.max_slope * self._dy
+        for _ in range(iterations):
+            moved = False
+            for axis, limit in ((0, limit_x), (1, limit_y)):
+                diff = np.diff(h, axis=axis)
+                excess = np.abs(diff) - limit
+                if np.any(excess > 1e-9):
+                    moved = True
+                    # Move a quarter of the excess each pass: stable with up to four neighbours.
+                    flow = 0.25 * np.sign(diff) * np.maximum(excess, 0.0)
+                    lo = [slice(None)] * 2
+                    hi = [slice(None)] * 2
+                    lo[axis], hi[axis] = slice(None, -1), slice(1, None)
+                    h[tuple(lo)] += flow
+                    h[tuple(hi)] -= flow
+            if not moved:
+                break
+        return h
+
     def height_under(self, x_m: float, y_m: float, half_x_m: float, half_y_m: float) -> float:
         """Highest column under an axis-aligned rectangle (m above the floor)."""
-        ix0, iy0, _ = self.cell_of(np.array([x_m - half_x_m]), np.array([y_m - half_y_m]))
-        ix1, iy1, _ = self.cell_of(np.array([x_m + half_x_m]), np.array([y_m + half_y_m]))
-        return float(self.heights_m[ix0[0] : ix1[0] + 1, iy0[0] : iy1[0] + 1].max())
+        return float(self.heights_m[self._cell_range(x_m, y_m, half_x_m, half_y_m)].max())
 
     def _write(self, changed: np.ndarray) -> None:
         m = self.scene.model

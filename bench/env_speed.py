@@ -1,0 +1,124 @@
+"""GentleDump speed: real-time factor, env steps per second, env overhead, profile.
+
+Two default two-pass episodes on one core: full rate from the top (``impulse``) and
+slow, low dumping (``constant`` at 20 % of the maximum rate, 1.5 m above the floor).
+Reported per episode:
+
+- simulated time, wall time, real-time factor (simulated / wall), and the same for the
+  physics that was actually stepped (a truck at rest is fast-forwarded: see
+  docs/environment.md);
+- env steps per second;
+- overhead of ``env.step`` over the bare ``mj_step`` calls it makes, on the same model
+  and states: (wall of env.step - wall inside mj_step) / wall inside mj_step;
+- where the time goes: MuJoCo's own stage timers and the top Python functions.
+
+    python bench/env_speed.py [--seed 1] [--json out.json] [--profile]
+"""
+
+from __future__ import annotations
+
+import argparse
+import cProfile
+import io
+import json
+import os
+import pstats
+import time
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import gymnasium as gym  # noqa: E402
+import mujoco  # noqa: E402
+from hislo_env.agents import make_policy  # noqa: E402
+
+import hislo_env  # noqa: E402, F401
+from hislo_env.evaluation.episode import run_episode  # noqa: E402
+from hislo_env.simulation import loading  # noqa: E402
+
+POLICIES = {"impulse (full rate, top)": ("impulse", {}), "slow low (20 %, 1.5 m)": ("constant", {"rate_fraction": 0.2, "height_m": 1.5})}
+
+
+class _TimedMujoco:
+    """Stand-in for the `mujoco` module inside `loading` that times `mj_step`."""
+
+    def __init__(self):
+        self.seconds = 0.0
+        self.calls = 0
+
+    def __getattr__(self, name):
+        return getattr(mujoco, name)
+
+    def mj_step(self, m, d):
+        t = time.perf_counter()
+        mujoco.mj_step(m, d)
+        self.seconds += time.perf_counter() - t
+        self.calls += 1
+
+
+def measure(label: str, name: str, params: dict, seed: int, profile: bool) -> dict:
+    env = gym.make(hislo_env.ENV_ID)
+    policy = make_policy(name, **params)
+    env.reset(seed=seed)
+    timed = _TimedMujoco()
+    loading.mujoco = timed
+    prof = cProfile.Profile() if profile else None
+    try:
+        if prof:
+            prof.enable()
+        ep = run_episode(env, policy, seed)
+        if prof:
+            prof.disable()
+    finally:
+        loading.mujoco = mujoco
+    sim = env.unwrapped.sim
+    sim_s = ep.final_info["time_s"]
+    stepped_s = sim_s - ep.final_info["fast_forward_s"]
+    timers = {}
+    for e in mujoco.mjtTimer.__members__.values():
+        if int(e) >= len(sim.data.timer):
+            continue
+        t = sim.data.timer[int(e)]
+        if t.number:
+            timers[e.name.replace("mjTIMER_", "").lower()] = 1e6 * t.duration / max(timed.calls, 1)
+    out = {
+        "case": label, "policy": name, "params": params, "seed": seed,
+        "simulated_s": sim_s, "stepped_s": stepped_s, "fast_forward_s": ep.final_info["fast_forward_s"],
+        "wall_s": ep.wall_s, "real_time_factor": sim_s / ep.wall_s, "stepped_real_time_factor": stepped_s / ep.wall_s,
+        "env_steps": ep.steps, "env_steps_per_s": ep.steps / ep.wall_s,
+        "physics_steps": timed.calls, "mj_step_wall_s": timed.seconds,
+        "env_overhead": (ep.wall_s - timed.seconds) / timed.seconds,
+        "mj_step_us": 1e6 * timed.seconds / max(timed.calls, 1),
+        "mujoco_stage_us_per_step": timers,
+        "seat_vdv_total": float(ep.final_info["seat_vdv"][3]), "spilled_t": ep.final_info["mass_spilled_kg"] / 1e3,
+    }  # fmt: skip
+    if prof:
+        s = io.StringIO()
+        pstats.Stats(prof, stream=s).sort_stats("tottime").print_stats(12)
+        out["python_profile"] = s.getvalue()
+    env.close()
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--json", help="write the results to this file")
+    ap.add_argument("--profile", action="store_true", help="also print the top Python functions")
+    args = ap.parse_args()
+    rows = [measure(label, name, params, args.seed, args.profile) for label, (name, params) in POLICIES.items()]
+    print(f"{'case':26s} {'sim s':>6s} {'wall s':>7s} {'RTF':>6s} {'RTF stepped':>11s} {'steps/s':>8s} {'mj_step us':>10s} {'overhead':>9s}")
+    for r in rows:
+        print(f"{r['case']:26s} {r['simulated_s']:6.1f} {r['wall_s']:7.2f} {r['real_time_factor']:6.1f} {r['stepped_real_time_factor']:11.1f} "
+              f"{r['env_steps_per_s']:8.1f} {r['mj_step_us']:10.1f} {100 * r['env_overhead']:8.1f}%")  # fmt: skip
+    for r in rows:
+        stages = ", ".join(f"{k} {v:.1f}" for k, v in r["mujoco_stage_us_per_step"].items() if k in ("step", "forward", "position", "constraint", "pos_collision", "col_broad", "col_narrow", "pos_kinematics"))
+        print(f"\n{r['case']}: MuJoCo stages, us per physics step: {stages}")
+        if "python_profile" in r:
+            print(r["python_profile"])
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump(rows, fh, indent=2)
+
+
+if __name__ == "__main__":
+    main()

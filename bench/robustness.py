@@ -1,0 +1,83 @@
+"""Robustness run: many episodes with random actions and random seeds.
+
+For every episode and step it checks: no exception, no MuJoCo warning (instability,
+contact buffer, ...), no NaN or infinity in observation, reward and the numeric info,
+the observation inside its space, and the mass ledger (dipper + airborne + body +
+spilled = dug, to 1e-9 relative). Prints the counts.
+
+    python bench/robustness.py [--episodes 300] [--workers 2] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import os
+import time
+import traceback
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+
+def check_episode(seed: int, max_steps: int = 1000, n_passes: int | None = None) -> dict:
+    """One random-action episode; returns the counts of every kind of problem."""
+    from hislo_env.envs import GentleDumpEnv
+
+    out = {"seed": seed, "steps": 0, "exception": None, "mujoco_warnings": 0, "non_finite": 0, "outside_space": 0, "mass_errors": 0, "terminated": False}
+    try:
+        env = GentleDumpEnv(**({} if n_passes is None else {"n_passes": n_passes}))
+        rng = np.random.default_rng(seed + 10_000)
+        obs, info = env.reset(seed=seed)
+        for _ in range(max_steps):
+            obs, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, size=2).astype(np.float32))
+            out["steps"] += 1
+            numeric = [v for v in info.values() if isinstance(v, (int, float, np.ndarray))]
+            if not (np.all(np.isfinite(obs)) and np.isfinite(reward) and all(np.all(np.isfinite(np.asarray(v, dtype=float))) for v in numeric)):
+                out["non_finite"] += 1
+            if obs not in env.observation_space:
+                out["outside_space"] += 1
+            parts = info["mass_dipper_kg"] + info["mass_airborne_kg"] + info["mass_body_kg"] + info["mass_spilled_kg"]
+            if abs(parts - info["mass_dug_kg"]) > 1e-9 * info["mass_dug_kg"]:
+                out["mass_errors"] += 1
+            if terminated or truncated:
+                out["terminated"] = bool(terminated)
+                break
+        out["mujoco_warnings"] = int(sum(w.number for w in env.unwrapped.sim.data.warning))
+    except Exception:  # noqa: BLE001 - the run counts and reports every failure
+        out["exception"] = traceback.format_exc(limit=3)
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--episodes", type=int, default=300)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--first-seed", type=int, default=0)
+    ap.add_argument("--json", help="write per-episode results to this file")
+    args = ap.parse_args()
+    seeds = list(range(args.first_seed, args.first_seed + args.episodes))
+    t0 = time.time()
+    with mp.get_context("spawn").Pool(args.workers) as pool:
+        rows = []
+        for i, row in enumerate(pool.imap_unordered(check_episode, seeds), 1):
+            rows.append(row)
+            if i % 25 == 0 or i == len(seeds):
+                print(f"{i}/{len(seeds)} episodes, {time.time() - t0:.0f} s", flush=True)
+    totals = {k: sum(r[k] for r in rows) for k in ("steps", "mujoco_warnings", "non_finite", "outside_space", "mass_errors")}
+    totals["episodes"] = len(rows)
+    totals["exceptions"] = sum(r["exception"] is not None for r in rows)
+    totals["terminated"] = sum(r["terminated"] for r in rows)
+    print(json.dumps(totals, indent=2))
+    for r in rows:
+        if r["exception"]:
+            print(f"seed {r['seed']}:\n{r['exception']}")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"totals": totals, "episodes": rows}, fh, indent=2)
+
+
+if __name__ == "__main__":
+    main()

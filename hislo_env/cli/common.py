@@ -1,0 +1,37 @@
+"""Shared command-line pieces: choosing a policy and its parameters."""
+
+from __future__ import annotations
+
+import argparse
+
+from hislo_env.agents import POLICIES, make_policy
+
+
+def add_policy_arguments(ap: argparse.ArgumentParser, default: str = "impulse") -> None:
+    ap.add_argument("--policy", default=default, help=f"scripted policy ({', '.join(sorted(POLICIES))}) or a trained model .zip")
+    ap.add_argument("--param", action="append", default=[], metavar="K=V", help="policy parameter, repeatable (e.g. rate_fraction=0.3)")
+
+
+def parse_params(pairs: list[str]) -> dict[str, float]:
+    out = {}
+    for pair in pairs:
+        key, sep, value = pair.partition("=")
+        if not sep or not key:
+            raise ValueError(f"--param expects K=V, got {pair!r}")
+        try:
+            out[key] = float(value)
+        except ValueError:
+            raise ValueError(f"--param {key}: {value!r} is not a number") from None
+    return out
+
+
+def actor_from_args(args: argparse.Namespace):
+    """The policy named on the command line (scripted, or a trained model)."""
+    params = parse_params(args.param)
+    if args.policy.endswith(".zip"):
+        from hislo_env.agents.learned import LearnedPolicy
+
+        if params:
+            raise ValueError("--param does not apply to a trained model")
+        return LearnedPolicy.load(args.policy)
+    return make_policy(args.policy, **params)

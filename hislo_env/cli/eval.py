@@ -1,0 +1,248 @@
+"""`hislo-eval`: evaluate a dumping policy on GentleDump, side by side with the dissertation.
+
+Runs episodes of a scripted policy (or a trained model, ``--policy model.zip``) on the
+default configuration (or ``--config`` overrides) and prints, per pass, the seat,
+lumbar and cervical r.m.s. accelerations (x, y, z, unweighted, over Kumar's 5.6 s
+window from the pass's first impact) next to the dissertation's ADAMS results
+(Table 6.8) and Kumar's field data (Table 6.6) with percent differences; the ISO 2631-1
+seat values (a_w, VDV, MTVV, crest factor, comfort); cab, chassis and body r.m.s.; the
+peak impact force; and for the cycle: A(8) if it were repeated over a shift, cycle time,
+time over the truck and spillage. ``--json`` writes everything, ``--plot`` the seat
+acceleration and its running r.m.s. against the ISO comfort bands, and the impact force
+(the dissertation's Figures 7.1/7.2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+from hislo_env.cli.common import actor_from_args, add_policy_arguments
+from hislo_env.model import dissertation as diss
+
+SITES = ("seat", "lumbar", "cervical")
+Z_SITES = ("cab_floor", "chassis", "body")
+SCHEMA_VERSION = 1
+
+
+def load_overrides(path: str | None) -> dict:
+    if path is None:
+        return {}
+    data = yaml.safe_load(Path(path).read_text())
+    if not isinstance(data, dict):
+        raise ValueError(f"--config {path}: expected a mapping of GentleDump settings, got {type(data).__name__}")
+    data.pop("sources", None)
+    return data
+
+
+def evaluate(actor, policy_label: str, params: dict, overrides: dict, episodes: int, seed: int, shift_hours: float, progress: bool = True) -> dict:
+    from tqdm import tqdm
+
+    from hislo_env.envs import GentleDumpEnv
+    from hislo_env.evaluation.episode import run_episode
+    from hislo_env.evaluation.metrics import episode_metrics
+
+    env = GentleDumpEnv(overrides, record=True)
+    fs = env.sim.meter.fs_hz
+    pass_kg = env.sim.shovel.pass_mass_kg
+    results, first_history = [], None
+    for k in tqdm(range(episodes), desc=f"{policy_label}", unit="episode", disable=not progress, file=sys.stderr):
+        ep = run_episode(env, actor, seed + k)
+        results.append(episode_metrics(ep, fs, pass_kg, shift_hours))
+        if first_history is None:
+            first_history = ep.history
+    env.close()
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "policy": {"name": policy_label, "params": params},
+        "config": env.cfg.model_dump(),
+        "episodes": results,
+        "summary": summarise(results),
+        "reference": {
+            "adams_table_6_8_rms_mps2": {s: [list(v) for v in diss.ADAMS_RMS_MPS2[s]] for s in SITES},
+            "kumar_table_6_6_rms_mps2": {s: [list(v) for v in diss.KUMAR_RMS_MPS2[s]] for s in SITES},
+            "adams_first_pass_z_rms_mps2": dict(diss.ADAMS_FIRST_PASS_Z_RMS_MPS2),
+            "window_s": diss.KUMAR_FIRST_PASS_WINDOW_S,
+        },
+    }, first_history
+
+
+def _mean_std(values: list[float]) -> dict:
+    arr = np.asarray(values, dtype=float)
+    return {"mean": float(arr.mean()), "std": float(arr.std(ddof=1)) if arr.size > 1 else 0.0, "n": int(arr.size)}
+
+
+def summarise(results: list[dict]) -> dict:
+    out = {key: _mean_std([r[key] for r in results]) for key in
+           ("total_reward", "seat_vdv_total", "seat_aw_total_mps2", "spine_dose_mps2", "cycle_time_s", "over_truck_s", "spilled_kg", "bed_force_peak_n")}  # fmt: skip
+    out["a8_mps2"] = _mean_std([r["seat_exposure"]["a8"] for r in results])
+    out["vdv_daily"] = _mean_std([r["seat_exposure"]["vdv_daily"] for r in results])
+    n_pass = max(len(r["passes"]) for r in results)
+    passes = []
+    for k in range(n_pass):
+        got = [r["passes"][k] for r in results if k < len(r["passes"]) and r["passes"][k].get("window_s")]
+        if not got:
+            passes.append({"pass": k + 1, "episodes": 0})
+            continue
+        entry = {"pass": k + 1, "episodes": len(got), "rms_mps2": {}}
+        for site in (*SITES, *Z_SITES):
+            entry["rms_mps2"][site] = [_mean_std([g["rms_mps2"][site][ax] for g in got]) for ax in range(3)]
+        sw = {key: [_mean_std([g["seat_weighted"][key][ax] for g in got]) for ax in range(3)] for key in ("aw_mps2", "vdv", "mtvv_mps2", "crest_factor")}
+        sw["a_v_mps2"] = _mean_std([g["seat_weighted"]["a_v_mps2"] for g in got])
+        entry["seat_weighted"] = sw
+        entry["bed_force_peak_n"] = _mean_std([g["bed_force_peak_n"] for g in got])
+        passes.append(entry)
+    out["passes"] = passes
+    return out
+
+
+def _pct(model: float, ref: float) -> str:
+    return f"{100 * (model / ref - 1):+.0f}%"
+
+
+def render(res: dict) -> str:
+    from rich.console import Console
+    from rich.table import Table
+
+    from hislo_env.iso2631 import comfort_reactions
+
+    console = Console(record=True, width=170, file=io.StringIO())
+    s = res["summary"]
+    n = s["total_reward"]["n"]
+    pol = res["policy"]
+    params = ", ".join(f"{k}={v:g}" for k, v in pol["params"].items())
+    console.print(f"[bold]Policy {pol['name']}[/bold] {('(' + params + ')') if params else ''}: {n} episode(s), mean ± std")
+    for p in s["passes"]:
+        k = p["pass"] - 1
+        if not p.get("episodes"):
+            console.print(f"pass {p['pass']}: material never hit the body")
+            continue
+        t = Table(title=f"Pass {p['pass']}: unweighted r.m.s., m/s^2 ({res['reference']['window_s']} s from the first impact)")
+        t.add_column("site")
+        for ax in "xyz":
+            t.add_column(f"model {ax}", justify="right")
+        t.add_column("ADAMS (6.8) x/y/z", justify="right")
+        t.add_column("Kumar (6.6) x/y/z", justify="right")
+        t.add_column("vs Kumar x/y/z", justify="right")
+        for site in SITES:
+            m = [v["mean"] for v in p["rms_mps2"][site]]
+            cells = [f"{v['mean']:.2f}±{v['std']:.2f}" for v in p["rms_mps2"][site]]
+            adams = diss.ADAMS_RMS_MPS2[site][k] if k < 2 else None
+            kumar = diss.KUMAR_RMS_MPS2[site][k] if k < 3 else None
+            t.add_row(site, *cells,
+                      "/".join(f"{v:.2f}" for v in adams) if adams else "",
+                      "/".join(f"{v:.2f}" for v in kumar) if kumar else "",
+                      "/".join(_pct(a, b) for a, b in zip(m, kumar, strict=True)) if kumar else "")  # fmt: skip
+        for site in Z_SITES:
+            z = p["rms_mps2"][site][2]
+            ref = diss.ADAMS_FIRST_PASS_Z_RMS_MPS2.get(site) if k == 0 else None
+            t.add_row(site, "", "", f"{z['mean']:.2f}±{z['std']:.2f}", f"z {ref:.2f}" if ref else "", "", "")
+        console.print(t)
+        sw = p["seat_weighted"]
+        console.print(
+            "  ISO 2631-1 seat, health weighting: a_w x/y/z = " + "/".join(f"{v['mean']:.2f}" for v in sw["aw_mps2"])
+            + f" m/s^2, a_v = {sw['a_v_mps2']['mean']:.2f} m/s^2 ({', '.join(comfort_reactions(sw['a_v_mps2']['mean']))}); VDV x/y/z = "
+            + "/".join(f"{v['mean']:.2f}" for v in sw["vdv"]) + " m/s^1.75; MTVV z = "
+            + f"{sw['mtvv_mps2'][2]['mean']:.2f} m/s^2; crest factor z = {sw['crest_factor'][2]['mean']:.1f}; "
+            + f"peak impact force {p['bed_force_peak_n']['mean'] / 1e6:.2f} MN"
+        )  # fmt: skip
+    c = Table(title="Whole cycle")
+    c.add_column("quantity")
+    c.add_column("mean", justify="right")
+    c.add_column("std", justify="right")
+    rows = (("return", "total_reward", 1.0, ""), ("seat VDV total (health k), m/s^1.75", "seat_vdv_total", 1.0, ""),
+            ("seat a_v, m/s^2", "seat_aw_total_mps2", 1.0, ""), ("A(8), cycle repeated over a shift, m/s^2", "a8_mps2", 1.0, ""),
+            ("daily VDV, cycle repeated over a shift, m/s^1.75", "vdv_daily", 1.0, ""),
+            ("ISO 2631-5 dose D_z, m/s^2", "spine_dose_mps2", 1.0, ""), ("cycle time, s", "cycle_time_s", 1.0, ""),
+            ("dipper over the truck, s", "over_truck_s", 1.0, ""), ("spilled, t", "spilled_kg", 1e-3, ""),
+            ("peak impact force, MN", "bed_force_peak_n", 1e-6, ""))  # fmt: skip
+    for label, key, scale, _ in rows:
+        c.add_row(label, f"{s[key]['mean'] * scale:.3f}", f"{s[key]['std'] * scale:.3f}")
+    console.print(c)
+    first = res["episodes"][0]["seat_exposure"]
+    console.print(
+        f"First episode, {first['exposure_hours']:g} h of this cycle: A(8) = {first['a8']:.2f} m/s^2 ({first['a8_axis']}), "
+        f"caution zone: {first['caution_zone_a8']}, Directive 2002/44/EC: {first['directive_a8']}; daily VDV = "
+        f"{first['vdv_daily']:.1f} m/s^1.75, caution zone: {first['caution_zone_vdv']}, Directive: {first['directive_vdv']}"
+    )
+    return console.export_text()
+
+
+def plot(history: dict, res: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hislo_env.iso2631 import running_rms
+
+    t = history["t_s"]
+    fs = 1.0 / float(t[1] - t[0])
+    seat_z = history["acc_mps2"][:, 0, 2]
+    fig, axes = plt.subplots(3, 1, figsize=(12, 9), sharex=True)
+    axes[0].plot(t, seat_z, lw=0.4, color="tab:blue")
+    axes[0].set_ylabel("seat z, m/s$^2$")
+    axes[0].set_title(f"{res['policy']['name']}: seat vertical acceleration (unweighted, gravity removed), first episode")
+    rr = running_rms(seat_z, fs, 1.0, method="linear")
+    rw = running_rms(history["seat_weighted_mps2"][:, 2], fs, 1.0, method="linear")
+    bands = ((0.0, 0.315, "not uncomfortable"), (0.315, 0.63, "a little"), (0.5, 1.0, "fairly"), (0.8, 1.6, "uncomfortable"), (1.25, 2.5, "very"), (2.0, 1e9, "extremely"))
+    colors = plt.cm.RdYlGn_r(np.linspace(0.05, 0.95, len(bands)))
+    top = max(3.0, float(np.nanmax(rr)) * 1.1)
+    for (lo, hi, name), col in zip(bands, colors, strict=True):
+        axes[1].axhspan(lo, min(hi, top), color=col, alpha=0.18, lw=0)
+        axes[1].text(t[-1], min((lo + min(hi, top)) / 2, top * 0.97), f" {name}", va="center", fontsize=7, color="0.3")
+    axes[1].plot(t, rr, lw=1.2, label="unweighted z, 1 s running r.m.s.")
+    axes[1].plot(t, rw, lw=1.2, label="Wk-weighted z, 1 s running r.m.s.")
+    axes[1].set_ylim(0, top)
+    axes[1].set_ylabel("running r.m.s., m/s$^2$")
+    axes[1].legend(loc="upper right", fontsize=8)
+    axes[1].set_title("against the ISO 2631-1 Annex C comfort bands (overlapping)")
+    axes[2].plot(t, history["bed_force_n"] / 1e6, lw=0.4, color="tab:brown")
+    axes[2].set_ylabel("impact force on body, MN")
+    axes[2].set_xlabel("time, s")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="hislo-eval", description=__doc__.splitlines()[0])
+    add_policy_arguments(ap)
+    ap.add_argument("--config", help="YAML file with GentleDump settings to override (keys of configs/env/gentle_dump.yaml)")
+    ap.add_argument("--episodes", type=int, default=1)
+    ap.add_argument("--seed", type=int, default=1000, help="seed of the first episode (held-out range by default)")
+    ap.add_argument("--shift-hours", type=float, default=8.0, help="daily exposure for A(8) if the cycle were repeated")
+    ap.add_argument("--json", type=Path, help="write the full results to this file")
+    ap.add_argument("--plot", type=Path, help="save the seat acceleration / comfort band / impact force plot")
+    ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    args = ap.parse_args(argv)
+    from hislo_env.config.loader import ConfigError
+
+    try:
+        if args.episodes < 1:
+            raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+        actor = actor_from_args(args)
+        overrides = load_overrides(args.config)
+        params = getattr(actor, "params", lambda: {})()
+        res, history = evaluate(actor, args.policy, params, overrides, args.episodes, args.seed, args.shift_hours, not args.quiet)
+    except (ValueError, ConfigError, FileNotFoundError) as err:
+        print(f"hislo-eval: {err}", file=sys.stderr)
+        return 2
+    print(render(res), end="")
+    if args.json:
+        args.json.write_text(json.dumps(res, indent=2))
+        print(f"results written to {args.json}")
+    if args.plot:
+        plot(history, res, args.plot)
+        print(f"plot written to {args.plot}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,51 @@
+"""`hislo-video`: render an episode of a policy to an animated GIF."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from hislo_env.agents.scripted import Limits
+from hislo_env.cli.common import actor_from_args, add_policy_arguments
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="hislo-video", description=__doc__.splitlines()[0])
+    add_policy_arguments(ap)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--steps", type=int, default=80, help="control steps to render (0.1 s each; the automatic swing is one step)")
+    ap.add_argument("--out", type=Path, default=Path("episode.gif"))
+    ap.add_argument("--width", type=int, default=480)
+    args = ap.parse_args(argv)
+    try:
+        actor = actor_from_args(args)
+    except ValueError as err:
+        print(f"hislo-video: {err}", file=sys.stderr)
+        return 2
+    from PIL import Image
+
+    from hislo_env.envs import GentleDumpEnv
+
+    env = GentleDumpEnv(render_mode="rgb_array")
+    limits = Limits.of(env)
+    actor.reset()
+    obs, _ = env.reset(seed=args.seed)
+    frames = [env.render()]
+    for _ in range(args.steps):
+        obs, _, terminated, truncated, info = env.step(actor.act(obs, limits))
+        frames.append(env.render())
+        if terminated or truncated:
+            break
+    env.close()
+    height = int(round(frames[0].shape[0] * args.width / frames[0].shape[1]))
+    images = [Image.fromarray(np.asarray(f)).resize((args.width, height)) for f in frames]
+    images[0].save(args.out, save_all=True, append_images=images[1:], duration=100, loop=0, optimize=True)
+    print(f"{len(images)} frames ({len(images) / 10:.1f} s at 10 fps) written to {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Evaluation stage: running policies on GentleDump and summarising the episodes."""
