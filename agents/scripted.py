@@ -26,6 +26,7 @@ from hislo_env.envs.gentle_dump import OBSERVATION_NAMES
 
 _HEIGHT = OBSERVATION_NAMES.index("dipper_height_m")
 _FILL = OBSERVATION_NAMES.index("dipper_fill")
+_PILE = OBSERVATION_NAMES.index("pile_under_door_m")
 
 
 @dataclass(frozen=True)
@@ -35,11 +36,12 @@ class Limits:
     max_rate_kg_per_s: float
     min_height_m: float
     max_height_m: float
+    pile_clearance_m: float = 0.0  # the door keeps this far above the material under it
 
     @staticmethod
     def of(env) -> Limits:
         d = env.unwrapped.sim.dipper
-        return Limits(d.shovel.max_release_rate_kg_per_s, d.min_height_m, d.max_height_m)
+        return Limits(d.shovel.max_release_rate_kg_per_s, d.min_height_m, d.max_height_m, d.shovel.pile_clearance_m)
 
 
 class Policy:
@@ -110,8 +112,10 @@ class LowerThenRelease(Policy):
 
     def command(self, obs, limits):
         target = float(np.clip(self.height_m, limits.min_height_m, limits.max_height_m))
-        # Release only once the door is down (or as low as the material lets it go).
-        arrived = obs[_HEIGHT] <= target + self.tolerance_m or obs[_FILL] < 1.0
+        # Release once the door is down, or as low as the material under it lets it go
+        # (a later pass meets the pile of the earlier ones); once released, keep going.
+        lowest = max(target, float(obs[_PILE]) + limits.pile_clearance_m)
+        arrived = obs[_HEIGHT] <= lowest + self.tolerance_m or obs[_FILL] < 1.0
         return (self.rate_fraction * limits.max_rate_kg_per_s if arrived else 0.0), target
 
 

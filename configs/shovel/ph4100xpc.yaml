@@ -7,8 +7,8 @@ door_length_m: 4.0
 door_width_m: 4.4
 hoist_speed_mps: 1.0
 max_door_height_above_ground_m: 9.0
-min_height_above_floor_m: 1.0
-pile_clearance_m: 0.3
+min_height_above_floor_m: 1.8
+pile_clearance_m: 1.8
 swing_dig_swing_s: 35.0
 spot_noise_m: 0.3
 sources:
@@ -20,7 +20,7 @@ sources:
   door_width_m: "estimate: bottom door nearly as wide as the dipper"
   hoist_speed_mps: "estimate: rope-shovel hoist speed near a full dipper"
   max_door_height_above_ground_m: "estimate: maximum dumping height of a 4100XPC is about 9 m (hislo-facts.md section 3: up to ~12 m by variant)"
-  min_height_above_floor_m: "modelling choice: the dipper never comes closer than 1 m to the body floor"
-  pile_clearance_m: "modelling choice: the door stays at least 0.3 m above the material under it"
+  min_height_above_floor_m: "modelling choice: the door stays the largest lump's diameter (1.5 m, configs/material) plus 0.3 m above the floor, so every lump can leave it (lower, the flow would choke and lumps would start inside the floor)"
+  pile_clearance_m: "modelling choice: likewise above the material under the door (the largest lump's 1.5 m plus 0.3 m)"
   swing_dig_swing_s: "Diss. section 3.1 (35 s to swing back, load and swing over)"
   spot_noise_m: "estimate: how precisely an operator spots the dipper over the body"

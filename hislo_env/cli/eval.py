@@ -44,13 +44,12 @@ def load_overrides(path: str | None) -> dict:
 def evaluate(actor, policy_label: str, params: dict, overrides: dict, episodes: int, seed: int, shift_hours: float, progress: bool = True) -> dict:
     from tqdm import tqdm
 
-    from hislo_env.envs import GentleDumpEnv
-    from hislo_env.evaluation.episode import run_episode
+    from hislo_env.evaluation.episode import make_env, run_episode
     from hislo_env.evaluation.metrics import episode_metrics
 
-    env = GentleDumpEnv(overrides, record=True)
-    fs = env.sim.meter.fs_hz
-    pass_kg = env.sim.shovel.pass_mass_kg
+    env = make_env(overrides, record=True)
+    fs = env.unwrapped.sim.meter.fs_hz
+    pass_kg = env.unwrapped.sim.shovel.pass_mass_kg
     results, first_history = [], None
     for k in tqdm(range(episodes), desc=f"{policy_label}", unit="episode", disable=not progress, file=sys.stderr):
         ep = run_episode(env, actor, seed + k)
@@ -61,7 +60,7 @@ def evaluate(actor, policy_label: str, params: dict, overrides: dict, episodes: 
     return {
         "schema_version": SCHEMA_VERSION,
         "policy": {"name": policy_label, "params": params},
-        "config": env.cfg.model_dump(),
+        "config": env.unwrapped.cfg.model_dump(),
         "episodes": results,
         "summary": summarise(results),
         "reference": {
@@ -116,7 +115,7 @@ def render(res: dict) -> str:
     s = res["summary"]
     n = s["total_reward"]["n"]
     pol = res["policy"]
-    params = ", ".join(f"{k}={v:g}" for k, v in pol["params"].items())
+    params = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in pol["params"].items())
     console.print(f"[bold]Policy {pol['name']}[/bold] {('(' + params + ')') if params else ''}: {n} episode(s), mean ± std")
     for p in s["passes"]:
         k = p["pass"] - 1

@@ -40,6 +40,17 @@ _RECORDED = ("time_s", "pass_index", "dipper_height_m", "release_rate_kg_s", "be
              "mass_spilled_kg", "reward_exposure", "reward_time", "reward_spill", "step_duration_s")  # fmt: skip
 
 
+def make_env(overrides: dict[str, Any] | None = None, record: bool = False) -> gym.Env:
+    """A GentleDump env for evaluation: the configuration's TimeLimit applied, as
+    `gymnasium.make` would, so an episode always ends."""
+    from gymnasium.wrappers import TimeLimit
+
+    from hislo_env.envs import GentleDumpEnv
+
+    env = GentleDumpEnv(dict(overrides or {}), record=record)
+    return TimeLimit(env, max_episode_steps=env.cfg.max_episode_steps)
+
+
 def run_episode(env: gym.Env, actor: Actor, seed: int) -> Episode:
     """Play one episode of ``actor`` on ``env`` from ``reset(seed=seed)``."""
     limits = Limits.of(env)

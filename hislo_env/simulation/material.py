@@ -104,6 +104,8 @@ class Ledger:
     absorbed_kg: float = 0.0
     spilled_kg: float = 0.0
     pile_overflow_m3: float = 0.0  # bulk volume that found no pile column
+    insert_lifts: int = 0          # insertions raised out of the pile's height field
+    insert_lift_m: float = 0.0     # their summed lift
     absorbed_count: int = 0
     spilled_count: int = 0
     emitted_count: int = 0
@@ -165,10 +167,30 @@ class MaterialModel:
     def insert(self, flying: FlyingLump, t_s: float) -> bool:
         """Hand a flying lump to the physics at time ``t_s``; False if no pool body is free."""
         pos, vel = flying.state(t_s, float(-self.model.opt.gravity[2]))
+        pos = self._above_pile(pos, flying.radius_m)
         if not self.emit(pos, vel, flying.mass_kg, flying.radius_m, flying.pass_index):
             return False
         self.flying.remove(flying)
         return True
+
+    def _above_pile(self, pos: np.ndarray, radius: float) -> np.ndarray:
+        """The insertion point, raised if its sphere reaches into the pile columns.
+
+        The settled pile is a height field of 0.6 m columns that grows when lumps are
+        absorbed and slumps to the angle of repose, so it can rise under a lump that is
+        still in flight between two checks. A sphere created inside a column would be
+        shot out by the contact solver; instead it starts on top of the column (same
+        velocity, mass and momentum). `Ledger.insert_lifts` counts these corrections."""
+        local = self.to_truck_frame(pos)[0]
+        column = self.pile.height_under(float(local[0]), float(local[1]), radius, radius)
+        lift = self.pile.grid.floor_z_m + column + radius + 0.02 - float(local[2])
+        if column <= 0.0 or lift <= 0.0:
+            return pos
+        self.ledger.insert_lifts += 1
+        self.ledger.insert_lift_m += lift
+        # The truck frame's z axis is the body's: lift along it.
+        axis = self.data.xmat[self.scene.body_id].reshape(3, 3)[:, 2]
+        return pos + lift * axis
 
     def emit(self, position_m: np.ndarray, velocity_mps: np.ndarray, mass_kg: float, radius_m: float,
              pass_index: int) -> bool:  # fmt: skip

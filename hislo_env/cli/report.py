@@ -1,0 +1,266 @@
+"""`hislo-report`: regenerate docs/validation.md, the validation report.
+
+    hislo-report                          # 5 impulse episodes, writes docs/validation.md + figures
+    hislo-report --episodes 1 --out /tmp/report/validation.md --config short.yaml
+
+Every number in the report is computed by this command: the impulse baseline on the
+GentleDump env (falling lumps, default configuration) against the dissertation's ADAMS
+results (Table 6.8, both passes) and Kumar's field data (Table 6.6); the same truck
+under the dissertation's scripted load (Dirac impulses and the 3 s streamed variant)
+next to the project's 9-DOF reference model under the same load; and the calibrated
+parameters with their provenance, read from the configs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from hislo_env.model import dissertation as diss
+
+SITES = ("seat", "lumbar", "cervical")
+FIELD_BAR = {"z": 0.10, "x": 0.25, "y": 0.25}  # the issue's bar against Kumar, first pass
+SECOND_PASS_BAR = 0.25                          # against the dissertation's second pass
+
+
+def _pct(model: float, ref: float) -> float:
+    return 100.0 * (model / ref - 1.0)
+
+
+def _fmt_pct(p: float, bar: float | None = None) -> str:
+    mark = "" if bar is None else (" ✓" if abs(p) <= 100 * bar else " ✗")
+    return f"{p:+.0f} %{mark}"
+
+
+def calibration_notes() -> list[tuple[str, str]]:
+    """(parameter, provenance) of every calibrated value in the embedded configs."""
+    from hislo_env.config import loader
+    from hislo_env.evaluation.calibration import PARAMETERS
+
+    out = []
+    for p in PARAMETERS:
+        _, sources = loader.load_with_sources(p.kind, p.name)
+        text = loader.source_of(sources, p.path)
+        value = _get_value(loader.load(p.kind, p.name).model_dump(), p.path)
+        out.append((f"`{p.kind}/{p.name}.yaml` {p.path} = {value:.5g}", text))
+    return out
+
+
+def _get_value(data, path: str):
+    for key in path.split("."):
+        data = data[int(key)] if isinstance(data, list) else data[key]
+    return data
+
+
+def env_section(res: dict) -> list[str]:
+    s = res["summary"]
+    n = s["total_reward"]["n"]
+    lines = [
+        "## 1. Impulse baseline on GentleDump-v0 (falling lumps)",
+        "",
+        f"Policy `impulse` (each pass released at the maximum rate from the top dumping height on arrival), "
+        f"{n} episode(s) on seeds {res['episodes'][0]['seed']}..{res['episodes'][-1]['seed']}, default configuration. "
+        f"Unweighted r.m.s. over {res['reference']['window_s']} s from each pass's first impact (Kumar's window), "
+        "mean ± standard deviation over the episodes. The bar: first pass within 10 % of Kumar in z and 25 % in x, y; "
+        "second pass within 25 % of the dissertation's ADAMS values.",
+        "",
+    ]
+    for p in s["passes"]:
+        k = p["pass"] - 1
+        if not p.get("episodes"):
+            lines += [f"Pass {p['pass']}: the material never hit the body.", ""]
+            continue
+        lines += [f"### Pass {p['pass']}", "",
+                  "| site | axis | model | ADAMS (Table 6.8) | model vs ADAMS | Kumar (Table 6.6) | model vs Kumar |",
+                  "|---|---|---|---|---|---|---|"]  # fmt: skip
+        for site in SITES:
+            for ax, name in enumerate("xyz"):
+                m = p["rms_mps2"][site][ax]
+                adams = diss.ADAMS_RMS_MPS2[site][k][ax] if k < 2 else None
+                kumar = diss.KUMAR_RMS_MPS2[site][k][ax] if k < 3 else None
+                bar_adams = SECOND_PASS_BAR if k == 1 else None
+                bar_kumar = FIELD_BAR[name] if k == 0 else None
+                lines.append(
+                    f"| {site} | {name} | {m['mean']:.2f} ± {m['std']:.2f} | {adams if adams is not None else ''} | "
+                    f"{_fmt_pct(_pct(m['mean'], adams), bar_adams) if adams else ''} | {kumar if kumar is not None else ''} | "
+                    f"{_fmt_pct(_pct(m['mean'], kumar), bar_kumar) if kumar else ''} |"
+                )
+        if k == 0:
+            for site, ref in diss.ADAMS_FIRST_PASS_Z_RMS_MPS2.items():
+                m = p["rms_mps2"][site][2]
+                lines.append(f"| {site} | z | {m['mean']:.2f} ± {m['std']:.2f} | {ref} | {_fmt_pct(_pct(m['mean'], ref))} |  |  |")
+        sw = p["seat_weighted"]
+        lines += ["", f"ISO 2631-1 at the seat pan (health weighting): a_w x/y/z = "
+                  + " / ".join(f"{v['mean']:.2f}" for v in sw["aw_mps2"]) + f" m/s², a_v = {sw['a_v_mps2']['mean']:.2f} m/s², "
+                  f"VDV x/y/z = " + " / ".join(f"{v['mean']:.2f}" for v in sw["vdv"]) + " m/s^1.75, MTVV z = "
+                  f"{sw['mtvv_mps2'][2]['mean']:.2f} m/s², crest factor z = {sw['crest_factor'][2]['mean']:.1f}; "
+                  f"peak impact force {p['bed_force_peak_n']['mean'] / 1e6:.2f} ± {p['bed_force_peak_n']['std'] / 1e6:.2f} MN.", ""]  # fmt: skip
+    lines += ["### Whole cycle", "", "| quantity | mean | std |", "|---|---|---|"]
+    for label, key, scale in (("seat VDV total (health k), m/s^1.75", "seat_vdv_total", 1.0), ("seat a_v, m/s²", "seat_aw_total_mps2", 1.0),
+                              ("A(8), cycle repeated over 8 h, m/s²", "a8_mps2", 1.0), ("ISO 2631-5 dose D_z, m/s²", "spine_dose_mps2", 1.0),
+                              ("loading time, s", "cycle_time_s", 1.0), ("dipper over the truck, s", "over_truck_s", 1.0),
+                              ("spilled, t", "spilled_kg", 1e-3), ("peak impact force, MN", "bed_force_peak_n", 1e-6),
+                              ("return", "total_reward", 1.0)):  # fmt: skip
+        lines.append(f"| {label} | {s[key]['mean'] * scale:.2f} | {s[key]['std'] * scale:.2f} |")
+    return lines + [""]
+
+
+def bar_check(res: dict) -> list[str]:
+    p1 = res["summary"]["passes"][0]
+    rows = ["### Against the fidelity bar", "", "| check | model | reference | difference | bar | met |", "|---|---|---|---|---|---|"]
+    met = 0
+    total = 0
+    for site in SITES:
+        for ax, name in enumerate("xyz"):
+            m = p1["rms_mps2"][site][ax]["mean"]
+            ref = diss.KUMAR_RMS_MPS2[site][0][ax]
+            d = _pct(m, ref)
+            ok = abs(d) <= 100 * FIELD_BAR[name]
+            met += ok
+            total += 1
+            rows.append(f"| pass 1 {site} {name} vs Kumar | {m:.2f} | {ref} | {d:+.0f} % | ±{FIELD_BAR[name]:.0%} | {'yes' if ok else 'no'} |")
+    if len(res["summary"]["passes"]) > 1 and res["summary"]["passes"][1].get("episodes"):
+        p2 = res["summary"]["passes"][1]
+        for site in SITES:
+            for ax, name in enumerate("xyz"):
+                m = p2["rms_mps2"][site][ax]["mean"]
+                ref = diss.ADAMS_RMS_MPS2[site][1][ax]
+                d = _pct(m, ref)
+                ok = abs(d) <= 100 * SECOND_PASS_BAR
+                met += ok
+                total += 1
+                rows.append(f"| pass 2 {site} {name} vs ADAMS | {m:.2f} | {ref} | {d:+.0f} % | ±{SECOND_PASS_BAR:.0%} | {'yes' if ok else 'no'} |")
+    return rows + ["", f"**{met} of {total} checks met.**", ""]
+
+
+def scripted_load_section(report_dirac: dict, report_streamed: dict) -> list[str]:
+    lines = [
+        "## 2. The same truck under the dissertation's scripted load, and the 9-DOF reference",
+        "",
+        "The dissertation's load case on the 3D MuJoCo truck without lumps (forces applied to the body: "
+        "a Dirac impulse of pass mass × impact speed plus the weight that stays, at 0.1 s and 38 s; and the same "
+        "momentum and weight streamed in over 3 s) next to the project's 9-DOF model (eq. 3.35, corrected "
+        "parameters, exact solution) under the same load. z r.m.s., m/s², Kumar's window from each pass time.",
+        "",
+        "| load | pass | model | seat | cab floor | chassis | body |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for name, rep in (("Dirac", report_dirac), ("streamed 3 s", report_streamed)):
+        for w in rep["windows"]:
+            m3 = w["model_3d"]
+            lines.append(f"| {name} | {w['pass']} | 3D MuJoCo | {m3['seat'][2]:.2f} | {m3['cab_floor'][2]:.2f} | {m3['chassis'][2]:.2f} | {m3['body'][2]:.2f} |")
+            n9 = w["ninedof_z"]
+            lines.append(f"| {name} | {w['pass']} | 9-DOF | {n9['seat']:.2f} | {n9['cab_floor']:.2f} | {n9['chassis']:.2f} | {n9['body']:.2f} |")
+    adams = diss.ADAMS_FIRST_PASS_Z_RMS_MPS2
+    lines.append(f"| ADAMS (Table 6.8) | 1 | 38-DOF | {diss.ADAMS_RMS_MPS2['seat'][0][2]} | {adams['cab_floor']} | {adams['chassis']} | {adams['body']} |")
+    return lines + [""]
+
+
+def bar_plot(res: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.2), sharey=False)
+    for k, ax in enumerate(axes):
+        passes = res["summary"]["passes"]
+        if k >= len(passes) or not passes[k].get("episodes"):
+            ax.set_visible(False)
+            continue
+        p = passes[k]
+        labels = [f"{s}\n{a}" for s in SITES for a in "xyz"]
+        model = [p["rms_mps2"][s][i]["mean"] for s in SITES for i in range(3)]
+        err = [p["rms_mps2"][s][i]["std"] for s in SITES for i in range(3)]
+        adams = [diss.ADAMS_RMS_MPS2[s][k][i] for s in SITES for i in range(3)]
+        kumar = [diss.KUMAR_RMS_MPS2[s][k][i] for s in SITES for i in range(3)]
+        x = np.arange(len(labels))
+        ax.bar(x - 0.27, model, 0.27, yerr=err, capsize=2, label="this simulator (impulse baseline)", color="C0")
+        ax.bar(x, adams, 0.27, label="ADAMS 38-DOF (Table 6.8)", color="C1")
+        ax.bar(x + 0.27, kumar, 0.27, label="Kumar field data (Table 6.6)", color="C2")
+        ax.set_xticks(x, labels, fontsize=8)
+        ax.set_ylabel("r.m.s. acceleration, m/s²")
+        ax.set_title(f"pass {k + 1}, {res['reference']['window_s']} s window")
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    from hislo_env.agents import make_policy
+    from hislo_env.cli import eval as ev
+    from hislo_env.cli import truck_study as ts
+    from hislo_env.config import loader
+    from hislo_env.model import ninedof as nd
+    from hislo_env.model.truck import TruckSetup
+
+    ap = argparse.ArgumentParser(prog="hislo-report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--episodes", type=int, default=5)
+    ap.add_argument("--seed", type=int, default=1000)
+    ap.add_argument("--config", help="YAML of GentleDump settings overriding the default configuration")
+    ap.add_argument("--out", type=Path, default=Path("docs/validation.md"))
+    ap.add_argument("--scripted-end-s", type=float, default=60.0, help="simulated time of the scripted-load cases")
+    args = ap.parse_args(argv)
+    if args.episodes < 1:
+        ap.error(f"--episodes must be >= 1, got {args.episodes}")
+    try:
+        overrides = ev.load_overrides(args.config)
+    except (ValueError, loader.ConfigError) as err:
+        print(f"hislo-report: {err}", file=sys.stderr)
+        return 2
+    out_dir = args.out.parent
+    fig_dir = out_dir / "figures"
+    fig_dir.mkdir(parents=True, exist_ok=True)
+
+    res, history = ev.evaluate(make_policy("impulse"), "impulse", {}, overrides, args.episodes, args.seed, 8.0)
+    ev.plot(history, res, fig_dir / "validation_impulse_episode.png")
+    bar_plot(res, fig_dir / "validation_rms_bars.png")
+
+    cfg = res["config"]
+    setup = TruckSetup.default(cfg["truck"], cfg["ground"], cfg["operator"], "default")
+    case = nd.dissertation_case(loader.load("shovel", cfg["shovel"]).pass_mass_kg, 5.0)
+    case = nd.ImpulseCase(case.passes, max(args.scripted_end_s, case.passes[-1].time_s + diss.KUMAR_FIRST_PASS_WINDOW_S + 1.0))
+    dirac, series = ts.impulse_report(setup, case)
+    streamed, streamed_series = ts.impulse_report(setup, case, 3.0)
+    ts.plot({"dirac": series, "streamed": streamed_series}, fig_dir / "validation_scripted_load.png", 3.0)
+
+    import importlib.metadata as md
+
+    lines = [
+        "# Validation report",
+        "",
+        f"Generated by `hislo-report --episodes {args.episodes} --seed {args.seed}"
+        + (f" --config {args.config}" if args.config else "") + f"` on {datetime.date.today().isoformat()} "
+        f"(hislo_env {md.version('hislo_env')}, mujoco {md.version('mujoco')}). Do not edit by hand: re-run the command.",
+        "",
+        "References: the dissertation's ADAMS 38-DOF model (Table 6.8) and Kumar's field measurements on a CAT 793 in "
+        "the oil sands (Table 6.6, seat pan, L3 and C7, 5.6 s window for the first pass).",
+        "",
+    ]  # fmt: skip
+    lines += env_section(res) + bar_check(res)
+    lines += ["![r.m.s. by site and axis](figures/validation_rms_bars.png)", "",
+              "![seat z, running r.m.s. against the comfort bands, impact force](figures/validation_impulse_episode.png)", ""]
+    lines += scripted_load_section(dirac, streamed)
+    lines += ["![3D truck and 9-DOF model under the scripted load](figures/validation_scripted_load.png)", ""]
+    lines += ["## 3. Calibrated parameters", "",
+              "At most three physical parameters are fitted, to Kumar's three first-pass z values only, by `hislo-calibrate` "
+              "(hislo_env/evaluation/calibration.py); every other number above is a prediction.", "",
+              "| parameter | provenance |", "|---|---|"]  # fmt: skip
+    for param, text in calibration_notes():
+        lines.append(f"| {param} | {text} |")
+    lines += ["", "Discussion of the differences: docs/environment.md (\"Validation\").", ""]
+    args.out.write_text("\n".join(lines))
+    (out_dir / "validation.json").write_text(json.dumps({"impulse": res["summary"], "scripted_dirac": dirac, "scripted_streamed": streamed}, indent=1))
+    print(f"report written to {args.out} (figures in {fig_dir}/, numbers in {out_dir / 'validation.json'})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

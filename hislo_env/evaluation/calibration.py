@@ -1,0 +1,235 @@
+"""Calibrate at most three physical parameters against Kumar's first-pass vertical r.m.s.
+
+The fidelity bar of the project (docs/validation.md) allows fitting no more than three
+physical parameters, to the three first-pass z values of Kumar's Table 6.6 only (seat
+pan, lumbar L3, cervical C7); everything else the validation reports is then a
+prediction. This module defines those parameters, their physical ranges and where the
+ranges come from, evaluates the impulse baseline's first pass for a parameter vector
+(mean over a fixed set of seeds: common random numbers make the objective
+deterministic), fits with bounded Powell and writes the result into the configs with
+its provenance.
+
+The objective is the sum of squared log ratios model/Kumar of the three z values, so a
+factor of two too high counts the same at the seat (3.49 m/s^2) as at the neck
+(0.84 m/s^2).
+"""
+
+from __future__ import annotations
+
+import math
+import tempfile
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from hislo_env.config import loader
+from hislo_env.model import dissertation as diss
+
+TARGET_SITES = ("seat", "lumbar", "cervical")
+
+
+@dataclass(frozen=True)
+class Parameter:
+    """One calibrated parameter: a leaf of a config file and its physical range."""
+
+    kind: str          # config kind ("truck", "operator", "material", ...)
+    name: str          # embedded config name of that kind
+    path: str          # dotted path of the leaf ("seat.damping_ns_per_m", "segments.0.link...")
+    low: float
+    high: float
+    range_source: str  # why these bounds are physical
+
+    @property
+    def label(self) -> str:
+        return f"{self.kind}:{self.path}"
+
+
+# Stiffness and damping of the seat-to-torso link set how much of the seat pan's motion
+# reaches the lumbar point; the seat damping sets the seat's own resonance. The bounds
+# keep the 70 kg torso's resonance at 4-6 Hz, the apparent-mass resonance of seated
+# people; the damping is bracketed around the dissertation's value.
+TORSO_KG = 70.0
+PARAMETERS: tuple[Parameter, ...] = (
+    Parameter("truck", "cat793d", "seat.damping_ns_per_m", 500.0, 2000.0,
+              "hislo-facts.md section 6: heavy-vehicle suspension seats 0.5-2 kNs/m"),
+    Parameter("operator", "two_mass", "segments.0.link.vertical_stiffness_n_per_m",
+              TORSO_KG * (2 * math.pi * 4.0) ** 2, TORSO_KG * (2 * math.pi * 6.0) ** 2,
+              "hislo-facts.md section 6: seated apparent-mass resonance 4-6 Hz, i.e. 44-99 kN/m for the 70 kg torso"),
+    Parameter("operator", "two_mass", "segments.0.link.vertical_damping_ns_per_m", 710.0, 4200.0,
+              "a bracket from half to three times the dissertation's 1,360 Ns/m; over the stiffness range it spans damping ratios 0.13-1.2 of the 70 kg torso"),
+)  # fmt: skip
+
+
+def targets() -> dict[str, float]:
+    """Kumar's first-pass z r.m.s. (Table 6.6), m/s^2."""
+    return {site: diss.KUMAR_RMS_MPS2[site][0][2] for site in TARGET_SITES}
+
+
+# ------------------------------------------------------------------ configs
+def _get(data: Any, path: str) -> Any:
+    for key in path.split("."):
+        data = data[int(key)] if isinstance(data, list) else data[key]
+    return data
+
+
+def _set(data: Any, path: str, value: Any) -> None:
+    keys = path.split(".")
+    for key in keys[:-1]:
+        data = data[int(key)] if isinstance(data, list) else data[key]
+    last = keys[-1]
+    if isinstance(data, list):
+        data[int(last)] = value
+    else:
+        data[last] = value
+
+
+def current_values(params: Sequence[Parameter] = PARAMETERS) -> np.ndarray:
+    return np.array([_get(loader.load(p.kind, p.name).model_dump(), p.path) for p in params], dtype=float)
+
+
+def write_overrides(values: Sequence[float], folder: Path, params: Sequence[Parameter] = PARAMETERS) -> dict[str, str]:
+    """Config files (one per kind) with ``values`` set; returns GentleDump overrides
+    naming them."""
+    by_file: dict[tuple[str, str], dict] = {}
+    for p, v in zip(params, values, strict=True):
+        key = (p.kind, p.name)
+        if key not in by_file:
+            by_file[key] = loader.load(p.kind, p.name).model_dump()
+        _set(by_file[key], p.path, float(v))
+    overrides = {}
+    for (kind, name), data in by_file.items():
+        path = folder / f"{kind}_{name}.yaml"
+        sources = {leaf: "calibration trial" for leaf, _ in loader.leaves(data)}
+        path.write_text(yaml.safe_dump({**data, "sources": sources}, sort_keys=False))
+        overrides[kind] = str(path)
+    return overrides
+
+
+def record_in_configs(values: Sequence[float], provenance: str, params: Sequence[Parameter] = PARAMETERS) -> list[Path]:
+    """Write calibrated values into the embedded configs with their provenance.
+
+    The file's leading comment block is kept; the body is rewritten in its key order.
+    """
+    changed = []
+    for p, v in zip(params, values, strict=True):
+        path = loader.config_dir(p.kind) / f"{p.name}.yaml"
+        text = path.read_text()
+        lines = text.splitlines()
+        n_header = next((i for i, line in enumerate(lines) if not line.startswith("#")), len(lines))
+        header = "".join(line + "\n" for line in lines[:n_header])
+        raw = yaml.safe_load(text)
+        old = _get(raw, p.path)
+        _set(raw, p.path, float(f"{v:.5g}"))
+        sources = raw.setdefault("sources", {})
+        previous = _previous_source(sources, p.path)
+        sources[p.path] = (f"calibration ({provenance}): {float(f'{v:.5g}')} within [{p.low:.4g}, {p.high:.4g}] "
+                           f"({p.range_source}); before calibration {old} ({previous})")  # fmt: skip
+        path.write_text(header + yaml.safe_dump(raw, sort_keys=False, width=200, allow_unicode=True))
+        changed.append(path)
+    return changed
+
+
+def _previous_source(sources: dict[str, str], path: str) -> str:
+    text = loader.source_of(sources, path)
+    # A re-calibration replaces its own earlier note instead of nesting it.
+    if text.startswith("calibration ("):
+        return text.split("; before calibration ", 1)[-1].split(" (", 1)[-1].rstrip(")")
+    return text
+
+
+# ------------------------------------------------------------- evaluation
+def first_pass_rms(overrides: dict[str, Any], seed: int) -> dict[str, list[float]]:
+    """Unweighted r.m.s. (x, y, z) at every sensor site over Kumar's first-pass window,
+    for the impulse baseline on the default configuration with ``overrides``."""
+    from hislo_env.agents import make_policy
+    from hislo_env.agents.scripted import Limits
+    from hislo_env.evaluation.episode import Episode, make_env
+    from hislo_env.evaluation.metrics import pass_windows
+    from hislo_env.model.truck_mjcf import SENSOR_SITES
+
+    env = make_env({**overrides, "n_passes": 1}, record=True)
+    policy = make_policy("impulse")
+    limits = Limits.of(env)
+    obs, info = env.reset(seed=seed)
+    records = []
+    terminated = truncated = False
+    window_end = None
+    while not (terminated or truncated):
+        obs, _, terminated, truncated, info = env.step(policy.act(obs, limits))
+        records.append({"pass_index": info["pass_index"], "time_s": info["time_s"]})
+        if window_end is None and info["bed_force_peak_n"] > 0.05 * env.unwrapped.sim.shovel.pass_mass_kg * 9.81:
+            window_end = info["time_s"] + diss.KUMAR_FIRST_PASS_WINDOW_S
+        if window_end is not None and info["time_s"] > window_end:
+            break
+    episode = Episode(seed, len(records), terminated, truncated, 0.0, info, 0.0, records, env.unwrapped.history())
+    window = pass_windows(episode, env.unwrapped.sim.shovel.pass_mass_kg)[0]
+    if window is None:
+        raise RuntimeError(f"seed {seed}: the first pass never hit the body")
+    h = episode.history
+    sel = (h["t_s"] >= window[0]) & (h["t_s"] < window[1])
+    env.close()
+    return {site: np.sqrt(np.mean(h["acc_mps2"][sel, i] ** 2, axis=0)).tolist() for i, site in enumerate(SENSOR_SITES)}
+
+
+def _trial(args: tuple[dict[str, Any], int]) -> dict[str, list[float]]:
+    return first_pass_rms(*args)
+
+
+@dataclass
+class Trial:
+    values: np.ndarray
+    rms: dict[str, list[float]]      # mean over seeds
+    spread: dict[str, list[float]]   # std over seeds
+    loss: float
+
+
+class Calibrator:
+    """Evaluates parameter vectors on fixed seeds (in parallel) and fits them."""
+
+    def __init__(self, seeds: Sequence[int], workers: int, params: Sequence[Parameter] = PARAMETERS,
+                 on_trial: Callable[[Trial], None] | None = None):  # fmt: skip
+        self.seeds = list(seeds)
+        self.params = list(params)
+        self.workers = workers
+        self.on_trial = on_trial
+        self.trials: list[Trial] = []
+        self._tmp = tempfile.TemporaryDirectory(prefix="hislo-calibrate-")
+        self._pool = ProcessPoolExecutor(workers) if workers > 1 else None
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown()
+        self._tmp.cleanup()
+
+    def evaluate(self, values: Sequence[float]) -> Trial:
+        folder = Path(self._tmp.name) / f"trial{len(self.trials)}"
+        folder.mkdir()
+        overrides = write_overrides(values, folder, self.params)
+        jobs = [(overrides, s) for s in self.seeds]
+        runs = list(self._pool.map(_trial, jobs)) if self._pool else [_trial(j) for j in jobs]
+        rms = {site: np.mean([r[site] for r in runs], axis=0).tolist() for site in runs[0]}
+        spread = {site: np.std([r[site] for r in runs], axis=0).tolist() for site in runs[0]}
+        goal = targets()
+        loss = float(sum(math.log(rms[s][2] / goal[s]) ** 2 for s in TARGET_SITES))
+        trial = Trial(np.asarray(values, dtype=float), rms, spread, loss)
+        self.trials.append(trial)
+        if self.on_trial:
+            self.on_trial(trial)
+        return trial
+
+    def fit(self, start: Sequence[float], max_evaluations: int) -> Trial:
+        from scipy.optimize import minimize
+
+        low = np.array([p.low for p in self.params])
+        high = np.array([p.high for p in self.params])
+        # Work in [0, 1] per parameter so one tolerance fits all of them.
+        x0 = np.clip((np.asarray(start, dtype=float) - low) / (high - low), 0.0, 1.0)
+        minimize(lambda u: self.evaluate(low + np.clip(u, 0, 1) * (high - low)).loss, x0, method="Powell",
+                 bounds=[(0.0, 1.0)] * len(self.params),
+                 options={"maxfev": max_evaluations, "xtol": 0.02, "ftol": 1e-3})  # fmt: skip
+        return min(self.trials, key=lambda t: t.loss)

@@ -1,0 +1,148 @@
+"""Scripted policies (determinism, parameters, behaviour), hislo-eval's JSON schema,
+the sweep's Pareto logic and the validation report on a short configuration."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hislo_env.agents import POLICIES, make_policy
+from hislo_env.agents.scripted import Limits
+
+from hislo_env.cli import eval as ev
+from hislo_env.cli import report
+from hislo_env.envs.gentle_dump import OBSERVATION_NAMES
+from hislo_env.evaluation import sweep as sw
+from hislo_env.evaluation.episode import make_env, run_episode
+
+SHORT = {"n_passes": 1, "settle_time_limit_s": 2.0}
+LIMITS = Limits(max_rate_kg_per_s=50_000.0, min_height_m=1.0, max_height_m=6.25, pile_clearance_m=0.3)
+
+
+def _obs(**values) -> np.ndarray:
+    obs = np.zeros(len(OBSERVATION_NAMES), dtype=np.float32)
+    obs[OBSERVATION_NAMES.index("dipper_fill")] = 1.0
+    for k, v in values.items():
+        obs[OBSERVATION_NAMES.index(k)] = v
+    return obs
+
+
+@pytest.mark.parametrize("name", sorted(POLICIES))
+def test_policies_are_deterministic_in_the_env(name):
+    env = make_env(SHORT)
+    a = run_episode(env, make_policy(name), seed=3)
+    b = run_episode(env, make_policy(name), seed=3)
+    assert a.steps == b.steps
+    assert [r["release_rate_kg_s"] for r in a.step_records] == [r["release_rate_kg_s"] for r in b.step_records]
+    assert a.total_reward == b.total_reward
+    assert a.final_info["mass_body_kg"] + a.final_info["mass_spilled_kg"] == pytest.approx(100_000.0, rel=1e-9)
+
+
+def test_policy_parameters_are_checked():
+    with pytest.raises(ValueError, match="rate_fraction"):
+        make_policy("constant", rate_fraction=1.5)
+    with pytest.raises(ValueError, match="no parameter"):
+        make_policy("constant", speed=1.0)
+    with pytest.raises(ValueError, match="unknown policy"):
+        make_policy("gentle")
+    with pytest.raises(ValueError, match="height_m"):
+        make_policy("feathered", height_m=-1.0)
+
+
+def test_impulse_is_full_rate_from_the_top():
+    act = make_policy("impulse").act(_obs(dipper_height_m=6.25), LIMITS)
+    assert act.tolist() == [1.0, 1.0]
+
+
+def test_lower_then_release_waits_then_releases_also_over_a_pile():
+    pol = make_policy("lower-then-release", height_m=1.5, rate_fraction=0.5)
+    assert pol.command(_obs(dipper_height_m=4.0), LIMITS)[0] == 0.0  # still hoisting down
+    assert pol.command(_obs(dipper_height_m=1.55), LIMITS)[0] == pytest.approx(25_000.0)
+    # A pile 3 m high under the door: the door cannot go below 3.3 m, so it releases there.
+    assert pol.command(_obs(dipper_height_m=3.35, pile_under_door_m=3.0), LIMITS)[0] == pytest.approx(25_000.0)
+
+
+def test_feathered_ramps_up_as_the_dipper_empties():
+    pol = make_policy("feathered", height_m=2.0, start_fraction=0.1, end_fraction=0.9)
+    full = pol.command(_obs(dipper_fill=1.0), LIMITS)[0]
+    half = pol.command(_obs(dipper_fill=0.5), LIMITS)[0]
+    assert full == pytest.approx(5_000.0) and half == pytest.approx(25_000.0)
+
+
+def test_eval_json_has_the_documented_schema(tmp_path):
+    cfg = tmp_path / "short.yaml"
+    cfg.write_text("n_passes: 1\nsettle_time_limit_s: 2.0\n")
+    out = tmp_path / "eval.json"
+    png = tmp_path / "eval.png"
+    assert ev.main(["--policy", "constant", "--param", "rate_fraction=0.5", "--param", "height_m=2", "--config", str(cfg),
+                    "--json", str(out), "--plot", str(png), "--quiet"]) == 0  # fmt: skip
+    res = json.loads(out.read_text())
+    assert res["schema_version"] == ev.SCHEMA_VERSION
+    assert res["policy"] == {"name": "constant", "params": {"rate_fraction": 0.5, "height_m": 2.0}}
+    assert res["config"]["n_passes"] == 1
+    ep = res["episodes"][0]
+    for key in ("seed", "total_reward", "reward_terms", "cycle_time_s", "over_truck_s", "spilled_kg", "seat_vdv_total",
+                "seat_aw_total_mps2", "spine_dose_mps2", "bed_force_peak_n", "seat_exposure", "passes"):  # fmt: skip
+        assert key in ep, key
+    p = ep["passes"][0]
+    assert len(p["window_s"]) == 2 and p["window_s"][1] - p["window_s"][0] == pytest.approx(5.6)
+    for site in ("seat", "lumbar", "cervical", "cab_floor", "chassis", "body"):
+        assert len(p["rms_mps2"][site]) == 3
+    for key in ("aw_mps2", "vdv", "mtvv_mps2", "crest_factor"):
+        assert len(p["seat_weighted"][key]) == 3
+    assert set(res["summary"]) >= {"total_reward", "seat_vdv_total", "cycle_time_s", "a8_mps2", "passes"}
+    assert res["reference"]["kumar_table_6_6_rms_mps2"]["seat"][0] == [1.47, 1.19, 3.49]
+    assert sum(ep["reward_terms"].values()) == pytest.approx(ep["total_reward"], abs=1e-9)
+    assert png.stat().st_size > 10_000
+
+
+def test_eval_rejects_bad_input(tmp_path, capsys):
+    assert ev.main(["--policy", "constant", "--param", "rate_fraction=abc"]) == 2
+    assert "rate_fraction" in capsys.readouterr().err
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("n_passes: 0\n")
+    assert ev.main(["--config", str(bad), "--quiet"]) == 2
+    assert "n_passes" in capsys.readouterr().err
+
+
+def _summary(label, vdv, cycle, reward=0.0):
+    policy, _, _ = label.partition("(")
+    return sw.Summary(sw.Point(policy, {"x": float(len(label))} if "(" in label else {}), 1, vdv, 0.0, cycle, 0.0, reward, 0.0, 0.0)
+
+
+def test_pareto_front_and_savings():
+    s = [_summary("impulse", 10.0, 40.0, -12), _summary("a(1)", 6.0, 41.0, -8), _summary("b(22)", 7.0, 43.0, -9),
+         _summary("c(333)", 3.0, 45.0, -5), _summary("d(4444)", 2.0, 60.0, -6)]  # fmt: skip
+    sw.mark_pareto(s)
+    assert [x.pareto for x in s] == [True, True, False, True, True]
+    rows = sw.savings(s)
+    assert rows[0]["best"].startswith("a") and rows[0]["vdv_saving_fraction"] == pytest.approx(0.4)
+    assert rows[1]["best"].startswith("a")  # +10 %: 44 s, c needs 45 s
+    assert rows[2]["best"].startswith("c") and rows[2]["vdv_saving_fraction"] == pytest.approx(0.7)
+    assert sw.best_by_reward(s).point.policy == "c"
+
+
+def test_sweep_runs_points_on_common_seeds():
+    points = sw.grid_points({"impulse": {}, "constant": {"rate_fraction": [0.5], "height_m": [1.0]}})
+    assert [p.label for p in points] == ["impulse", "constant(rate_fraction=0.5, height_m=1)"]
+    outcomes = sw.run_local(points, [0], SHORT, workers=1)
+    summaries = sw.summarise(outcomes)
+    assert {s.point.label for s in summaries} == {p.label for p in points}
+    assert all(np.isfinite(s.seat_vdv_total) and s.cycle_time_s > 0 for s in summaries)
+    assert sw.grid_points(sw.DEFAULT_GRID).__len__() == 47
+
+
+def test_report_runs_on_a_short_configuration(tmp_path):
+    cfg = tmp_path / "short.yaml"
+    cfg.write_text("n_passes: 1\nsettle_time_limit_s: 2.0\n")
+    out = tmp_path / "docs" / "validation.md"
+    assert report.main(["--episodes", "1", "--config", str(cfg), "--out", str(out), "--scripted-end-s", "8"]) == 0
+    text = out.read_text()
+    assert "| seat | z |" in text and "Kumar" in text and "9-DOF" in text
+    assert "calibration (hislo-calibrate" in text
+    numbers = json.loads((out.parent / "validation.json").read_text())
+    seat_z = numbers["impulse"]["passes"][0]["rms_mps2"]["seat"][2]["mean"]
+    assert f"| seat | z | {seat_z:.2f} ± 0.00 |" in text
+    for fig in ("validation_rms_bars.png", "validation_impulse_episode.png", "validation_scripted_load.png"):
+        assert (out.parent / "figures" / fig).stat().st_size > 10_000
+    assert Path(out.parent / "figures").is_dir()
