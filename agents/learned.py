@@ -15,15 +15,15 @@ import zipfile
 from pathlib import Path
 
 import numpy as np
-
 from hislo_env.agents.scripted import Limits
+
+from hislo_env import ENV_ID
 
 # Policy-class module inside the zip's "data" -> algorithm class.
 _ALGORITHMS = {
     "stable_baselines3.ppo": "PPO",
     "stable_baselines3.sac": "SAC",
     "stable_baselines3.td3": "TD3",
-    "stable_baselines3.a2c": "A2C",
     "stable_baselines3.common.policies": None,  # shared policies: ask the sidecar
 }
 
@@ -54,13 +54,19 @@ def algorithm_of(path: str | Path) -> str:
 
 
 def find_vecnormalize(path: str | Path) -> Path | None:
-    """``vecnormalize.pkl`` saved with the model: next to it (hislo-train), or in the
-    zoo's ``<env id>/`` folder beside it."""
-    folder = Path(path).parent
-    for candidate in [folder / "vecnormalize.pkl", *sorted(folder.glob("*/vecnormalize.pkl")), *sorted(folder.glob("*/*/vecnormalize.pkl"))]:
-        if candidate.is_file():
-            return candidate
-    return None
+    """The VecNormalize statistics saved with the model: a checkpoint's own
+    (``<prefix>_vecnormalize_<N>_steps.pkl`` beside ``<prefix>_<N>_steps.zip``), else
+    ``vecnormalize.pkl`` beside it (hislo-train), else the zoo's
+    ``<env id with / as ->/vecnormalize.pkl`` beside it."""
+    path = Path(path)
+    folder = path.parent
+    prefix, sep, rest = path.stem.rpartition("_")
+    candidates = []
+    if sep and rest == "steps":
+        head, _, steps = prefix.rpartition("_")
+        candidates.append(folder / f"{head}_vecnormalize_{steps}_steps.pkl")
+    candidates += [folder / "vecnormalize.pkl", folder / ENV_ID.replace("/", "-") / "vecnormalize.pkl"]
+    return next((c for c in candidates if c.is_file()), None)
 
 
 class LearnedPolicy:
@@ -82,14 +88,18 @@ class LearnedPolicy:
             raise FileNotFoundError(f"--policy {path}: no such model file")
         algo = algorithm_of(path)
         model = getattr(sb3, algo).load(path, device=device)
-        obs_rms, clip = None, 10.0
+        obs_rms, clip, eps = None, 10.0, 1e-8
         norm_path = find_vecnormalize(path)
+        sidecar = path.with_suffix(".json")
+        expects = sidecar.is_file() and bool(json.loads(sidecar.read_text()).get("normalize", False))
+        if norm_path is None and expects:
+            raise FileNotFoundError(f"{path} was trained with VecNormalize but its statistics (vecnormalize.pkl) are missing")
         if norm_path is not None:
             with open(norm_path, "rb") as fh:
                 vec_norm = pickle.load(fh)
             if getattr(vec_norm, "norm_obs", False):
-                obs_rms, clip = vec_norm.obs_rms, float(vec_norm.clip_obs)
-        return cls(model, obs_rms, clip, name=str(path))
+                obs_rms, clip, eps = vec_norm.obs_rms, float(vec_norm.clip_obs), float(vec_norm.epsilon)
+        return cls(model, obs_rms, clip, eps, name=str(path))
 
     def reset(self) -> None:
         """Stateless (MLP policies)."""

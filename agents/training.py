@@ -12,8 +12,8 @@ The hyperparameter file is the zoo's format, keyed by env id (``configs/train/pp
       ...
 
 so the same file runs with ``python -m rl_zoo3.train -conf``. `train` builds the
-vectorised envs (SubprocVecEnv on all local cores, each env seeded ``seed + i``), wraps
-them in VecNormalize, evaluates on held-out seeds (``EVAL_SEED_OFFSET + seed`` and on)
+vectorised envs (``n_envs`` in a SubprocVecEnv, one per core by default; env i seeded ``seed + i``), wraps
+them in VecNormalize, evaluates on the same held-out seeds every time (``EVAL_SEED_OFFSET + seed + i``)
 with EvalCallback, saves checkpoints, TensorBoard logs, per-episode learning curves
 (reward, seat VDV, cycle time) and the resolved configuration in one run folder:
 
@@ -50,7 +50,8 @@ EVAL_SEED_OFFSET = 1_000_000  # held-out evaluation seeds start here (training u
 ALGORITHMS = ("ppo", "sac")
 # Zoo keys that hislo-train understands; everything else goes to the algorithm itself.
 _ZOO_KEYS = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "policy_kwargs"}
-_UNSUPPORTED_ZOO_KEYS = {"frame_stack", "env_wrapper", "callback", "vec_env_wrapper", "normalize_kwargs"}
+_UNSUPPORTED_ZOO_KEYS = {"frame_stack", "env_wrapper", "callback", "vec_env_wrapper", "normalize_kwargs", "monitor_kwargs",
+                         "noise_type", "noise_std", "replay_buffer_class", "replay_buffer_kwargs"}
 
 
 @dataclass
@@ -115,6 +116,8 @@ def load_hyperparameters(path: str | Path, algo: str, env_id: str = ENV_ID) -> H
         normalize = {}
     if normalize is False:
         normalize = None
+    if normalize is not None and "gamma" in raw:
+        normalize = {**normalize, "gamma": raw["gamma"]}  # as the zoo does: returns discounted like the algorithm
     algo_kwargs = {k: v for k, v in raw.items() if k not in _ZOO_KEYS}
     if "policy_kwargs" in raw:
         pk = raw["policy_kwargs"]
@@ -144,9 +147,11 @@ class _EnvFactory:
         from stable_baselines3.common.monitor import Monitor
 
         import hislo_env  # noqa: F401 - registers the env in the worker process
+        from hislo_env.evaluation.episode import make_env as make_eval_env
 
-        env = gym.make(ENV_ID, **self.env_kwargs)
-        env = Monitor(env)
+        # The configuration's TimeLimit, as in evaluation (gym.make would apply the
+        # registry's 1000 steps whatever max_episode_steps the config sets).
+        env = Monitor(make_eval_env(self.env_kwargs))
         env.reset(seed=self.seed)
         env.action_space.seed(self.seed)
         return env
@@ -199,7 +204,8 @@ def _save_companions(model_path: Path, vec_env, algo: str, meta: dict[str, Any])
 
     if isinstance(vec_env, VecNormalize):
         vec_env.save(str(model_path.parent / "vecnormalize.pkl"))
-    model_path.with_suffix(".json").write_text(json.dumps({"algo": algo, "env_id": ENV_ID, **meta}, indent=1))
+    meta = {"algo": algo, "env_id": ENV_ID, "normalize": isinstance(vec_env, VecNormalize), **meta}
+    model_path.with_suffix(".json").write_text(json.dumps(meta, indent=1))
 
 
 def _versions() -> dict[str, str]:
@@ -232,7 +238,9 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
     torch.set_num_threads(1)  # the envs use the cores; a small MLP gains nothing from threads
 
     env = _vec_env(hp.env_kwargs, n_envs, seed, subproc)
-    eval_env = _vec_env(hp.env_kwargs, 1, EVAL_SEED_OFFSET + seed, subproc=False)
+    # One eval env per held-out episode, reseeded before every evaluation, so every
+    # evaluation plays the same episodes (seeds EVAL_SEED_OFFSET + seed + i).
+    eval_env = _vec_env(hp.env_kwargs, eval_episodes, EVAL_SEED_OFFSET + seed, subproc=False)
     if hp.normalize is not None:
         env = VecNormalize(env, **hp.normalize)
         eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
@@ -269,9 +277,15 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
                              {"timestep": self.num_timesteps, "seed": seed})  # fmt: skip
             return True
 
+    class HeldOutEval(EvalCallback):
+        def _on_step(self) -> bool:
+            if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+                self.eval_env.seed(EVAL_SEED_OFFSET + seed)
+            return super()._on_step()
+
     callbacks = [
         _episode_logger(run / "episodes.csv"),
-        EvalCallback(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(eval_freq // n_envs, 1),
+        HeldOutEval(eval_env, n_eval_episodes=eval_episodes, eval_freq=max(eval_freq // n_envs, 1),
                      best_model_save_path=str(best_dir), log_path=str(run / "eval"), deterministic=True,
                      callback_on_new_best=SaveNormalizationWithBest(), verbose=0),
         CheckpointCallback(max(checkpoint_freq // n_envs, 1), str(run / "checkpoints"), name_prefix=hp.algo,

@@ -1,7 +1,7 @@
 """GentleDump speed: real-time factor, env steps per second, env overhead, profile.
 
 Two default two-pass episodes on one core: full rate from the top (``impulse``) and
-slow, low dumping (``constant`` at 20 % of the maximum rate, 1.5 m above the floor).
+slow, low dumping (``constant`` at 20 % of the maximum rate, 1.8 m above the floor).
 Reported per episode:
 
 - simulated time, wall time, real-time factor (simulated / wall), and the same for the
@@ -35,7 +35,7 @@ import hislo_env  # noqa: E402, F401
 from hislo_env.evaluation.episode import run_episode  # noqa: E402
 from hislo_env.simulation import loading  # noqa: E402
 
-POLICIES = {"impulse (full rate, top)": ("impulse", {}), "slow low (20 %, 1.5 m)": ("constant", {"rate_fraction": 0.2, "height_m": 1.5})}
+POLICIES = {"impulse (full rate, top)": ("impulse", {}), "slow low (20 %, 1.8 m)": ("constant", {"rate_fraction": 0.2, "height_m": 1.8})}
 
 
 class _TimedMujoco:

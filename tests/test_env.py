@@ -128,7 +128,9 @@ def test_episode_structure_with_the_impulse_policy():
     assert info["cycle_time_s"] == pytest.approx(info["over_truck_s"] + 35.0, abs=0.2)
     assert info["seat_vdv"][3] > 0 and info["bed_force_peak_n"] >= 0
     assert info["mass_body_kg"] + info["mass_spilled_kg"] == pytest.approx(2e5, rel=1e-9)
-    assert returns == pytest.approx(-(info["seat_vdv"][3]) - 0.05 * info["over_truck_s"] - 0.5 * info["mass_spilled_kg"] / 1000, rel=1e-6)
+    r = env.unwrapped.cfg.reward
+    expected = -info["seat_vdv"][3] - r.time_cost_per_s * info["over_truck_s"] - r.spill_cost_per_t * info["mass_spilled_kg"] / 1000
+    assert returns == pytest.approx(expected, rel=1e-6)
 
 
 def test_pickle_and_vector_envs():

@@ -146,3 +146,18 @@ def test_report_runs_on_a_short_configuration(tmp_path):
     for fig in ("validation_rms_bars.png", "validation_impulse_episode.png", "validation_scripted_load.png"):
         assert (out.parent / "figures" / fig).stat().st_size > 10_000
     assert Path(out.parent / "figures").is_dir()
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(__import__("importlib").util.find_spec("ray") is None, reason="needs the distributed extra (ray)")
+def test_sweep_as_ray_tune_trials_matches_the_local_run():
+    import ray
+
+    points = sw.grid_points({"impulse": {}, "constant": {"rate_fraction": [0.5], "height_m": [2.0]}})
+    ray.init(num_cpus=2, include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
+    try:
+        remote = sw.summarise(sw.run_ray(points, [0], SHORT))
+    finally:
+        ray.shutdown()
+    local = sw.summarise(sw.run_local(points, [0], SHORT, workers=1))
+    assert {s.point.label: s.seat_vdv_total for s in remote} == {s.point.label: s.seat_vdv_total for s in local}

@@ -17,8 +17,8 @@ max_episode_steps: 1000
 reward:
   measure: vdv
   exposure_scale: 1.0
-  time_cost_per_s: 0.05
-  spill_cost_per_t: 0.5
+  time_cost_per_s: 0.3
+  spill_cost_per_t: 0.2
 sources:
   truck: "configs/truck/cat793d.yaml"
   ground: "Diss. section 1.6.1: frozen winter ground, the worst case and Kumar's conditions"
@@ -36,5 +36,5 @@ sources:
   max_episode_steps: "modelling choice: 100 s of control before the TimeLimit truncates"
   reward.measure: "modelling choice: ISO 2631-1 VDV with the health factors (shocks: hislo-facts.md section 5)"
   reward.exposure_scale: "modelling choice: one reward unit per m/s^1.75 of seat VDV"
-  reward.time_cost_per_s: "modelling choice: a second of dipper time over the truck costs 0.05 m/s^1.75 of VDV (docs/environment.md)"
-  reward.spill_cost_per_t: "modelling choice: a spilled tonne costs ten seconds over the truck"
+  reward.time_cost_per_s: "modelling choice: a second of dipper time over the truck costs 0.3 m/s^1.75 of seat VDV; with this price the best scripted policies of the sweep take 4-12 % longer than impulse, the range a mine would accept (docs/environment.md)"
+  reward.spill_cost_per_t: "modelling choice: a spilled tonne costs 0.2 m/s^1.75, about two thirds of a second over the truck (spillage is noisy: a higher price would drown the exposure signal)"

@@ -3,19 +3,20 @@
 # --gym-packages hislo_env -conf configs/train/ppo.yaml`.
 #
 # Why these values: an episode is 80-400 control steps (0.1 s) and the return is dominated
-# by the first impacts of each pass, so gamma 0.99 (a 10 s horizon) covers a pass; the
+# by the first impacts of each pass; gamma 0.999 (a 100 s horizon) so that stalling over
+# the truck costs more than releasing (with 0.99 a SAC agent learned to stall); the
 # action is 2-D and smooth, a 64x64 tanh MLP is enough; observation and reward scales
 # differ by orders of magnitude (metres, m/s^2, MN, VDV), hence VecNormalize; one update
-# per 2 x 512 steps gives ~70 updates in the 60 min budget on 2 cores (docs/training.md).
+# per 2 x 512 steps gives ~70 updates in 7e4 steps, what 60 min on 2 cores allow (docs/training.md).
 hislo/GentleDump-v0:
   n_envs: 2
-  n_timesteps: !!float 7.2e4
+  n_timesteps: !!float 7e4
   policy: 'MlpPolicy'
-  normalize: "{'norm_obs': True, 'norm_reward': True, 'gamma': 0.99}"
+  normalize: "{'norm_obs': True, 'norm_reward': True, 'gamma': 0.999}"
   n_steps: 512
   batch_size: 128
   n_epochs: 10
-  gamma: 0.99
+  gamma: 0.999
   gae_lambda: 0.95
   learning_rate: !!float 3e-4
   clip_range: 0.2

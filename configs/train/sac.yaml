@@ -2,12 +2,15 @@
 # `hislo-train --algo sac` and by `python -m rl_zoo3.train --algo sac ... -conf configs/train/sac.yaml`.
 #
 # Why these values: off-policy SAC reuses every env step (the env is the expensive part:
-# ~10 ms per 0.1 s control step), so it suits a budget of ~10^5 steps; 2 envs feed the
-# replay buffer, one gradient step per env step; gamma 0.99 covers a pass (10 s);
+# ~45 ms of wall time per control step on average, the swings and the settling included),
+# so it suits the 7e4 steps that 60 min on 2 cores allow (docs/training.md); 2 envs feed the
+# replay buffer, one gradient step per vector step (2 transitions); gamma 0.999 (a 100 s horizon):
+# with 0.99 the discounted time cost of holding the door shut (-0.03 per step, -3 forever)
+# looked no worse than releasing a pass, and the agent learned to stall (docs/training.md);
 # observations are normalised (VecNormalize), rewards not (SAC's entropy tuning adapts).
 hislo/GentleDump-v0:
   n_envs: 2
-  n_timesteps: !!float 7.2e4
+  n_timesteps: !!float 7e4
   policy: 'MlpPolicy'
   normalize: "{'norm_obs': True, 'norm_reward': False}"
   learning_rate: !!float 3e-4
@@ -16,7 +19,7 @@ hislo/GentleDump-v0:
   learning_starts: 2000
   train_freq: 1
   gradient_steps: 1
-  gamma: 0.99
+  gamma: 0.999
   tau: 0.005
   ent_coef: 'auto'
   use_sde: False

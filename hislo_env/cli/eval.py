@@ -34,7 +34,12 @@ SCHEMA_VERSION = 1
 def load_overrides(path: str | None) -> dict:
     if path is None:
         return {}
-    data = yaml.safe_load(Path(path).read_text())
+    if not Path(path).is_file():
+        raise FileNotFoundError(f"--config {path}: no such file")
+    try:
+        data = yaml.safe_load(Path(path).read_text())
+    except yaml.YAMLError as err:
+        raise ValueError(f"--config {path}: not valid YAML ({err})") from None
     if not isinstance(data, dict):
         raise ValueError(f"--config {path}: expected a mapping of GentleDump settings, got {type(data).__name__}")
     data.pop("sources", None)

@@ -65,7 +65,7 @@ def env_section(res: dict) -> list[str]:
         "",
         f"Policy `impulse` (each pass released at the maximum rate from the top dumping height on arrival), "
         f"{n} episode(s) on seeds {res['episodes'][0]['seed']}..{res['episodes'][-1]['seed']}, default configuration. "
-        f"Unweighted r.m.s. over {res['reference']['window_s']} s from each pass's first impact (Kumar's window), "
+        f"Unweighted r.m.s. over {res['reference']['window_s']} s from 0.1 s before each pass's first impact (Kumar's window length), "
         "mean ± standard deviation over the episodes. The bar: first pass within 10 % of Kumar in z and 25 % in x, y; "
         "second pass within 25 % of the dissertation's ADAMS values.",
         "",
@@ -95,7 +95,7 @@ def env_section(res: dict) -> list[str]:
                 m = p["rms_mps2"][site][2]
                 lines.append(f"| {site} | z | {m['mean']:.2f} ± {m['std']:.2f} | {ref} | {_fmt_pct(_pct(m['mean'], ref))} |  |  |")
         sw = p["seat_weighted"]
-        lines += ["", f"ISO 2631-1 at the seat pan (health weighting): a_w x/y/z = "
+        lines += ["", "ISO 2631-1 at the seat pan (health weighting): a_w x/y/z = "
                   + " / ".join(f"{v['mean']:.2f}" for v in sw["aw_mps2"]) + f" m/s², a_v = {sw['a_v_mps2']['mean']:.2f} m/s², "
                   f"VDV x/y/z = " + " / ".join(f"{v['mean']:.2f}" for v in sw["vdv"]) + " m/s^1.75, MTVV z = "
                   f"{sw['mtvv_mps2'][2]['mean']:.2f} m/s², crest factor z = {sw['crest_factor'][2]['mean']:.1f}; "
@@ -157,8 +157,90 @@ def scripted_load_section(report_dirac: dict, report_streamed: dict) -> list[str
             n9 = w["ninedof_z"]
             lines.append(f"| {name} | {w['pass']} | 9-DOF | {n9['seat']:.2f} | {n9['cab_floor']:.2f} | {n9['chassis']:.2f} | {n9['body']:.2f} |")
     adams = diss.ADAMS_FIRST_PASS_Z_RMS_MPS2
-    lines.append(f"| ADAMS (Table 6.8) | 1 | 38-DOF | {diss.ADAMS_RMS_MPS2['seat'][0][2]} | {adams['cab_floor']} | {adams['chassis']} | {adams['body']} |")
+    lines.append(f"| ADAMS (seat: Table 6.8; cab, chassis, body: section 7.1) | 1 | 38-DOF | {diss.ADAMS_RMS_MPS2['seat'][0][2]} | {adams['cab_floor']} | {adams['chassis']} | {adams['body']} |")
     return lines + [""]
+
+
+def band_split(history: dict, res: dict, split_hz: float = 2.0) -> dict[str, list[float]]:
+    """Unweighted z r.m.s. below and above ``split_hz`` at seat, lumbar and cervical in the
+    first episode's first-pass window (zero-phase Butterworth, 4th order)."""
+    from scipy import signal
+
+    from hislo_env.model.truck_mjcf import SENSOR_SITES
+
+    window = res["episodes"][0]["passes"][0]["window_s"]
+    t = history["t_s"]
+    fs = 1.0 / float(t[1] - t[0])
+    sos = signal.butter(4, split_hz, btype="low", fs=fs, output="sos")
+    sel = (t >= window[0]) & (t < window[1])
+    out = {}
+    for site in SITES:
+        z = history["acc_mps2"][:, SENSOR_SITES.index(site), 2]
+        low = signal.sosfiltfilt(sos, z)
+        high = z - low
+        out[site] = [float(np.sqrt(np.mean(low[sel] ** 2))), float(np.sqrt(np.mean(high[sel] ** 2)))]
+    return out
+
+
+def discussion(res: dict, split: dict[str, list[float]], dirac: dict, streamed: dict) -> list[str]:
+    p1 = res["summary"]["passes"][0]
+    zs = {s: p1["rms_mps2"][s][2] for s in SITES}
+    per_ep = [e["passes"][0]["rms_mps2"]["seat"][2] for e in res["episodes"] if e["passes"] and e["passes"][0].get("window_s")]
+    kumar = {s: diss.KUMAR_RMS_MPS2[s][0][2] for s in SITES}
+    lines = [
+        "## 4. What the differences say",
+        "",
+        f"- **Seat z** is {zs['seat']['mean']:.2f} ± {zs['seat']['std']:.2f} m/s² against Kumar's {kumar['seat']} "
+        f"({_pct(zs['seat']['mean'], kumar['seat']):+.0f} %). Single episodes range from {min(per_ep):.2f} to {max(per_ep):.2f} m/s²: "
+        "which lumps hit first, and where, is chaotic, so a single measured dump (Kumar's) is one draw from such a spread.",
+        f"- **Lumbar and cervical z** are {zs['lumbar']['mean'] / kumar['lumbar']:.1f}x and "
+        f"{zs['cervical']['mean'] / kumar['cervical']:.1f}x Kumar's. In the first episode the seat's z motion below 2 Hz "
+        f"(the truck's bounce and pitch after the load's weight and momentum arrive) alone has an r.m.s. of "
+        f"{split['seat'][0]:.2f} m/s² (above 2 Hz: {split['seat'][1]:.2f}); a seated body follows motion that slow one to one "
+        f"(lumbar below 2 Hz: {split['lumbar'][0]:.2f}), so no seat-to-torso link with a resonance in the physical 4-6 Hz range "
+        f"can bring the lumbar value down to {kumar['lumbar']} m/s². Kumar's lumbar-to-seat ratio "
+        f"({kumar['lumbar'] / kumar['seat']:.2f}) is at the bottom of the seat-to-body transmissibilities measured on "
+        "haul trucks (0.31-1.17, hislo-facts.md section 5); it points at skin-mounted sensors, posture and backrest "
+        "support that a two-mass operator does not have, and at a truck whose low-frequency response to a pass is "
+        f"smaller than this model's (chassis z: ADAMS {diss.ADAMS_FIRST_PASS_Z_RMS_MPS2['chassis']}, this model "
+        f"{p1['rms_mps2']['chassis'][2]['mean']:.2f} m/s²). The fit minimises the squared log ratios of all three z values, "
+        "so it gives up some seat accuracy for lumbar and cervical; "
+        + ("lumbar and cervical z stay outside the 10 % bar." if any(abs(_pct(zs[s]['mean'], kumar[s])) > 10 for s in ("lumbar", "cervical"))
+           else "all three z values are within the 10 % bar."),
+        "- **x and y** are predictions (no horizontal parameter was fitted): seat x/y "
+        + " / ".join(f"{_pct(p1['rms_mps2']['seat'][a]['mean'], diss.KUMAR_RMS_MPS2['seat'][0][a]):+.0f} %" for a in (0, 1))
+        + ", lumbar x/y "
+        + " / ".join(f"{_pct(p1['rms_mps2']['lumbar'][a]['mean'], diss.KUMAR_RMS_MPS2['lumbar'][0][a]):+.0f} %" for a in (0, 1))
+        + ", cervical x/y "
+        + " / ".join(f"{_pct(p1['rms_mps2']['cervical'][a]['mean'], diss.KUMAR_RMS_MPS2['cervical'][0][a]):+.0f} %" for a in (0, 1))
+        + " against Kumar; the operator's horizontal values suffer from the same low-frequency following as z.",
+        second_pass_sentence(res),
+        f"- **Scripted load (section 2)**: on the same truck, the dissertation's input (a Dirac impulse of pass mass × "
+        f"impact speed) gives a first-pass seat z of {dirac['windows'][0]['model_3d']['seat'][2]:.2f} m/s², the same momentum "
+        f"streamed over 3 s {streamed['windows'][0]['model_3d']['seat'][2]:.2f}, and {res['pass_mass_kg'] / 1000:.0f} t of lumps {zs['seat']['mean']:.2f}: "
+        "how the load arrives matters more than any truck parameter. The 9-DOF model (vertical and pitch only, operator "
+        f"on the cab) gives {dirac['windows'][0]['ninedof_z']['seat']:.2f} m/s² under the Dirac load.",
+        "",
+        "What would close the gap: a validated richer seated-human model (e.g. Boileau & Rakheja's 4-DOF with a backrest), "
+        "the body's structural flexibility, and field records of the truck's own response (chassis and body "
+        "accelerations) to calibrate the truck rather than the operator.",
+        "",
+    ]  # fmt: skip
+    return lines
+
+
+def second_pass_sentence(res: dict) -> str:
+    passes = res["summary"]["passes"]
+    if len(passes) < 2 or not passes[1].get("episodes"):
+        return "- **Second pass**: not in this configuration."
+    z1, z2 = passes[0]["rms_mps2"]["seat"][2]["mean"], passes[1]["rms_mps2"]["seat"][2]["mean"]
+    f1, f2 = passes[0]["bed_force_peak_n"]["mean"], passes[1]["bed_force_peak_n"]["mean"]
+    return (f"- **Second pass**: seat z {z2:.2f} against {z1:.2f} m/s² in the first pass, peak impact force {f2 / 1e6:.2f} "
+            f"against {f1 / 1e6:.2f} MN: the pile of the first pass (30 ms contact instead of steel's 8 ms) "
+            f"{'cushions' if z2 < z1 else 'does not cushion'} the second, "
+            f"{'as' if z2 < z1 else 'unlike'} the dissertation (ADAMS {diss.ADAMS_RMS_MPS2['seat'][1][2]} against "
+            f"{diss.ADAMS_RMS_MPS2['seat'][0][2]}) and the field (Kumar {diss.KUMAR_RMS_MPS2['seat'][1][2]} against "
+            f"{diss.KUMAR_RMS_MPS2['seat'][0][2]}).")  # fmt: skip
 
 
 def bar_plot(res: dict, path: Path) -> None:
@@ -220,6 +302,12 @@ def main(argv: list[str] | None = None) -> int:
     fig_dir.mkdir(parents=True, exist_ok=True)
 
     res, history = ev.evaluate(make_policy("impulse"), "impulse", {}, overrides, args.episodes, args.seed, 8.0)
+    if not res["summary"]["passes"] or not res["summary"]["passes"][0].get("episodes") or any(
+        not e["passes"] or not e["passes"][0].get("window_s") for e in res["episodes"]
+    ):
+        print("hislo-report: the first pass never hit the body in some episode; nothing to compare", file=sys.stderr)
+        return 2
+    res["pass_mass_kg"] = loader.load("shovel", res["config"]["shovel"]).pass_mass_kg
     ev.plot(history, res, fig_dir / "validation_impulse_episode.png")
     bar_plot(res, fig_dir / "validation_rms_bars.png")
 
@@ -237,7 +325,7 @@ def main(argv: list[str] | None = None) -> int:
         "# Validation report",
         "",
         f"Generated by `hislo-report --episodes {args.episodes} --seed {args.seed}"
-        + (f" --config {args.config}" if args.config else "") + f"` on {datetime.date.today().isoformat()} "
+        + (f" --config {args.config}" if args.config else "") + (f" --scripted-end-s {args.scripted_end_s:g}" if args.scripted_end_s != 60.0 else "") + f"` on {datetime.date.today().isoformat()} "
         f"(hislo_env {md.version('hislo_env')}, mujoco {md.version('mujoco')}). Do not edit by hand: re-run the command.",
         "",
         "References: the dissertation's ADAMS 38-DOF model (Table 6.8) and Kumar's field measurements on a CAT 793 in "
@@ -255,7 +343,7 @@ def main(argv: list[str] | None = None) -> int:
               "| parameter | provenance |", "|---|---|"]  # fmt: skip
     for param, text in calibration_notes():
         lines.append(f"| {param} | {text} |")
-    lines += ["", "Discussion of the differences: docs/environment.md (\"Validation\").", ""]
+    lines += [""] + discussion(res, band_split(history, res), dirac, streamed)
     args.out.write_text("\n".join(lines))
     (out_dir / "validation.json").write_text(json.dumps({"impulse": res["summary"], "scripted_dirac": dirac, "scripted_streamed": streamed}, indent=1))
     print(f"report written to {args.out} (figures in {fig_dir}/, numbers in {out_dir / 'validation.json'})")

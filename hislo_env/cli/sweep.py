@@ -17,6 +17,7 @@ import argparse
 import json
 import sys
 import time
+from pathlib import Path
 
 from rich.console import Console
 from rich.table import Table
@@ -39,10 +40,16 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--ray-address", help="Ray cluster address (default: start a local instance)")
     ap.add_argument("--json", metavar="FILE")
     ap.add_argument("--plot", metavar="PNG")
+    ap.add_argument("--markdown", metavar="FILE", help="write the tables as Markdown")
+    ap.add_argument("--from-json", metavar="FILE", help="re-render a saved sweep (no episodes are run)")
     args = ap.parse_args(argv)
+    if args.from_json:
+        return rerender(args)
     if args.seeds < 1 or args.workers < 1:
         ap.error("--seeds and --workers must be >= 1")
     try:
+        if args.policy == "impulse":
+            ap.error("impulse is the reference and has no parameters; sweep another policy")
         if args.policy:
             grid = {"impulse": {}, **sw.parse_grid(args.policy, args.grid)}
         elif args.grid:
@@ -55,7 +62,10 @@ def main(argv: list[str] | None = None) -> int:
         for p in points:  # bad names and values fail here, before any episode
             make_policy(p.policy, **p.params)
         overrides = load_overrides(args.config)
-    except ValueError as err:
+        from hislo_env.evaluation.episode import make_env
+
+        make_env(overrides).close()  # bad settings fail here, with the field named, not in a worker
+    except (ValueError, FileNotFoundError) as err:
         print(f"hislo-sweep: {err}", file=sys.stderr)
         return 2
 
@@ -105,7 +115,53 @@ def main(argv: list[str] | None = None) -> int:
     if args.plot:
         sw.plot_front(summaries, args.plot)
         print(f"Pareto front plotted to {args.plot}")
+    if args.markdown:
+        Path(args.markdown).write_text(markdown(summaries, rows, best_constant, seeds))
+        print(f"tables written to {args.markdown}")
     return 0
+
+
+def _summaries_from_json(data: dict) -> list[sw.Summary]:
+    out = []
+    for p in data["points"]:
+        point = sw.Point(p["point"]["policy"], dict(p["point"]["params"]))
+        fields = {k: v for k, v in p.items() if k != "point"}
+        out.append(sw.Summary(point, **fields))
+    return out
+
+
+def rerender(args: argparse.Namespace) -> int:
+    data = json.loads(Path(args.from_json).read_text())
+    summaries = sorted(_summaries_from_json(data), key=lambda s: s.cycle_time_s)
+    rows = sw.savings(summaries)
+    constants = [s for s in summaries if s.point.policy == "constant"]
+    best_constant = max(constants, key=lambda s: s.total_reward) if constants else None
+    if args.plot:
+        sw.plot_front(summaries, args.plot)
+        print(f"Pareto front plotted to {args.plot}")
+    if args.markdown:
+        Path(args.markdown).write_text(markdown(summaries, rows, best_constant, data["seeds"]))
+        print(f"tables written to {args.markdown}")
+    return 0
+
+
+def markdown(summaries: list[sw.Summary], rows: list[dict], best_constant: sw.Summary | None, seeds: list[int]) -> str:
+    ref = next(s for s in summaries if s.point.label == "impulse")
+    out = [f"Mean ± standard deviation over seeds {seeds[0]}-{seeds[-1]}; loading time from the first arrival until the last pass "
+           "left the dipper; * = on the Pareto front of seat VDV vs loading time.", "",
+           "| policy | seat VDV, m/s^1.75 | loading time, s | vs impulse | return | spilled, t | peak force, MN | front |",
+           "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    for s in sorted(summaries, key=lambda s: -s.total_reward):
+        out.append(f"| {s.point.label} | {s.seat_vdv_total:.2f} ± {s.seat_vdv_std:.2f} | {s.cycle_time_s:.1f} | "
+                   f"{100 * (s.cycle_time_s / ref.cycle_time_s - 1):+.0f} % | {s.total_reward:.2f} | {s.spilled_kg / 1000:.1f} | "
+                   f"{s.bed_force_peak_n / 1e6:.2f} | {'*' if s.pareto else ''} |")  # fmt: skip
+    out += ["", "| loading-time allowance | budget, s | lowest-VDV policy within it | seat VDV | saved against impulse |", "|---|---|---|---|---|"]
+    for r in rows:
+        out.append(f"| +{r['allowance']:.0%} | {r['cycle_budget_s']:.1f} | {r['best']} | {r['seat_vdv_total']:.2f} | {r['vdv_saving_fraction']:.0%} |")
+    best = max(summaries, key=lambda s: s.total_reward)
+    out += ["", f"Best return: {best.point.label} ({best.total_reward:.2f})"
+            + (f"; best constant: {best_constant.point.label} ({best_constant.total_reward:.2f})." if best_constant else "."), ""]
+    return "\n".join(out)
 
 
 if __name__ == "__main__":

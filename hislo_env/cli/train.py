@@ -21,19 +21,27 @@ def main(argv: list[str] | None = None) -> int:
     from hislo_env.agents import training
 
     ap = argparse.ArgumentParser(prog="hislo-train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--algo", required=True, choices=training.ALGORITHMS)
+    ap.add_argument("--algo", choices=training.ALGORITHMS)
+    ap.add_argument("--replot", metavar="RUN", help="only redraw RUN/learning_curves.png (with --baseline lines)")
+    ap.add_argument("--baseline", action="append", default=[], metavar="NAME=EVAL.json",
+                    help="with --replot: a horizontal line per hislo-eval JSON (mean return, seat VDV, loading time)")
+    ap.add_argument("--out", help="with --replot: where to write the plot (default RUN/learning_curves.png)")
     ap.add_argument("--config", help="zoo hyperparameter YAML (default: the embedded configs/train/<algo>.yaml)")
     ap.add_argument("--run", help="run folder (default runs/<algo>-seed<seed>)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--timesteps", type=int, help="override n_timesteps of the config")
     ap.add_argument("--n-envs", type=int, help=f"override n_envs (this machine has {training.cpu_count()} cores)")
-    ap.add_argument("--eval-freq", type=int, default=5_000, help="environment steps between held-out evaluations")
-    ap.add_argument("--eval-episodes", type=int, default=5)
+    ap.add_argument("--eval-freq", type=int, default=10_000, help="environment steps between held-out evaluations")
+    ap.add_argument("--eval-episodes", type=int, default=3)
     ap.add_argument("--checkpoint-freq", type=int, default=20_000)
     ap.add_argument("--no-subproc", action="store_true", help="DummyVecEnv instead of SubprocVecEnv")
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--verbose", type=int, default=0)
     args = ap.parse_args(argv)
+    if args.replot:
+        return replot(args)
+    if not args.algo:
+        ap.error("--algo is required")
 
     config = Path(args.config) if args.config else training.default_config(args.algo)
     try:
@@ -56,6 +64,26 @@ def main(argv: list[str] | None = None) -> int:
     print(f"done in {wall / 60:.1f} min: final model {final}, best on held-out seeds {run / 'best' / 'best_model.zip'}, "
           f"learning curves {run / 'learning_curves.png'}")  # fmt: skip
     print(f"evaluate: hislo-eval --policy {run / 'best' / 'best_model.zip'} --episodes 20 --seed {training.EVAL_SEED_OFFSET}")
+    return 0
+
+
+def replot(args: argparse.Namespace) -> int:
+    import json
+
+    from hislo_env.agents import training
+
+    baselines = {}
+    for spec in args.baseline:
+        name, sep, path = spec.partition("=")
+        if not sep:
+            print(f"hislo-train: --baseline expects NAME=EVAL.json, got {spec!r}", file=sys.stderr)
+            return 2
+        summary = json.loads(Path(path).read_text())["summary"]
+        baselines[name] = {"episode_return": summary["total_reward"]["mean"], "seat_vdv_total": summary["seat_vdv_total"]["mean"],
+                           "cycle_time_s": summary["cycle_time_s"]["mean"]}  # fmt: skip
+    out = Path(args.out or Path(args.replot) / "learning_curves.png")
+    training.plot_learning_curves(args.replot, out, baselines)
+    print(f"learning curves plotted to {out}")
     return 0
 
 

@@ -126,20 +126,21 @@ def record_in_configs(values: Sequence[float], provenance: str, params: Sequence
         old = _get(raw, p.path)
         _set(raw, p.path, float(f"{v:.5g}"))
         sources = raw.setdefault("sources", {})
-        previous = _previous_source(sources, p.path)
         sources[p.path] = (f"calibration ({provenance}): {float(f'{v:.5g}')} within [{p.low:.4g}, {p.high:.4g}] "
-                           f"({p.range_source}); before calibration {old} ({previous})")  # fmt: skip
+                           f"({p.range_source}); before calibration {_original(sources, p.path, old)}")  # fmt: skip
         path.write_text(header + yaml.safe_dump(raw, sort_keys=False, width=200, allow_unicode=True))
         changed.append(path)
     return changed
 
 
-def _previous_source(sources: dict[str, str], path: str) -> str:
+def _original(sources: dict[str, str], path: str, value: Any) -> str:
+    """'value (source)' of the parameter before any calibration: a re-calibration keeps
+    the note of the first one instead of nesting it."""
     text = loader.source_of(sources, path)
-    # A re-calibration replaces its own earlier note instead of nesting it.
-    if text.startswith("calibration ("):
-        return text.split("; before calibration ", 1)[-1].split(" (", 1)[-1].rstrip(")")
-    return text
+    marker = "; before calibration "
+    if text.startswith("calibration (") and marker in text:
+        return text.split(marker, 1)[1]
+    return f"{value} ({text})"
 
 
 # ------------------------------------------------------------- evaluation
@@ -232,4 +233,5 @@ class Calibrator:
         minimize(lambda u: self.evaluate(low + np.clip(u, 0, 1) * (high - low)).loss, x0, method="Powell",
                  bounds=[(0.0, 1.0)] * len(self.params),
                  options={"maxfev": max_evaluations, "xtol": 0.02, "ftol": 1e-3})  # fmt: skip
-        return min(self.trials, key=lambda t: t.loss)
+        inside = [t for t in self.trials if np.all(t.values >= low - 1e-9) and np.all(t.values <= high + 1e-9)]
+        return min(inside, key=lambda t: t.loss)

@@ -122,6 +122,7 @@ def run_ray(points: Sequence[Point], seeds: Sequence[int], overrides: dict[str, 
     import ray
     from ray import tune
 
+    os.environ.setdefault("RAY_CHDIR_TO_TRIAL_DIR", "0")  # relative config paths stay valid in trials
     ray.init(address=address, ignore_reinit_error=True, include_dashboard=False, log_to_driver=False)
 
     def trainable(config: dict[str, Any]) -> dict[str, Any]:
@@ -135,6 +136,8 @@ def run_ray(points: Sequence[Point], seeds: Sequence[int], overrides: dict[str, 
     tuner = tune.Tuner(lambda cfg: trainable(cfg["point"]), param_space=space,
                        tune_config=tune.TuneConfig(max_concurrent_trials=os.cpu_count()))  # fmt: skip
     grid = tuner.fit()
+    if grid.errors:
+        raise RuntimeError(f"{len(grid.errors)} Ray Tune trial(s) failed; first error: {grid.errors[0]}")
     out = []
     for result in grid:
         cfg = result.config["point"]
@@ -171,7 +174,8 @@ def summarise(outcomes: Iterable[Outcome]) -> list[Summary]:
     for items in groups.values():
         vdv = np.array([o.seat_vdv_total for o in items])
         cyc = np.array([o.cycle_time_s for o in items])
-        out.append(Summary(items[0].point, len(items), float(vdv.mean()), float(vdv.std()), float(cyc.mean()), float(cyc.std()),
+        ddof = 1 if len(items) > 1 else 0  # sample standard deviation, as hislo-eval
+        out.append(Summary(items[0].point, len(items), float(vdv.mean()), float(vdv.std(ddof=ddof)), float(cyc.mean()), float(cyc.std(ddof=ddof)),
                            float(np.mean([o.total_reward for o in items])), float(np.mean([o.spilled_kg for o in items])),
                            float(np.mean([o.bed_force_peak_n for o in items]))))  # fmt: skip
     mark_pareto(out)
@@ -215,6 +219,18 @@ def best_by_reward(summaries: Sequence[Summary], policy: str | None = None) -> S
     return max(pool, key=lambda s: s.total_reward)
 
 
+def short_label(point: Point) -> str:
+    """A compact label for plots: C(rate, height), LTR(height, rate), F(height, start->end)."""
+    p = point.params
+    if point.policy == "constant":
+        return f"C r={p['rate_fraction']:g} h={p['height_m']:g}"
+    if point.policy == "lower-then-release":
+        return f"LTR h={p['height_m']:g} r={p.get('rate_fraction', 1.0):g}"
+    if point.policy == "feathered":
+        return f"F h={p['height_m']:g} {p['start_fraction']:g}->{p['end_fraction']:g}"
+    return point.label
+
+
 def plot_front(summaries: Sequence[Summary], out: str, title: str = "Scripted dumping policies") -> None:
     import matplotlib
 
@@ -232,18 +248,26 @@ def plot_front(summaries: Sequence[Summary], out: str, title: str = "Scripted du
     front = sorted((s for s in summaries if s.pareto), key=lambda s: s.cycle_time_s)
     ax.step([s.cycle_time_s for s in front], [s.seat_vdv_total for s in front], where="post", color="k", lw=1.5,
             label="Pareto front")  # fmt: skip
-    for s in front:
-        ax.annotate(s.point.label, (s.cycle_time_s, s.seat_vdv_total), fontsize=6, xytext=(4, 3), textcoords="offset points")
+    seen = set()
+    for k, s in enumerate(front):
+        key = (round(s.cycle_time_s, 1), round(s.seat_vdv_total, 2))
+        if key in seen:  # policies that behave identically (e.g. heights the door never reaches)
+            continue
+        seen.add(key)
+        ax.annotate(short_label(s.point), (s.cycle_time_s, s.seat_vdv_total), fontsize=7, xytext=(6, 8 if k % 2 else -12),
+                    textcoords="offset points", arrowprops={"arrowstyle": "-", "color": "0.5", "lw": 0.5})  # fmt: skip
     if ref is not None:
         for a in CYCLE_ALLOWANCES:
             ax.axvline((1 + a) * ref.cycle_time_s, color="0.6", ls=":", lw=1)
             ax.text((1 + a) * ref.cycle_time_s, ax.get_ylim()[1], f"+{a:.0%}", fontsize=7, va="top", ha="right", color="0.4")
     ax.set_xlabel("loading time (first arrival to last pass out of the dipper), s")
+    fig.text(0.01, 0.005, "C = constant(rate fraction, height m); LTR = lower-then-release(height, rate); "
+             "F = feathered(height, start -> end rate fraction)", fontsize=7, color="0.35")  # fmt: skip
     ax.set_ylabel("seat VDV total, health k factors, m/s$^{1.75}$")
     ax.set_title(title)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=8)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.025, 1, 1))
     fig.savefig(out, dpi=130)
     plt.close(fig)
 

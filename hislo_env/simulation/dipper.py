@@ -127,8 +127,8 @@ class Dipper:
             return 0.0
         return rate_kg_per_s / (self.material.bulk_density_kg_per_m3 * phi * self.door_area_m2)
 
-    def candidate_position(self, rng: np.random.Generator, radius_m: float) -> np.ndarray:
-        """A random place for a lump's centre in the door opening, with its top at the door
-        (world x, y; z is set by the caller from the door height)."""
+    def candidate_positions(self, rng: np.random.Generator, radius_m: float, n: int) -> np.ndarray:
+        """``n`` random places (n x 2, world x, y) for a lump's centre in the door opening,
+        with the lump inside it (z is set by the caller from the door height)."""
         half = np.maximum(np.array([self.shovel.door_length_m, self.shovel.door_width_m]) / 2 - radius_m, 0.0)
-        return self.spot_m + half * rng.uniform(-1.0, 1.0, size=2)
+        return self.spot_m + half * rng.uniform(-1.0, 1.0, size=(n, 2))

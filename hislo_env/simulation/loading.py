@@ -343,13 +343,17 @@ class LoadingSim:
         plan = self._plan
         pos, radii = self._occupied(t)
         z = self.floor_z_m + plan.height_m[i] - radius - LUMP_GAP_M
-        for _ in range(DOOR_CANDIDATES):
-            xy = self.dipper.candidate_position(self.rng, radius)
-            centre = np.array([xy[0], xy[1], z])
-            if radii.size == 0 or np.all(np.linalg.norm(pos - centre, axis=1) > radii + radius + LUMP_GAP_M):
-                break
+        # DOOR_CANDIDATES random places in the opening, tried in order: the first one clear
+        # of every other lump is taken (all tested at once: this runs for every lump).
+        xy = self.dipper.candidate_positions(self.rng, radius, DOOR_CANDIDATES)
+        centres = np.column_stack((xy, np.full(len(xy), z)))
+        if radii.size:
+            clear = np.all(np.linalg.norm(centres[:, None, :] - pos[None, :, :], axis=2) > radii + radius + LUMP_GAP_M, axis=1)
+            if not clear.any():
+                return False
+            centre = centres[int(np.argmax(clear))]
         else:
-            return False
+            centre = centres[0]
         rate = float(plan.rate_kg_per_s[i])
         velocity = np.array([0.0, 0.0, plan.hoist_speed_mps[i] - self.dipper.exit_speed_mps(rate)])
         fall = float(self._fall_times(centre[None], velocity[None], np.array([radius]))[0])

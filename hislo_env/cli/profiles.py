@@ -1,0 +1,128 @@
+"""`hislo-profiles`: what a policy does: release rate and door height over each pass.
+
+    hislo-profiles --policy impulse --policy lower-then-release:height_m=2.5,rate_fraction=0.5 \\
+                   --policy runs/sac-seed0/best/best_model.zip --seeds 1000,1001 --out profiles.png
+
+For every policy and seed, one episode; per pass, the commanded-and-delivered release
+rate and the door height above the floor against the time since the pass arrived, the
+material under the door, and the seat's running VDV. A ``--json`` file keeps the
+per-step profiles.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+
+def _actor(spec: str):
+    from hislo_env.agents import make_policy
+
+    if spec.endswith(".zip"):
+        from hislo_env.agents.learned import LearnedPolicy
+
+        return spec, LearnedPolicy.load(spec)
+    name, _, rest = spec.partition(":")
+    params = {}
+    for pair in filter(None, rest.split(",")):
+        key, sep, value = pair.partition("=")
+        if not sep:
+            raise ValueError(f"--policy {spec}: expected NAME:K=V,K=V")
+        params[key] = float(value)
+    return spec, make_policy(name, **params)
+
+
+def profile(actor, seed: int, overrides: dict | None = None) -> dict:
+    """Per-step rate, height, pile and seat VDV of one episode, split by pass."""
+    from hislo_env.agents.scripted import Limits
+    from hislo_env.envs.gentle_dump import OBSERVATION_NAMES
+    from hislo_env.evaluation.episode import make_env
+
+    env = make_env(overrides)
+    limits = Limits.of(env)
+    actor.reset()
+    obs, info = env.reset(seed=seed)
+    pile_i = OBSERVATION_NAMES.index("pile_under_door_m")
+    rows = []
+    done = False
+    while not done:
+        pass_index = int(info["pass_index"])
+        t_pass = float(obs[OBSERVATION_NAMES.index("time_in_pass_s")])
+        action = actor.act(obs, limits)
+        obs, reward, terminated, truncated, info = env.step(action)
+        done = terminated or truncated
+        rows.append({"pass": pass_index, "t_in_pass_s": t_pass, "rate_cmd_kg_s": float((action[0] + 1) / 2 * limits.max_rate_kg_per_s),
+                     "rate_kg_s": float(info["release_rate_kg_s"]), "height_m": float(info["dipper_height_m"]),
+                     "pile_under_door_m": float(obs[pile_i]), "seat_vdv": float(info["seat_vdv"][3]), "reward": float(reward)})  # fmt: skip
+    env.close()
+    return {"seed": seed, "rows": rows, "cycle_time_s": float(info["cycle_time_s"]), "seat_vdv_total": float(info["seat_vdv"][3]),
+            "spilled_kg": float(info["mass_spilled_kg"])}  # fmt: skip
+
+
+def plot(results: dict[str, list[dict]], out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n_pass = max(r["pass"] for runs in results.values() for run in runs for r in run["rows"]) + 1
+    fig, axes = plt.subplots(3, n_pass, figsize=(6 * n_pass, 9), sharex="col", squeeze=False)
+    for k, (label, runs) in enumerate(results.items()):
+        color = f"C{k}"
+        for j, run in enumerate(runs):
+            for p in range(n_pass):
+                rows = [r for r in run["rows"] if r["pass"] == p]
+                if not rows:
+                    continue
+                t = np.array([r["t_in_pass_s"] for r in rows])
+                kw = {"color": color, "alpha": 1.0 if j == 0 else 0.45, "lw": 1.6 if j == 0 else 1.0,
+                      "label": f"{label} (VDV {run['seat_vdv_total']:.2f}, {run['cycle_time_s']:.1f} s)" if p == 0 else None}  # fmt: skip
+                axes[0, p].step(t, [r["rate_kg_s"] / 1000 for r in rows], where="post", **kw)
+                axes[1, p].plot(t, [r["height_m"] for r in rows], **kw)
+                axes[1, p].plot(t, [r["pile_under_door_m"] for r in rows], color=color, ls=":", lw=0.8, alpha=kw["alpha"])
+                axes[2, p].plot(t, [r["seat_vdv"] for r in rows], **kw)
+    for p in range(n_pass):
+        axes[0, p].set_title(f"pass {p + 1}")
+        axes[0, p].set_ylabel("release rate, t/s")
+        axes[1, p].set_ylabel("door above floor, m (dotted: material under the door)")
+        axes[2, p].set_ylabel("seat VDV since start, m/s$^{1.75}$")
+        axes[2, p].set_xlabel("time since the pass arrived, s")
+        for ax in axes[:, p]:
+            ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7, loc="upper right")
+    fig.suptitle("What each policy does: release rate and door height per pass (legend: first seed)")
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="hislo-profiles", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--policy", action="append", required=True, metavar="NAME[:K=V,...]|MODEL.zip")
+    ap.add_argument("--seeds", default="1000", help="comma-separated seeds")
+    ap.add_argument("--out", type=Path, default=Path("profiles.png"))
+    ap.add_argument("--json", type=Path)
+    args = ap.parse_args(argv)
+    try:
+        seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
+        actors = [_actor(spec) for spec in args.policy]
+    except (ValueError, FileNotFoundError) as err:
+        print(f"hislo-profiles: {err}", file=sys.stderr)
+        return 2
+    results = {label: [profile(actor, s) for s in seeds] for label, actor in actors}
+    for label, runs in results.items():
+        print(f"{label}: " + "; ".join(f"seed {r['seed']}: VDV {r['seat_vdv_total']:.2f}, loading {r['cycle_time_s']:.1f} s, "
+                                       f"spilled {r['spilled_kg'] / 1000:.1f} t" for r in runs))  # fmt: skip
+    plot(results, args.out)
+    print(f"profiles plotted to {args.out}")
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
