@@ -26,14 +26,11 @@ ENV_NAME = "hislo_gentle_dump"
 
 
 def env_creator(env_config: dict[str, Any] | None = None):
-    from gymnasium.wrappers import TimeLimit
+    """The env with its configured TimeLimit. RLlib passes an EnvContext (a dict with
+    worker_index etc. as attributes): only its items are env settings."""
+    from hislo_env.evaluation.episode import make_env
 
-    from hislo_env.envs import GentleDumpEnv
-
-    # RLlib passes an EnvContext (a dict with worker_index etc. as attributes): only its
-    # items are env settings.
-    env = GentleDumpEnv(dict(env_config or {}))
-    return TimeLimit(env, max_episode_steps=env.cfg.max_episode_steps)
+    return make_env(dict(env_config or {}))
 
 
 def build_config(env_config: dict[str, Any] | None = None, env_runners: int = 2, train_batch: int = 2000,

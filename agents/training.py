@@ -32,7 +32,6 @@ from __future__ import annotations
 import csv
 import datetime
 import json
-import os
 import platform
 import sys
 from collections.abc import Callable
@@ -45,8 +44,9 @@ import numpy as np
 import yaml
 
 from hislo_env import ENV_ID
+from hislo_env.envs.gentle_dump import SEAT_TOTAL
 
-EVAL_SEED_OFFSET = 1_000_000  # held-out evaluation seeds start here (training uses seed + i)
+EVAL_SEED_OFFSET = 1_000_000  # model-selection seeds start here (training uses seed + i; final tests use 1000-1019)
 ALGORITHMS = ("ppo", "sac")
 # Zoo keys that hislo-train understands; everything else goes to the algorithm itself.
 _ZOO_KEYS = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "policy_kwargs"}
@@ -146,7 +146,6 @@ class _EnvFactory:
     def __call__(self) -> gym.Env:
         from stable_baselines3.common.monitor import Monitor
 
-        import hislo_env  # noqa: F401 - registers the env in the worker process
         from hislo_env.evaluation.episode import make_env as make_eval_env
 
         # The configuration's TimeLimit, as in evaluation (gym.make would apply the
@@ -180,17 +179,20 @@ def _episode_logger(path: Path):
                                 "spilled_kg", "over_truck_s"])  # fmt: skip
 
         def _on_step(self) -> bool:
+            wrote = False
             for info in self.locals.get("infos", []):
                 ep = info.get("episode")
                 if ep is None:
                     continue
-                vdv = float(info["seat_vdv"][3])
+                wrote = True
+                vdv = float(info["seat_vdv"][SEAT_TOTAL])
                 self._csv.writerow([self.num_timesteps, float(ep["r"]), int(ep["l"]), vdv, float(info["cycle_time_s"]),
                                     float(info["mass_spilled_kg"]), float(info["over_truck_s"])])  # fmt: skip
                 self.logger.record_mean("hislo/seat_vdv_total", vdv)
                 self.logger.record_mean("hislo/cycle_time_s", float(info["cycle_time_s"]))
                 self.logger.record_mean("hislo/spilled_t", float(info["mass_spilled_kg"]) / 1000.0)
-            self._fh.flush()
+            if wrote:
+                self._fh.flush()  # the CSV is readable while training runs
             return True
 
         def _on_training_end(self) -> None:
@@ -221,7 +223,7 @@ def _versions() -> dict[str, str]:
 
 
 def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: int | None = None, n_envs: int | None = None,
-          eval_freq: int = 5_000, eval_episodes: int = 5, checkpoint_freq: int = 20_000, subproc: bool = True,
+          eval_freq: int = 10_000, eval_episodes: int = 3, checkpoint_freq: int = 20_000, subproc: bool = True,
           progress_bar: bool = True, device: str = "cpu", verbose: int = 0) -> Path:  # fmt: skip
     """Train and save everything in ``run_dir``; returns the final model's path."""
     import stable_baselines3 as sb3
@@ -258,7 +260,7 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
         "algo": hp.algo, "env_id": ENV_ID, "seed": seed, "n_envs": n_envs, "n_timesteps": total,
         "eval": {"freq_steps": eval_freq, "episodes": eval_episodes, "seed_offset": EVAL_SEED_OFFSET + seed},
         "hyperparameters": hp.raw,
-        "env_config": env.get_attr("cfg")[0].model_dump() if hasattr(env, "get_attr") else None,
+        "env_config": env.get_attr("cfg")[0].model_dump(),
         "versions": _versions(),
         "command": " ".join(sys.argv),
         "started": datetime.datetime.now().isoformat(timespec="seconds"),
@@ -273,7 +275,7 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
 
     class SaveNormalizationWithBest(BaseCallback):
         def _on_step(self) -> bool:
-            _save_companions(best_dir / "best_model.zip", model.get_vec_normalize_env() or env, hp.algo,
+            _save_companions(best_dir / "best_model.zip", env, hp.algo,
                              {"timestep": self.num_timesteps, "seed": seed})  # fmt: skip
             return True
 
@@ -366,5 +368,3 @@ def default_config(algo: str) -> Path:
     return Path(str(importlib.resources.files("hislo_env.configs") / "train" / f"{algo.lower()}.yaml"))
 
 
-def cpu_count() -> int:
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1)

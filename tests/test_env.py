@@ -133,6 +133,27 @@ def test_episode_structure_with_the_impulse_policy():
     assert returns == pytest.approx(expected, rel=1e-6)
 
 
+def test_pass_time_limit_releases_a_held_pass():
+    env = gym.make(ENV_ID, n_passes=1, pass_time_limit_s=1.0, settle_time_limit_s=2.0)
+    env.reset(seed=3)
+    forced, steps = [], 0
+    while True:
+        # Door shut, dipper at the top: only the time limit can release this pass.
+        _, _, terminated, truncated, info = env.step(np.array([-1.0, 1.0], dtype=np.float32))
+        forced.append(info["forced_release"])
+        steps += 1
+        assert info["mass_dipper_kg"] + info["mass_airborne_kg"] + info["mass_body_kg"] + info["mass_spilled_kg"] == pytest.approx(
+            info["mass_total_kg"], rel=1e-9)
+        if terminated or truncated:
+            break
+    assert terminated and not truncated
+    first = forced.index(True)
+    assert first == 10 and not any(forced[:first])  # 1.0 s of 0.1 s steps, then full rate
+    assert info["mass_dipper_kg"] == 0.0 and info["mass_body_kg"] + info["mass_spilled_kg"] == pytest.approx(1e5, rel=1e-9)
+    # Then the pass leaves as fast as with the impulse policy (door opening ramp included).
+    assert info["cycle_time_s"] <= 1.0 + 4.5
+
+
 def test_pickle_and_vector_envs():
     from gymnasium.vector import AsyncVectorEnv
     from stable_baselines3.common.vec_env import SubprocVecEnv

@@ -2,7 +2,6 @@
 the sweep's Pareto logic and the validation report on a short configuration."""
 
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,7 +15,7 @@ from hislo_env.evaluation import sweep as sw
 from hislo_env.evaluation.episode import make_env, run_episode
 
 SHORT = {"n_passes": 1, "settle_time_limit_s": 2.0}
-LIMITS = Limits(max_rate_kg_per_s=50_000.0, min_height_m=1.0, max_height_m=6.25, pile_clearance_m=0.3)
+LIMITS = Limits(max_rate_kg_per_s=50_000.0, min_height_m=1.8, max_height_m=6.25, pile_clearance_m=1.8)  # the default shovel
 
 
 def _obs(**values) -> np.ndarray:
@@ -145,7 +144,6 @@ def test_report_runs_on_a_short_configuration(tmp_path):
     assert f"| seat | z | {seat_z:.2f} ± 0.00 |" in text
     for fig in ("validation_rms_bars.png", "validation_impulse_episode.png", "validation_scripted_load.png"):
         assert (out.parent / "figures" / fig).stat().st_size > 10_000
-    assert Path(out.parent / "figures").is_dir()
 
 
 @pytest.mark.slow

@@ -68,6 +68,12 @@ def test_tiny_training_saves_a_model_that_evaluates_deterministically(tmp_path, 
     assert algorithm_of(final) == algo.upper()
     policy = LearnedPolicy.load(final)
     assert policy.obs_rms is not None
+    # A checkpoint has no sidecar: the algorithm comes from the zip, the statistics from
+    # its own <prefix>_vecnormalize_<N>_steps.pkl.
+    checkpoint = run / "checkpoints" / f"{algo}_100_steps.zip"
+    assert not checkpoint.with_suffix(".json").exists()
+    assert algorithm_of(checkpoint) == algo.upper()
+    assert LearnedPolicy.load(checkpoint).obs_rms is not None
     env = make_env(SHORT_ENV)
     a = run_episode(env, policy, seed=5)
     b = run_episode(env, LearnedPolicy.load(final), seed=5)

@@ -13,11 +13,12 @@ n_lumps: 60
 settle_speed_mps: 0.3
 settled_seat_rms_mps2: 0.05
 settle_time_limit_s: 30.0
+pass_time_limit_s: 20.0
 max_episode_steps: 1000
 reward:
   measure: vdv
   exposure_scale: 1.0
-  time_cost_per_s: 0.3
+  time_cost_per_s: 0.5
   spill_cost_per_t: 0.2
 sources:
   truck: "configs/truck/cat793d.yaml"
@@ -33,8 +34,9 @@ sources:
   settle_speed_mps: "modelling choice validated against the full-contact model (docs/environment.md): a lump in the body moving slower than this relative to it has settled"
   settled_seat_rms_mps2: "modelling choice: the truck has settled when the seat's 1 s r.m.s. z falls below this"
   settle_time_limit_s: "modelling choice: the episode ends at the latest this long after the last pass left the dipper"
+  pass_time_limit_s: "modelling choice: a pass still in the dipper this long after it arrived is released at the maximum rate (a shovel does not wait longer; the slowest scripted policy of the sweep, 10 % of the maximum rate, needs 20 s per pass, and no sweep result changed with the limit). Without it, agents learned to trickle a pass out over minutes (docs/training.md)"
   max_episode_steps: "modelling choice: 100 s of control before the TimeLimit truncates"
   reward.measure: "modelling choice: ISO 2631-1 VDV with the health factors (shocks: hislo-facts.md section 5)"
   reward.exposure_scale: "modelling choice: one reward unit per m/s^1.75 of seat VDV"
-  reward.time_cost_per_s: "modelling choice: a second of dipper time over the truck costs 0.3 m/s^1.75 of seat VDV; with this price the best scripted policies of the sweep take 4-12 % longer than impulse, the range a mine would accept (docs/environment.md)"
-  reward.spill_cost_per_t: "modelling choice: a spilled tonne costs 0.2 m/s^1.75, about two thirds of a second over the truck (spillage is noisy: a higher price would drown the exposure signal)"
+  reward.time_cost_per_s: "modelling choice: a second of dipper time over the truck costs 0.5 m/s^1.75 of seat VDV; with this price the best-return scripted policies of the sweep take 2-13 % longer than impulse, the range a mine would accept; 0.3 put the optimum at +13 % (docs/environment.md)"
+  reward.spill_cost_per_t: "modelling choice: a spilled tonne costs 0.2 m/s^1.75, as much as 0.4 s over the truck (spillage is noisy: a higher price would drown the exposure signal)"

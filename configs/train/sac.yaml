@@ -5,8 +5,13 @@
 # ~45 ms of wall time per control step on average, the swings and the settling included),
 # so it suits the 7e4 steps that 60 min on 2 cores allow (docs/training.md); 2 envs feed the
 # replay buffer, one gradient step per vector step (2 transitions); gamma 0.999 (a 100 s horizon):
-# with 0.99 the discounted time cost of holding the door shut (-0.03 per step, -3 forever)
-# looked no worse than releasing a pass, and the agent learned to stall (docs/training.md);
+# with 0.99 (and the earlier time price of 0.3/s) the discounted cost of holding the door shut
+# (-0.03 per step, -3 forever) looked no worse than releasing a pass, and the agent learned to
+# stall (docs/training.md); with 0.999 holding costs -0.05 per step, -50 forever;
+# 10-step returns (SB3 >= 2.7) carry the time cost of the next second into every critic target
+# directly instead of through ten bootstraps: with 1-step targets the critic, still optimistic
+# about the far future, rated a trickle (a tiny VDV now, the time cost later) above releasing,
+# and the agent learned to trickle a pass out over minutes (docs/training.md);
 # observations are normalised (VecNormalize), rewards not (SAC's entropy tuning adapts).
 hislo/GentleDump-v0:
   n_envs: 2
@@ -19,6 +24,7 @@ hislo/GentleDump-v0:
   learning_starts: 2000
   train_freq: 1
   gradient_steps: 1
+  n_steps: 10
   gamma: 0.999
   tau: 0.005
   ent_coef: 'auto'

@@ -13,7 +13,6 @@ from __future__ import annotations
 import argparse
 import datetime
 import json
-import os
 import sys
 
 import numpy as np
@@ -21,12 +20,13 @@ from rich.console import Console
 from rich.table import Table
 
 from hislo_env.evaluation import calibration as cal
+from hislo_env.evaluation.episode import usable_cores
 
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="hislo-calibrate", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seeds", type=int, default=4, help="episodes per trial (seeds 0..N-1, the same for every trial)")
-    ap.add_argument("--workers", type=int, default=os.cpu_count() or 1, help="parallel episodes")
+    ap.add_argument("--workers", type=int, default=usable_cores(), help="parallel episodes")
     ap.add_argument("--max-evaluations", type=int, default=60)
     ap.add_argument("--evaluate-only", action="store_true", help="evaluate the configs' current values, no fit")
     ap.add_argument("--write", action="store_true", help="record the fitted values in the configs with their provenance")

@@ -25,13 +25,23 @@ def parse_params(pairs: list[str]) -> dict[str, float]:
     return out
 
 
-def actor_from_args(args: argparse.Namespace):
-    """The policy named on the command line (scripted, or a trained model)."""
-    params = parse_params(args.param)
-    if args.policy.endswith(".zip"):
+def make_actor(policy: str, params: dict[str, float]):
+    """A scripted policy by name, or a trained model from its ``.zip``."""
+    if policy.endswith(".zip"):
         from hislo_env.agents.learned import LearnedPolicy
 
         if params:
             raise ValueError("--param does not apply to a trained model")
-        return LearnedPolicy.load(args.policy)
-    return make_policy(args.policy, **params)
+        return LearnedPolicy.load(policy)
+    return make_policy(policy, **params)
+
+
+def actor_from_args(args: argparse.Namespace):
+    """The policy named on the command line (scripted, or a trained model)."""
+    return make_actor(args.policy, parse_params(args.param))
+
+
+def actor_from_spec(spec: str):
+    """``NAME``, ``NAME:K=V,K=V`` or ``MODEL.zip`` (one value of a repeatable ``--policy``)."""
+    name, _, rest = spec.partition(":") if not spec.endswith(".zip") else (spec, "", "")
+    return make_actor(name, parse_params([p for p in rest.split(",") if p]))

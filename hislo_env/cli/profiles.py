@@ -3,7 +3,7 @@
     hislo-profiles --policy impulse --policy lower-then-release:height_m=2.5,rate_fraction=0.5 \\
                    --policy runs/sac-seed0/best/best_model.zip --seeds 1000,1001 --out profiles.png
 
-For every policy and seed, one episode; per pass, the commanded-and-delivered release
+For every policy and seed, one episode; per pass, the commanded and the delivered release
 rate and the door height above the floor against the time since the pass arrived, the
 material under the door, and the seat's running VDV. A ``--json`` file keeps the
 per-step profiles.
@@ -18,49 +18,44 @@ from pathlib import Path
 
 import numpy as np
 
-
-def _actor(spec: str):
-    from hislo_env.agents import make_policy
-
-    if spec.endswith(".zip"):
-        from hislo_env.agents.learned import LearnedPolicy
-
-        return spec, LearnedPolicy.load(spec)
-    name, _, rest = spec.partition(":")
-    params = {}
-    for pair in filter(None, rest.split(",")):
-        key, sep, value = pair.partition("=")
-        if not sep:
-            raise ValueError(f"--policy {spec}: expected NAME:K=V,K=V")
-        params[key] = float(value)
-    return spec, make_policy(name, **params)
+from hislo_env.cli.common import actor_from_spec
 
 
 def profile(actor, seed: int, overrides: dict | None = None) -> dict:
-    """Per-step rate, height, pile and seat VDV of one episode, split by pass."""
+    """Per-step rate, height, pile and seat VDV of one episode, split by pass.
+
+    A row is one control step of the pass it started in: door height, material under
+    the door, time in the pass and seat VDV as the step began (the observation), the
+    commanded rate and the rate the door delivered during the step (info). The state
+    after the step is not used for the row because the step that empties the dipper
+    ends with the next pass already over the truck.
+    """
     from hislo_env.agents.scripted import Limits
-    from hislo_env.envs.gentle_dump import OBSERVATION_NAMES
+    from hislo_env.envs.gentle_dump import OBSERVATION_NAMES, SEAT_TOTAL
     from hislo_env.evaluation.episode import make_env
 
+    col = {name: OBSERVATION_NAMES.index(name) for name in ("dipper_height_m", "time_in_pass_s", "pile_under_door_m", "seat_vdv_total")}
     env = make_env(overrides)
-    limits = Limits.of(env)
-    actor.reset()
-    obs, info = env.reset(seed=seed)
-    pile_i = OBSERVATION_NAMES.index("pile_under_door_m")
-    rows = []
-    done = False
-    while not done:
-        pass_index = int(info["pass_index"])
-        t_pass = float(obs[OBSERVATION_NAMES.index("time_in_pass_s")])
-        action = actor.act(obs, limits)
-        obs, reward, terminated, truncated, info = env.step(action)
-        done = terminated or truncated
-        rows.append({"pass": pass_index, "t_in_pass_s": t_pass, "rate_cmd_kg_s": float((action[0] + 1) / 2 * limits.max_rate_kg_per_s),
-                     "rate_kg_s": float(info["release_rate_kg_s"]), "height_m": float(info["dipper_height_m"]),
-                     "pile_under_door_m": float(obs[pile_i]), "seat_vdv": float(info["seat_vdv"][3]), "reward": float(reward)})  # fmt: skip
-    env.close()
-    return {"seed": seed, "rows": rows, "cycle_time_s": float(info["cycle_time_s"]), "seat_vdv_total": float(info["seat_vdv"][3]),
-            "spilled_kg": float(info["mass_spilled_kg"])}  # fmt: skip
+    try:
+        limits = Limits.of(env)
+        actor.reset()
+        obs, info = env.reset(seed=seed)
+        rows = []
+        done = False
+        while not done:
+            before, pass_index = obs, int(info["pass_index"])
+            action = actor.act(obs, limits)
+            obs, reward, terminated, truncated, info = env.step(action)
+            done = terminated or truncated
+            rows.append({"pass": pass_index, "t_in_pass_s": float(before[col["time_in_pass_s"]]),
+                         "rate_cmd_kg_s": float((np.clip(action[0], -1, 1) + 1) / 2 * limits.max_rate_kg_per_s),
+                         "rate_kg_s": float(info["release_rate_kg_s"]), "height_m": float(before[col["dipper_height_m"]]),
+                         "pile_under_door_m": float(before[col["pile_under_door_m"]]),
+                         "seat_vdv": float(before[col["seat_vdv_total"]]), "reward": float(reward)})  # fmt: skip
+    finally:
+        env.close()
+    return {"seed": seed, "rows": rows, "cycle_time_s": float(info["cycle_time_s"]),
+            "seat_vdv_total": float(info["seat_vdv"][SEAT_TOTAL]), "spilled_kg": float(info["mass_spilled_kg"])}  # fmt: skip
 
 
 def plot(results: dict[str, list[dict]], out: Path) -> None:
@@ -82,12 +77,14 @@ def plot(results: dict[str, list[dict]], out: Path) -> None:
                 kw = {"color": color, "alpha": 1.0 if j == 0 else 0.45, "lw": 1.6 if j == 0 else 1.0,
                       "label": f"{label} (VDV {run['seat_vdv_total']:.2f}, {run['cycle_time_s']:.1f} s)" if p == 0 else None}  # fmt: skip
                 axes[0, p].step(t, [r["rate_kg_s"] / 1000 for r in rows], where="post", **kw)
+                axes[0, p].step(t, [r["rate_cmd_kg_s"] / 1000 for r in rows], where="post", color=color, ls=":", lw=0.8,
+                                alpha=kw["alpha"])  # fmt: skip
                 axes[1, p].plot(t, [r["height_m"] for r in rows], **kw)
                 axes[1, p].plot(t, [r["pile_under_door_m"] for r in rows], color=color, ls=":", lw=0.8, alpha=kw["alpha"])
                 axes[2, p].plot(t, [r["seat_vdv"] for r in rows], **kw)
     for p in range(n_pass):
         axes[0, p].set_title(f"pass {p + 1}")
-        axes[0, p].set_ylabel("release rate, t/s")
+        axes[0, p].set_ylabel("release rate, t/s (dotted: commanded)")
         axes[1, p].set_ylabel("door above floor, m (dotted: material under the door)")
         axes[2, p].set_ylabel("seat VDV since start, m/s$^{1.75}$")
         axes[2, p].set_xlabel("time since the pass arrived, s")
@@ -109,7 +106,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     try:
         seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
-        actors = [_actor(spec) for spec in args.policy]
+        actors = [(spec, actor_from_spec(spec)) for spec in args.policy]
     except (ValueError, FileNotFoundError) as err:
         print(f"hislo-profiles: {err}", file=sys.stderr)
         return 2

@@ -40,21 +40,13 @@ def _fmt_pct(p: float, bar: float | None = None) -> str:
 def calibration_notes() -> list[tuple[str, str]]:
     """(parameter, provenance) of every calibrated value in the embedded configs."""
     from hislo_env.config import loader
-    from hislo_env.evaluation.calibration import PARAMETERS
+    from hislo_env.evaluation.calibration import PARAMETERS, current_values
 
     out = []
-    for p in PARAMETERS:
+    for p, value in zip(PARAMETERS, current_values(PARAMETERS), strict=True):
         _, sources = loader.load_with_sources(p.kind, p.name)
-        text = loader.source_of(sources, p.path)
-        value = _get_value(loader.load(p.kind, p.name).model_dump(), p.path)
-        out.append((f"`{p.kind}/{p.name}.yaml` {p.path} = {value:.5g}", text))
+        out.append((f"`{p.kind}/{p.name}.yaml` {p.path} = {value:.5g}", loader.source_of(sources, p.path)))
     return out
-
-
-def _get_value(data, path: str):
-    for key in path.split("."):
-        data = data[int(key)] if isinstance(data, list) else data[key]
-    return data
 
 
 def env_section(res: dict) -> list[str]:
@@ -294,14 +286,15 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"--episodes must be >= 1, got {args.episodes}")
     try:
         overrides = ev.load_overrides(args.config)
-    except (ValueError, loader.ConfigError) as err:
+        # Bad settings inside a readable file only surface when the env is built.
+        res, history = ev.evaluate(make_policy("impulse"), "impulse", {}, overrides, args.episodes, args.seed, 8.0)
+    except (FileNotFoundError, ValueError, loader.ConfigError) as err:
         print(f"hislo-report: {err}", file=sys.stderr)
         return 2
     out_dir = args.out.parent
     fig_dir = out_dir / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
 
-    res, history = ev.evaluate(make_policy("impulse"), "impulse", {}, overrides, args.episodes, args.seed, 8.0)
     if not res["summary"]["passes"] or not res["summary"]["passes"][0].get("episodes") or any(
         not e["passes"] or not e["passes"][0].get("window_s") for e in res["episodes"]
     ):

@@ -25,6 +25,7 @@ from tqdm import tqdm
 
 from hislo_env.cli.eval import load_overrides
 from hislo_env.evaluation import sweep as sw
+from hislo_env.evaluation.episode import usable_cores
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -35,7 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", type=int, default=2, help="episodes per point (seeds --seed .. --seed+N-1)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--config", help="YAML of GentleDump settings overriding the default configuration")
-    ap.add_argument("--workers", type=int, default=sw.worker_count())
+    ap.add_argument("--workers", type=int, default=usable_cores())
     ap.add_argument("--ray", action="store_true", help="run the grid as Ray Tune trials")
     ap.add_argument("--ray-address", help="Ray cluster address (default: start a local instance)")
     ap.add_argument("--json", metavar="FILE")
@@ -134,8 +135,7 @@ def rerender(args: argparse.Namespace) -> int:
     data = json.loads(Path(args.from_json).read_text())
     summaries = sorted(_summaries_from_json(data), key=lambda s: s.cycle_time_s)
     rows = sw.savings(summaries)
-    constants = [s for s in summaries if s.point.policy == "constant"]
-    best_constant = max(constants, key=lambda s: s.total_reward) if constants else None
+    best_constant = sw.best_by_reward(summaries, "constant") if any(s.point.policy == "constant" for s in summaries) else None
     if args.plot:
         sw.plot_front(summaries, args.plot)
         print(f"Pareto front plotted to {args.plot}")
@@ -158,7 +158,7 @@ def markdown(summaries: list[sw.Summary], rows: list[dict], best_constant: sw.Su
     out += ["", "| loading-time allowance | budget, s | lowest-VDV policy within it | seat VDV | saved against impulse |", "|---|---|---|---|---|"]
     for r in rows:
         out.append(f"| +{r['allowance']:.0%} | {r['cycle_budget_s']:.1f} | {r['best']} | {r['seat_vdv_total']:.2f} | {r['vdv_saving_fraction']:.0%} |")
-    best = max(summaries, key=lambda s: s.total_reward)
+    best = sw.best_by_reward(summaries)
     out += ["", f"Best return: {best.point.label} ({best.total_reward:.2f})"
             + (f"; best constant: {best_constant.point.label} ({best_constant.total_reward:.2f})." if best_constant else "."), ""]
     return "\n".join(out)

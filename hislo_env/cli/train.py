@@ -19,6 +19,7 @@ from pathlib import Path
 
 def main(argv: list[str] | None = None) -> int:
     from hislo_env.agents import training
+    from hislo_env.evaluation.episode import usable_cores
 
     ap = argparse.ArgumentParser(prog="hislo-train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--algo", choices=training.ALGORITHMS)
@@ -30,7 +31,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--run", help="run folder (default runs/<algo>-seed<seed>)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--timesteps", type=int, help="override n_timesteps of the config")
-    ap.add_argument("--n-envs", type=int, help=f"override n_envs (this machine has {training.cpu_count()} cores)")
+    ap.add_argument("--n-envs", type=int, help=f"override n_envs (this machine has {usable_cores()} cores)")
     ap.add_argument("--eval-freq", type=int, default=10_000, help="environment steps between held-out evaluations")
     ap.add_argument("--eval-episodes", type=int, default=3)
     ap.add_argument("--checkpoint-freq", type=int, default=20_000)
@@ -63,8 +64,13 @@ def main(argv: list[str] | None = None) -> int:
     wall = time.perf_counter() - t0
     print(f"done in {wall / 60:.1f} min: final model {final}, best on held-out seeds {run / 'best' / 'best_model.zip'}, "
           f"learning curves {run / 'learning_curves.png'}")  # fmt: skip
-    print(f"evaluate: hislo-eval --policy {run / 'best' / 'best_model.zip'} --episodes 20 --seed {training.EVAL_SEED_OFFSET}")
+    # The test seeds (hislo-eval's default 1000-1019) are disjoint from the model-selection
+    # seeds of the EvalCallback (EVAL_SEED_OFFSET + seed + i), so the score is not biased.
+    print(f"evaluate: hislo-eval --policy {run / 'best' / 'best_model.zip'} --episodes 20 --seed {TEST_SEED}")
     return 0
+
+
+TEST_SEED = 1000  # hislo-eval's default first seed: the held-out test episodes
 
 
 def replot(args: argparse.Namespace) -> int:

@@ -372,6 +372,7 @@ class EnvConfig(_Strict):
     settle_speed_mps: Positive
     settled_seat_rms_mps2: Positive
     settle_time_limit_s: Positive
+    pass_time_limit_s: Positive
     max_episode_steps: Annotated[int, Field(ge=1)]
     reward: RewardConfig
 

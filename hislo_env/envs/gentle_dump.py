@@ -36,6 +36,7 @@ OBSERVATION_NAMES = (
 
 MAX_ACCELERATION_MPS2 = 100.0
 MAX_VDV = 1000.0
+SEAT_TOTAL = 3  # index of the total value (health k factors) in the x, y, z, total info vectors
 MAX_FORCE_MN = 100.0
 
 
@@ -104,7 +105,9 @@ class GentleDumpEnv(gym.Env, EzPickle):
     ``cycle_time_s`` (loading time: from the first arrival until the last pass left the
     dipper, or until now), ``over_truck_s``, the reward terms ``reward_exposure``,
     ``reward_time``, ``reward_spill``, and ``phase``, ``step_duration_s``,
-    ``fast_forward_s``, ``pool_waits``.
+    ``fast_forward_s``, ``pool_waits``, ``forced_release`` (the pass time limit opened
+    the door fully in this step: a pass still in the dipper ``pass_time_limit_s`` after
+    its arrival is released at the maximum rate, whatever the rate command).
 
     **Arguments.** One config dict (Ray's convention) and/or keyword arguments
     (Gymnasium's), both overriding the embedded ``configs/env/gentle_dump.yaml`` with
@@ -163,7 +166,7 @@ class GentleDumpEnv(gym.Env, EzPickle):
         self._exposure = exposure
         reward = float(r_exposure + r_time + r_spill)
         obs = self._observation()
-        info = self._info(r_exposure, r_time, r_spill, rep.duration_s, rep.pool_waits, rep.over_truck_s)
+        info = self._info(r_exposure, r_time, r_spill, rep.duration_s, rep.pool_waits, rep.over_truck_s, rep.forced_release)
         if self.render_mode == "human":
             self.render()
         return obs, reward, bool(rep.terminated), False, info
@@ -251,7 +254,7 @@ class GentleDumpEnv(gym.Env, EzPickle):
         lo, hi = self.observation_space.low, self.observation_space.high
         return np.clip(obs, lo, hi).astype(np.float32)
 
-    def _info(self, r_exposure, r_time, r_spill, duration_s, pool_waits, over_truck_s) -> dict[str, Any]:
+    def _info(self, r_exposure, r_time, r_spill, duration_s, pool_waits, over_truck_s, forced_release=False) -> dict[str, Any]:
         sim = self.sim
         info: dict[str, Any] = dict(sim.material.masses())
         info.update(
@@ -275,6 +278,7 @@ class GentleDumpEnv(gym.Env, EzPickle):
             step_over_truck_s=float(over_truck_s),
             fast_forward_s=float(sim.fast_forward_s),
             pool_waits=int(pool_waits),
+            forced_release=bool(forced_release),
         )
         return info
 

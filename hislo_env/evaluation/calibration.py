@@ -147,13 +147,24 @@ def _original(sources: dict[str, str], path: str, value: Any) -> str:
 def first_pass_rms(overrides: dict[str, Any], seed: int) -> dict[str, list[float]]:
     """Unweighted r.m.s. (x, y, z) at every sensor site over Kumar's first-pass window,
     for the impulse baseline on the default configuration with ``overrides``."""
+    from hislo_env.evaluation.episode import make_env
+
+    # Not run_episode: the loop stops once Kumar's window after the first impact is
+    # recorded: the settling after it (up to settle_time_limit_s) is not simulated.
+    env = make_env({**overrides, "n_passes": 1}, record=True)
+    try:
+        return _first_pass_rms(env, seed)
+    finally:
+        env.close()
+
+
+def _first_pass_rms(env, seed: int) -> dict[str, list[float]]:
     from hislo_env.agents import make_policy
     from hislo_env.agents.scripted import Limits
-    from hislo_env.evaluation.episode import Episode, make_env
-    from hislo_env.evaluation.metrics import pass_windows
+    from hislo_env.evaluation.episode import Episode
+    from hislo_env.evaluation.metrics import IMPACT_FRACTION_OF_WEIGHT, pass_windows
     from hislo_env.model.truck_mjcf import SENSOR_SITES
 
-    env = make_env({**overrides, "n_passes": 1}, record=True)
     policy = make_policy("impulse")
     limits = Limits.of(env)
     obs, info = env.reset(seed=seed)
@@ -163,7 +174,7 @@ def first_pass_rms(overrides: dict[str, Any], seed: int) -> dict[str, list[float
     while not (terminated or truncated):
         obs, _, terminated, truncated, info = env.step(policy.act(obs, limits))
         records.append({"pass_index": info["pass_index"], "time_s": info["time_s"]})
-        if window_end is None and info["bed_force_peak_n"] > 0.05 * env.unwrapped.sim.shovel.pass_mass_kg * 9.81:
+        if window_end is None and info["bed_force_peak_n"] > IMPACT_FRACTION_OF_WEIGHT * env.unwrapped.sim.shovel.pass_mass_kg * 9.81:
             window_end = info["time_s"] + diss.KUMAR_FIRST_PASS_WINDOW_S
         if window_end is not None and info["time_s"] > window_end:
             break
@@ -173,7 +184,6 @@ def first_pass_rms(overrides: dict[str, Any], seed: int) -> dict[str, list[float
         raise RuntimeError(f"seed {seed}: the first pass never hit the body")
     h = episode.history
     sel = (h["t_s"] >= window[0]) & (h["t_s"] < window[1])
-    env.close()
     return {site: np.sqrt(np.mean(h["acc_mps2"][sel, i] ** 2, axis=0)).tolist() for i, site in enumerate(SENSOR_SITES)}
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass, field
 from typing import Any, Protocol
@@ -38,6 +39,11 @@ class Episode:
 
 _RECORDED = ("time_s", "pass_index", "dipper_height_m", "release_rate_kg_s", "bed_force_peak_n", "mass_body_kg",
              "mass_spilled_kg", "reward_exposure", "reward_time", "reward_spill", "step_duration_s")  # fmt: skip
+
+
+def usable_cores() -> int:
+    """CPU cores this process may run on (its affinity mask, not the machine's count)."""
+    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 
 def make_env(overrides: dict[str, Any] | None = None, record: bool = False) -> gym.Env:

@@ -20,6 +20,7 @@ from __future__ import annotations
 import numpy as np
 
 from hislo_env import iso2631
+from hislo_env.envs.gentle_dump import SEAT_TOTAL
 from hislo_env.evaluation.episode import Episode
 from hislo_env.model import dissertation as diss
 from hislo_env.model.truck_mjcf import SENSOR_SITES
@@ -106,7 +107,7 @@ def episode_metrics(episode: Episode, fs_hz: float, pass_mass_kg: float, shift_h
         "over_truck_s": info["over_truck_s"],
         "spilled_kg": info["mass_spilled_kg"],
         "payload_kg": info["mass_body_kg"],
-        "seat_vdv_total": float(info["seat_vdv"][3]),
+        "seat_vdv_total": float(info["seat_vdv"][SEAT_TOTAL]),
         "seat_aw_total_mps2": float(info["seat_aw_mps2"][3]),
         "spine_dose_mps2": float(info["seat_spine_dose_mps2"]),
         "bed_force_peak_n": float(h["bed_force_n"].max()),

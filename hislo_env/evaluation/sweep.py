@@ -19,6 +19,8 @@ from typing import Any
 
 import numpy as np
 
+from hislo_env.envs.gentle_dump import SEAT_TOTAL
+
 # A default grid over every scripted family (47 points): heights are door heights above
 # the body floor in m (the env clips to its 1.8-6.25 m range), rates fractions of the
 # maximum release rate.
@@ -72,7 +74,7 @@ class Outcome:
     wall_s: float
 
 
-_WORKER: dict[str, Any] = {}
+_WORKER: dict[str, Any] = {}  # the env of a ProcessPool worker process (built once per worker)
 
 
 def _init_worker(overrides: dict[str, Any]) -> None:
@@ -81,33 +83,37 @@ def _init_worker(overrides: dict[str, Any]) -> None:
     _WORKER["env"] = make_env(overrides)
 
 
-def run_point(point: Point, seed: int, overrides: dict[str, Any] | None = None) -> Outcome:
-    """One episode of ``point`` on ``seed`` (in a worker: on its env)."""
+def run_point(env: Any, point: Point, seed: int) -> Outcome:
+    """One episode of ``point`` on ``seed``, played on ``env`` (reset by the episode)."""
     from hislo_env.agents import make_policy
-    from hislo_env.evaluation.episode import make_env, run_episode
+    from hislo_env.evaluation.episode import run_episode
 
-    env = _WORKER.get("env") or make_env(overrides)
     ep = run_episode(env, make_policy(point.policy, **point.params), seed)
     info = ep.final_info
     peak = max(r["bed_force_peak_n"] for r in ep.step_records)
-    return Outcome(point, seed, float(info["seat_vdv"][3]), float(info["cycle_time_s"]), float(info["over_truck_s"]),
+    return Outcome(point, seed, float(info["seat_vdv"][SEAT_TOTAL]), float(info["cycle_time_s"]), float(info["over_truck_s"]),
                    ep.total_reward, float(info["mass_spilled_kg"]), peak, ep.steps, ep.wall_s)  # fmt: skip
 
 
 def _job(args: tuple[Point, int]) -> Outcome:
-    return run_point(*args)
+    return run_point(_WORKER["env"], *args)
 
 
 def run_local(points: Sequence[Point], seeds: Sequence[int], overrides: dict[str, Any], workers: int,
               progress: Callable[[Outcome], None] | None = None) -> list[Outcome]:  # fmt: skip
+    from hislo_env.evaluation.episode import make_env
+
     jobs = [(p, s) for p in points for s in seeds]
     out = []
     if workers <= 1:
-        _init_worker(overrides)
-        for job in jobs:
-            out.append(_job(job))
-            if progress:
-                progress(out[-1])
+        env = make_env(overrides)
+        try:
+            for job in jobs:
+                out.append(run_point(env, *job))
+                if progress:
+                    progress(out[-1])
+        finally:
+            env.close()
         return out
     with ProcessPoolExecutor(workers, initializer=_init_worker, initargs=(overrides,)) as pool:
         for outcome in pool.map(_job, jobs):
@@ -126,15 +132,21 @@ def run_ray(points: Sequence[Point], seeds: Sequence[int], overrides: dict[str, 
     ray.init(address=address, ignore_reinit_error=True, include_dashboard=False, log_to_driver=False)
 
     def trainable(config: dict[str, Any]) -> dict[str, Any]:
+        from hislo_env.evaluation.episode import make_env
+
         point = Point(config["policy"], dict(config["params"]))
-        results = [asdict(run_point(point, s, overrides)) for s in seeds]
+        env = make_env(overrides)  # one model compile per trial, shared by its seeds
+        try:
+            results = [asdict(run_point(env, point, s)) for s in seeds]
+        finally:
+            env.close()
         for r in results:
             r.pop("point")
         return {"outcomes": results}
 
     space = {"point": tune.grid_search([{"policy": p.policy, "params": p.params} for p in points])}
-    tuner = tune.Tuner(lambda cfg: trainable(cfg["point"]), param_space=space,
-                       tune_config=tune.TuneConfig(max_concurrent_trials=os.cpu_count()))  # fmt: skip
+    # No concurrency cap: Ray schedules one trial per free CPU of the whole cluster.
+    tuner = tune.Tuner(lambda cfg: trainable(cfg["point"]), param_space=space)
     grid = tuner.fit()
     if grid.errors:
         raise RuntimeError(f"{len(grid.errors)} Ray Tune trial(s) failed; first error: {grid.errors[0]}")
@@ -270,10 +282,6 @@ def plot_front(summaries: Sequence[Summary], out: str, title: str = "Scripted du
     fig.tight_layout(rect=(0, 0.025, 1, 1))
     fig.savefig(out, dpi=130)
     plt.close(fig)
-
-
-def worker_count() -> int:
-    return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 
 def parse_grid(policy: str, specs: Sequence[str]) -> dict[str, dict[str, list[float]]]:

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hislo_env.config.schema import MaterialConfig, ShovelConfig
+from hislo_env.simulation.pile import LUMP_GAP_M
 
 
 @dataclass
@@ -56,10 +57,11 @@ class Dipper:
         # diameter above whatever is under it, or lumps would start inside it.
         for name in ("min_height_above_floor_m", "pile_clearance_m"):
             value = getattr(shovel, name)
-            if value < material.max_diameter_m:
+            if value < material.max_diameter_m + LUMP_GAP_M:
                 raise ValueError(
                     f"shovel {name} = {value} m is less than the largest lump (material max_diameter_m = "
-                    f"{material.max_diameter_m} m): lumps could not leave the door without starting inside the material"
+                    f"{material.max_diameter_m} m) plus the {LUMP_GAP_M} m launch gap: lumps could not leave the door "
+                    "without starting inside the material"
                 )
         self.door_area_m2 = shovel.door_length_m * shovel.door_width_m
         self.reset()

@@ -30,9 +30,8 @@ from hislo_env.model.scene import LoadingScene
 from hislo_env.model.truck import TruckModel, TruckSetup
 from hislo_env.simulation.dipper import Dipper, DoorPlan
 from hislo_env.simulation.material import FlyingLump, LumpSizer, MaterialModel
-from hislo_env.simulation.pile import Pile
+from hislo_env.simulation.pile import LUMP_GAP_M, Pile
 
-LUMP_GAP_M = 0.02
 # Free fall hands over to the physics this far above the material under a lump ...
 INSERT_HEIGHT_M = 1.0
 # ... counting loose lumps within this distance of its path as if they were this much
@@ -70,6 +69,7 @@ class StepReport:
     spilled_kg: float
     terminated: bool
     pool_waits: int  # physics steps a due lump waited for a free place or pool slot
+    forced_release: bool = False  # the pass time limit overrode the rate command
 
 
 def _model_arrays(model: mujoco.MjModel):
@@ -174,6 +174,11 @@ class LoadingSim:
         if self.phase is Phase.DONE:
             raise RuntimeError("the episode is over: call reset()")
         spilled_before = self.material.ledger.spilled_kg
+        # The shovel's patience: past the pass time limit the door opens fully whatever
+        # the command (the height stays the agent's).
+        forced = float(self.data.time) - self.pass_arrival_s >= self.cfg.pass_time_limit_s
+        if forced:
+            rate_u = 1.0
         plan = self.dipper.plan(
             self.dipper.command_to_rate(rate_u), self.dipper.command_to_height(height_u),
             self.door_floor_limit_m(), self.dipper_remaining_kg, self.n_sub, self.dt,
@@ -207,6 +212,7 @@ class LoadingSim:
         return StepReport(
             duration_s=float(self.data.time) - start, over_truck_s=over, vibration=vib, bed_force_peak_n=peak,
             spilled_kg=self.material.ledger.spilled_kg - spilled_before, terminated=terminated, pool_waits=waits,
+            forced_release=forced,
         )  # fmt: skip
 
     def loading_time_s(self) -> float:

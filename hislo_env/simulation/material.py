@@ -34,7 +34,7 @@ from hislo_env.config.schema import MaterialConfig
 from hislo_env.model.layout import RigidPart
 from hislo_env.model.scene import LoadingScene
 from hislo_env.model.truck_mjcf import MATERIAL_CONTYPE, SURFACE_CONTYPE
-from hislo_env.simulation.pile import Pile
+from hislo_env.simulation.pile import LUMP_GAP_M, Pile
 
 
 def sphere_mass_kg(diameter_m: float | np.ndarray, density_kg_per_m3: float) -> float | np.ndarray:
@@ -167,14 +167,20 @@ class MaterialModel:
     def insert(self, flying: FlyingLump, t_s: float) -> bool:
         """Hand a flying lump to the physics at time ``t_s``; False if no pool body is free."""
         pos, vel = flying.state(t_s, float(-self.model.opt.gravity[2]))
-        pos = self._above_pile(pos, flying.radius_m)
+        lift = self._lift_above_pile(pos, flying.radius_m)
+        if lift > 0.0:
+            # The truck frame's z axis is the body's: lift along it.
+            pos = pos + lift * self.data.xmat[self.scene.body_id].reshape(3, 3)[:, 2]
         if not self.emit(pos, vel, flying.mass_kg, flying.radius_m, flying.pass_index):
-            return False
+            return False  # retried at a later substep: nothing counted yet
+        if lift > 0.0:
+            self.ledger.insert_lifts += 1
+            self.ledger.insert_lift_m += lift
         self.flying.remove(flying)
         return True
 
-    def _above_pile(self, pos: np.ndarray, radius: float) -> np.ndarray:
-        """The insertion point, raised if its sphere reaches into the pile columns.
+    def _lift_above_pile(self, pos: np.ndarray, radius: float) -> float:
+        """How far the insertion point must rise so its sphere clears the pile columns (m, 0 if it does).
 
         The settled pile is a height field of 0.6 m columns that grows when lumps are
         absorbed and slumps to the angle of repose, so it can rise under a lump that is
@@ -183,14 +189,8 @@ class MaterialModel:
         velocity, mass and momentum). `Ledger.insert_lifts` counts these corrections."""
         local = self.to_truck_frame(pos)[0]
         column = self.pile.height_under(float(local[0]), float(local[1]), radius, radius)
-        lift = self.pile.grid.floor_z_m + column + radius + 0.02 - float(local[2])
-        if column <= 0.0 or lift <= 0.0:
-            return pos
-        self.ledger.insert_lifts += 1
-        self.ledger.insert_lift_m += lift
-        # The truck frame's z axis is the body's: lift along it.
-        axis = self.data.xmat[self.scene.body_id].reshape(3, 3)[:, 2]
-        return pos + lift * axis
+        lift = self.pile.grid.floor_z_m + column + radius + LUMP_GAP_M - float(local[2])
+        return lift if column > 0.0 and lift > 0.0 else 0.0
 
     def emit(self, position_m: np.ndarray, velocity_mps: np.ndarray, mass_kg: float, radius_m: float,
              pass_index: int) -> bool:  # fmt: skip

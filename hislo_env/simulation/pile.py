@@ -14,6 +14,10 @@ import numpy as np
 from hislo_env.model.scene import LoadingScene
 from hislo_env.model.truck_mjcf import SURFACE_CONTYPE
 
+# Clearance between a new or moving lump and the material under it: a sphere must not
+# start touching (or inside) a surface, or the solver would push it out violently.
+LUMP_GAP_M = 0.02
+
 # Columns thinner than this are switched off, so a lump on the bare floor touches only
 # the floor plate (two coplanar surfaces would double its contact stiffness).
 ACTIVE_HEIGHT_M = 0.05
@@ -91,7 +95,7 @@ class Pile:
         ceiling = np.full(self.grid.shape, self.grid.max_height_m)
         for (x, y, z), r in zip(lump_local_m.tolist(), lump_radius_m.tolist(), strict=True):
             sl = self._cell_range(x, y, r, r)
-            ceiling[sl] = np.minimum(ceiling[sl], max(z - r - self.grid.floor_z_m - 0.02, 0.0))
+            ceiling[sl] = np.minimum(ceiling[sl], max(z - r - self.grid.floor_z_m - LUMP_GAP_M, 0.0))
         area = self.grid.cell_area_m2
         target = self._slumped(self.heights_m + self.pending_m3 / area)
         # Columns may sink freely (the heap spreads) but rise only up to the ceiling;
