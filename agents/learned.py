@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import pickle
+import warnings
 import zipfile
 from pathlib import Path
 
@@ -87,7 +88,11 @@ class LearnedPolicy:
         if not path.is_file():
             raise FileNotFoundError(f"--policy {path}: no such model file")
         algo = algorithm_of(path)
-        model = getattr(sb3, algo).load(path, device=device)
+        with warnings.catch_warnings():
+            # A model trained with n-step returns saved its NStepReplayBuffer class; SB3
+            # warns at load that n_steps is "ignored", which only matters for training.
+            warnings.filterwarnings("ignore", message=r"`n_steps=\d+` is ignored")
+            model = getattr(sb3, algo).load(path, device=device)
         obs_rms, clip, eps = None, 10.0, 1e-8
         norm_path = find_vecnormalize(path)
         sidecar = path.with_suffix(".json")

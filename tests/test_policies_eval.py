@@ -8,8 +8,8 @@ import pytest
 from hislo_env.agents import POLICIES, make_policy
 from hislo_env.agents.scripted import Limits
 
+from hislo_env.cli import compare, profiles, report
 from hislo_env.cli import eval as ev
-from hislo_env.cli import report
 from hislo_env.envs.gentle_dump import OBSERVATION_NAMES
 from hislo_env.evaluation import sweep as sw
 from hislo_env.evaluation.episode import make_env, run_episode
@@ -93,6 +93,29 @@ def test_eval_json_has_the_documented_schema(tmp_path):
     assert res["reference"]["kumar_table_6_6_rms_mps2"]["seat"][0] == [1.47, 1.19, 3.49]
     assert sum(ep["reward_terms"].values()) == pytest.approx(ep["total_reward"], abs=1e-9)
     assert png.stat().st_size > 10_000
+    # hislo-compare: the savings against a reference are computed from the summaries.
+    ref = tmp_path / "impulse.json"
+    assert ev.main(["--policy", "impulse", "--config", str(cfg), "--json", str(ref), "--quiet"]) == 0
+    md = tmp_path / "cmp.md"
+    assert compare.main([str(ref), str(out), "--markdown", str(md)]) == 0
+    row = compare.rows([json.loads(ref.read_text()), res])[1]
+    impulse_vdv = json.loads(ref.read_text())["summary"]["seat_vdv_total"]["mean"]
+    assert row["vdv_saved"] == pytest.approx(1 - res["summary"]["seat_vdv_total"]["mean"] / impulse_vdv)
+    assert row["meets_bars"] == (row["vdv_saved"] >= 0.5 and row["time_added"] <= 0.1)
+    assert f"| {row['vdv_saved']:.0%} |" in md.read_text() and "| reference |" in md.read_text()
+    other_seed = tmp_path / "other.json"
+    assert ev.main(["--policy", "impulse", "--config", str(cfg), "--seed", "5", "--json", str(other_seed), "--quiet"]) == 0
+    assert compare.main([str(ref), str(other_seed)]) == 2  # different seeds: refused
+
+
+def test_profiles_show_what_a_policy_does(tmp_path):
+    ltr = profiles.profile(make_policy("lower-then-release", height_m=2.5, rate_fraction=0.5), seed=0, overrides=SHORT)
+    (p,) = profiles.pass_summary(ltr["rows"])
+    assert p["release_s"] > 3.0 and p["height_m"] == pytest.approx(2.5, abs=0.15)  # lowered first, then released
+    assert p["peak_rate_t_s"] == pytest.approx(25.0, rel=0.05) and p["empty_s"] > p["release_s"] + 4.0
+    (q,) = profiles.pass_summary(profiles.profile(make_policy("impulse"), seed=0, overrides=SHORT)["rows"])
+    assert q["release_s"] == 0.0 and q["height_m"] == pytest.approx(6.25, abs=0.1) and q["peak_rate_t_s"] > 45.0
+    assert profiles.main(["--policy", "nonsense:x=1"]) == 2
 
 
 def test_eval_rejects_bad_input(tmp_path, capsys):

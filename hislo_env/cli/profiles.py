@@ -58,6 +58,27 @@ def profile(actor, seed: int, overrides: dict | None = None) -> dict:
             "seat_vdv_total": float(info["seat_vdv"][SEAT_TOTAL]), "spilled_kg": float(info["mass_spilled_kg"])}  # fmt: skip
 
 
+def pass_summary(rows: list[dict]) -> list[dict]:
+    """Per pass: when the door first released and from how high above floor and pile,
+    the mean rate over the first second of release and the peak rate, and when the
+    dipper was empty (times since the pass arrived)."""
+    out = []
+    for p in sorted({r["pass"] for r in rows}):
+        rs = [r for r in rows if r["pass"] == p]
+        releasing = [r for r in rs if r["rate_kg_s"] > 1.0]
+        if not releasing:
+            continue
+        first = releasing[0]
+        t0 = first["t_in_pass_s"]
+        early = [r["rate_kg_s"] for r in releasing if r["t_in_pass_s"] < t0 + 1.0]
+        out.append({"pass": p + 1, "release_s": t0, "height_m": first["height_m"],
+                    "above_material_m": first["height_m"] - first["pile_under_door_m"],
+                    "first_second_rate_t_s": float(np.mean(early)) / 1000.0,
+                    "peak_rate_t_s": max(r["rate_kg_s"] for r in releasing) / 1000.0,
+                    "empty_s": rs[-1]["t_in_pass_s"] + 0.1})  # fmt: skip
+    return out
+
+
 def plot(results: dict[str, list[dict]], out: Path) -> None:
     import matplotlib
 
@@ -82,11 +103,11 @@ def plot(results: dict[str, list[dict]], out: Path) -> None:
                 axes[1, p].plot(t, [r["height_m"] for r in rows], **kw)
                 axes[1, p].plot(t, [r["pile_under_door_m"] for r in rows], color=color, ls=":", lw=0.8, alpha=kw["alpha"])
                 axes[2, p].plot(t, [r["seat_vdv"] for r in rows], **kw)
+    axes[0, 0].set_ylabel("release rate, t/s\n(dotted: commanded)")
+    axes[1, 0].set_ylabel("door above floor, m\n(dotted: material under the door)")
+    axes[2, 0].set_ylabel("seat VDV since start, m/s$^{1.75}$")
     for p in range(n_pass):
         axes[0, p].set_title(f"pass {p + 1}")
-        axes[0, p].set_ylabel("release rate, t/s (dotted: commanded)")
-        axes[1, p].set_ylabel("door above floor, m (dotted: material under the door)")
-        axes[2, p].set_ylabel("seat VDV since start, m/s$^{1.75}$")
         axes[2, p].set_xlabel("time since the pass arrived, s")
         for ax in axes[:, p]:
             ax.grid(alpha=0.3)
@@ -112,8 +133,15 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     results = {label: [profile(actor, s) for s in seeds] for label, actor in actors}
     for label, runs in results.items():
-        print(f"{label}: " + "; ".join(f"seed {r['seed']}: VDV {r['seat_vdv_total']:.2f}, loading {r['cycle_time_s']:.1f} s, "
-                                       f"spilled {r['spilled_kg'] / 1000:.1f} t" for r in runs))  # fmt: skip
+        print(f"{label}:")
+        for r in runs:
+            print(f"  seed {r['seed']}: VDV {r['seat_vdv_total']:.2f}, loading {r['cycle_time_s']:.1f} s, "
+                  f"spilled {r['spilled_kg'] / 1000:.1f} t")  # fmt: skip
+            r["passes"] = pass_summary(r["rows"])
+            for p in r["passes"]:
+                print(f"    pass {p['pass']}: releases at {p['release_s']:.1f} s from {p['height_m']:.2f} m above the floor "
+                      f"({p['above_material_m']:.2f} m above the material), {p['first_second_rate_t_s']:.1f} t/s in the "
+                      f"first second, peak {p['peak_rate_t_s']:.1f} t/s, empty at {p['empty_s']:.1f} s")  # fmt: skip
     plot(results, args.out)
     print(f"profiles plotted to {args.out}")
     if args.json:
