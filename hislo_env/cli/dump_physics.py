@@ -1,7 +1,7 @@
 """`hislo-dump-physics`: impact force and seat acceleration of a fast and a slow dump.
 
 One 100 t pass into the empty truck, twice: at the full rate from the top dumping
-height, and slowly (20 % of the rate) from 1.5 m above the floor. The figure shows, for
+height, and slowly (20 % of the rate) from 1.8 m above the floor (the lowest door position). The figure shows, for
 each, the vertical force of the loose material on the body and the seat's vertical
 acceleration with its 1 s running r.m.s.; the table gives the numbers.
 """
@@ -15,7 +15,7 @@ from pathlib import Path
 from hislo_env.agents import make_policy
 from hislo_env.evaluation.episode import run_episode
 
-CASES = (("fast: full rate from the top", "impulse", {}), ("slow: 20 % rate from 1.5 m", "constant", {"rate_fraction": 0.2, "height_m": 1.5}))
+CASES = (("fast: full rate from the top", "impulse", {}), ("slow: 20 % rate from 1.8 m", "constant", {"rate_fraction": 0.2, "height_m": 1.8}))
 
 
 def main(argv: list[str] | None = None) -> int:
