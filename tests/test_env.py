@@ -193,3 +193,16 @@ def test_rgb_array_render_shows_the_scene():
     assert frame.shape == (480, 640, 3) and frame.dtype == np.uint8
     assert frame.std() > 10  # not a blank image
     env.close()
+
+
+def test_dump_physics_plot_shows_a_harder_fast_dump(tmp_path, capsys):
+    from hislo_env.cli import dump_physics
+
+    out = tmp_path / "physics.png"
+    assert dump_physics.main(["--out", str(out)]) == 0
+    assert out.stat().st_size > 10_000
+    rows = [line for line in capsys.readouterr().out.splitlines() if line.startswith(("fast", "slow"))]
+    fast, slow = ([float(x) for x in row.split()[-5:]] for row in rows)
+    # dump s, peak force MN, seat VDV z, seat a_w z, spilled t: the slow low dump takes
+    # longer and is gentler in force and in every seat measure.
+    assert slow[0] > fast[0] and slow[1] < fast[1] and slow[2] < fast[2] and slow[3] < fast[3]
