@@ -25,6 +25,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 from hislo_env.agents import make_policy  # noqa: E402
 
+from hislo_env.envs.gentle_dump import SEAT_TOTAL  # noqa: E402
 from hislo_env.evaluation.episode import (
     make_env,  # noqa: E402
     run_episode,  # noqa: E402
@@ -51,8 +52,8 @@ def one(job: tuple[str, str, int, int]) -> dict:
     peak = max(r["bed_force_peak_n"] for r in ep.step_records) / 1e6
     return {
         "policy": label, "model": model, "seed": seed,
-        "seat_aw_z": float(info["seat_aw_mps2"][2]), "seat_aw_total": float(info["seat_aw_mps2"][3]),
-        "seat_vdv_z": float(info["seat_vdv"][2]), "seat_vdv_total": float(info["seat_vdv"][3]),
+        "seat_aw_z": float(info["seat_aw_mps2"][2]), "seat_aw_total": float(info["seat_aw_mps2"][SEAT_TOTAL]),
+        "seat_vdv_z": float(info["seat_vdv"][2]), "seat_vdv_total": float(info["seat_vdv"][SEAT_TOTAL]),
         "spine_dose": float(info["seat_spine_dose_mps2"]), "bed_force_peak_mn": peak, "wall_s": ep.wall_s,
         "spilled_t": info["mass_spilled_kg"] / 1e3,
     }  # fmt: skip

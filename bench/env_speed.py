@@ -32,6 +32,7 @@ import mujoco  # noqa: E402
 from hislo_env.agents import make_policy  # noqa: E402
 
 import hislo_env  # noqa: E402, F401
+from hislo_env.envs.gentle_dump import SEAT_TOTAL  # noqa: E402
 from hislo_env.evaluation.episode import run_episode  # noqa: E402
 from hislo_env.simulation import loading  # noqa: E402
 
@@ -89,7 +90,7 @@ def measure(label: str, name: str, params: dict, seed: int, profile: bool) -> di
         "env_overhead": (ep.wall_s - timed.seconds) / timed.seconds,
         "mj_step_us": 1e6 * timed.seconds / max(timed.calls, 1),
         "mujoco_stage_us_per_step": timers,
-        "seat_vdv_total": float(ep.final_info["seat_vdv"][3]), "spilled_t": ep.final_info["mass_spilled_kg"] / 1e3,
+        "seat_vdv_total": float(ep.final_info["seat_vdv"][SEAT_TOTAL]), "spilled_t": ep.final_info["mass_spilled_kg"] / 1e3,
     }  # fmt: skip
     if prof:
         s = io.StringIO()

@@ -142,7 +142,7 @@ class GentleDumpEnv(gym.Env, EzPickle):
         self._exposure = self._measure()
         self._spilled_kg = 0.0
         self._last = {"seat_weighted_rms": np.zeros(3), "cab_rms": 0.0, "bed_peak": 0.0, "bed": 0.0, "seat_acc": np.zeros(3)}
-        obs, info = self._observation(), self._info(0.0, 0.0, 0.0, 0.0, 0, 0.0)
+        obs, info = self._observation(), self._info(0.0, 0.0, 0.0, None)
         if self.render_mode == "human":
             self.render()
         return obs, info
@@ -166,7 +166,7 @@ class GentleDumpEnv(gym.Env, EzPickle):
         self._exposure = exposure
         reward = float(r_exposure + r_time + r_spill)
         obs = self._observation()
-        info = self._info(r_exposure, r_time, r_spill, rep.duration_s, rep.pool_waits, rep.over_truck_s, rep.forced_release)
+        info = self._info(r_exposure, r_time, r_spill, rep)
         if self.render_mode == "human":
             self.render()
         return obs, reward, bool(rep.terminated), False, info
@@ -229,7 +229,7 @@ class GentleDumpEnv(gym.Env, EzPickle):
         meter = self.sim.meter
         measure = self.cfg.reward.measure
         if measure == "vdv":
-            return float(meter.seat_vdv[3])
+            return float(meter.seat_vdv[SEAT_TOTAL])
         if measure == "aw_energy":
             return meter.weighted_energy
         return meter.spine_dose_mps2
@@ -246,7 +246,7 @@ class GentleDumpEnv(gym.Env, EzPickle):
                 d.height_m, sim.dipper_remaining_kg / pass_kg, d.rate_kg_per_s / sim.shovel.max_release_rate_kg_per_s,
                 m["mass_body_kg"] / sim.truck.setup.truck.masses.rated_payload_kg, m["mass_airborne_kg"] / pass_kg,
                 sim.pass_index / self.cfg.n_passes, over_pass, max(sim.door_floor_limit_m() - sim.shovel.pile_clearance_m, 0.0),
-                *last["seat_weighted_rms"], last["cab_rms"], float(sim.meter.seat_aw_mps2[3]), float(sim.meter.seat_vdv[3]),
+                *last["seat_weighted_rms"], last["cab_rms"], float(sim.meter.seat_aw_mps2[SEAT_TOTAL]), float(sim.meter.seat_vdv[SEAT_TOTAL]),
                 last["bed_peak"] / 1e6, float(sim.data.qpos[seat_adr]) / sim.truck.setup.truck.seat.travel_m,
             ],
             dtype=np.float64,
@@ -254,7 +254,8 @@ class GentleDumpEnv(gym.Env, EzPickle):
         lo, hi = self.observation_space.low, self.observation_space.high
         return np.clip(obs, lo, hi).astype(np.float32)
 
-    def _info(self, r_exposure, r_time, r_spill, duration_s, pool_waits, over_truck_s, forced_release=False) -> dict[str, Any]:
+    def _info(self, r_exposure, r_time, r_spill, rep) -> dict[str, Any]:
+        """The info dict; ``rep`` is the step's StepReport (None at reset: nothing happened yet)."""
         sim = self.sim
         info: dict[str, Any] = dict(sim.material.masses())
         info.update(
@@ -274,11 +275,11 @@ class GentleDumpEnv(gym.Env, EzPickle):
             reward_time=float(r_time),
             reward_spill=float(r_spill),
             phase=sim.phase.value,
-            step_duration_s=float(duration_s),
-            step_over_truck_s=float(over_truck_s),
+            step_duration_s=float(rep.duration_s) if rep else 0.0,
+            step_over_truck_s=float(rep.over_truck_s) if rep else 0.0,
             fast_forward_s=float(sim.fast_forward_s),
-            pool_waits=int(pool_waits),
-            forced_release=bool(forced_release),
+            pool_waits=int(rep.pool_waits) if rep else 0,
+            forced_release=bool(rep.forced_release) if rep else False,
         )
         return info
 

@@ -108,7 +108,7 @@ def episode_metrics(episode: Episode, fs_hz: float, pass_mass_kg: float, shift_h
         "spilled_kg": info["mass_spilled_kg"],
         "payload_kg": info["mass_body_kg"],
         "seat_vdv_total": float(info["seat_vdv"][SEAT_TOTAL]),
-        "seat_aw_total_mps2": float(info["seat_aw_mps2"][3]),
+        "seat_aw_total_mps2": float(info["seat_aw_mps2"][SEAT_TOTAL]),
         "spine_dose_mps2": float(info["seat_spine_dose_mps2"]),
         "bed_force_peak_n": float(h["bed_force_n"].max()),
         "seat_exposure": exposure.to_dict(),
