@@ -19,17 +19,20 @@ import argparse
 import json
 import multiprocessing as mp
 import os
+import sys
 
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 from hislo_env.agents import make_policy  # noqa: E402
+from tqdm import tqdm  # noqa: E402
 
 from hislo_env.envs.gentle_dump import SEAT_TOTAL  # noqa: E402
-from hislo_env.evaluation.episode import (
-    make_env,  # noqa: E402
-    run_episode,  # noqa: E402
+from hislo_env.evaluation.episode import (  # noqa: E402
+    make_env,
+    run_episode,
 )
+from hislo_env.evaluation.results import write_json  # noqa: E402
 
 POLICIES = {"impulse": ("impulse", {}), "slow low": ("constant", {"rate_fraction": 0.2, "height_m": 1.8})}
 METRICS = ("seat_aw_z", "seat_aw_total", "seat_vdv_z", "seat_vdv_total", "spine_dose", "bed_force_peak_mn", "wall_s")
@@ -62,33 +65,62 @@ def one(job: tuple[str, str, int, int]) -> dict:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, default=4)
+    ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--passes", type=int, default=2)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--json", help="write all episodes and the summary to this file")
+    ap.add_argument("--rows", help="also append each finished episode to this JSON-lines file")
+    ap.add_argument("--from-rows", help="summarise the episodes of a --rows file instead of running any")
+    ap.add_argument("--policies", nargs="+", default=list(POLICIES), choices=list(POLICIES), metavar="POLICY")
+    ap.add_argument("--models", nargs="+", default=list(MODELS), choices=list(MODELS), metavar="MODEL")
     args = ap.parse_args()
-    jobs = [(label, model, seed, args.passes) for label in POLICIES for model in MODELS for seed in range(args.seeds)]
+    jobs = [(label, model, seed, args.passes) for label in args.policies for model in args.models for seed in range(args.first_seed, args.first_seed + args.seeds)]
+    rows = []
+    if args.from_rows:
+        rows = [json.loads(line) for line in open(args.from_rows) if line.strip()]
+        jobs = []
     with mp.get_context("spawn").Pool(args.workers) as pool:
-        rows = pool.map(one, jobs)
-    summary = []
+        # Episodes as they finish (a full-contact two-pass episode takes minutes).
+        for row in tqdm(pool.imap_unordered(one, jobs), total=len(jobs), unit="episode", file=sys.stderr):
+            tqdm.write(f"{row['policy']:10s} {row['model']:16s} seed {row['seed']}: seat VDV {row['seat_vdv_total']:.3f}, a_w {row['seat_aw_total']:.3f}, "
+                       f"peak {row['bed_force_peak_mn']:.2f} MN, {row['wall_s']:.0f} s", file=sys.stderr)  # fmt: skip
+            rows.append(row)
+            if args.rows:
+                with open(args.rows, "a") as fh:  # each episode as it ends: an interrupted run keeps what it did
+                    fh.write(json.dumps(row) + "\n")
+    rows.sort(key=lambda r: (list(POLICIES).index(r["policy"]), MODELS.index(r["model"]), r["seed"]))
+    summary, paired = [], []
     print(f"{'policy':10s} {'model':16s} " + " ".join(f"{m:>17s}" for m in METRICS))
-    for label in POLICIES:
-        for model in MODELS:
+    for label in args.policies:
+        for model in args.models:
             sel = [r for r in rows if r["policy"] == label and r["model"] == model]
-            stats = {m: (float(np.mean([r[m] for r in sel])), float(np.std([r[m] for r in sel], ddof=1))) for m in METRICS}
+            stats = {m: (float(np.mean([r[m] for r in sel])), float(np.std([r[m] for r in sel], ddof=1)) if len(sel) > 1 else 0.0) for m in METRICS}
             summary.append({"policy": label, "model": model, "mean_std": stats})
             print(f"{label:10s} {model:16s} " + " ".join(f"{stats[m][0]:9.3f} ±{stats[m][1]:6.3f}" for m in METRICS))
-        ref = next(s for s in summary if s["policy"] == label and s["model"] == "full contact")["mean_std"]
-        for model in ("absorbing", "no fast-forward"):
-            a = next(s for s in summary if s["policy"] == label and s["model"] == model)["mean_std"]
-            print(f"{label:10s} {model[:8] + ' vs full':16s} " + " ".join(f"{100 * (a[m][0] / ref[m][0] - 1):+16.1f}%" for m in METRICS))
-        # Fast-forward is exact by construction: same seeds, the episodes should agree.
-        ff = [r for r in rows if r["policy"] == label and r["model"] == "absorbing"]
-        nf = [r for r in rows if r["policy"] == label and r["model"] == "no fast-forward"]
-        worst = max(abs(a["seat_vdv_total"] / b["seat_vdv_total"] - 1) for a, b in zip(ff, nf, strict=True))
-        print(f"{label:10s} fast-forward vs stepping, same seeds: largest seat VDV difference {100 * worst:.2e} %")
+        if "full contact" not in args.models:
+            continue
+        full = {r["seed"]: r for r in rows if r["policy"] == label and r["model"] == "full contact"}
+        for model in (m for m in args.models if m != "full contact"):
+            mine = {r["seed"]: r for r in rows if r["policy"] == label and r["model"] == model}
+            # Seed by seed (the same seeds, so the same passes and spots): the bias of the shortcut.
+            both = sorted(set(mine) & set(full))
+            ratios = {m: [mine[k][m] / full[k][m] - 1 for k in both] for m in METRICS}
+            paired.append({"policy": label, "model": model, "vs": "full contact", "per_seed_relative": ratios})
+            print(f"{label:10s} {model[:9] + '/full':16s} " + " ".join(f"{100 * np.mean(ratios[m]):+16.1f}%" for m in METRICS))
+            print(f"{'':10s} {'  per-seed range':16s} " + " ".join(f"{f'[{100 * min(ratios[m]):+.0f}, {100 * max(ratios[m]):+.0f}] %':>17s}" for m in METRICS))
+            # The standard error of the mean bias: the episodes are chaotic, so this is what the seeds can resolve.
+            sem = {m: float(np.std(ratios[m], ddof=1) / np.sqrt(len(ratios[m]))) if len(ratios[m]) > 1 else float("nan") for m in METRICS}
+            paired[-1]["standard_error"] = sem
+            print(f"{'':10s} {'  standard error':16s} " + " ".join(f"{f'±{100 * sem[m]:.1f} %':>17s}" for m in METRICS))
+    if {"absorbing", "no fast-forward"} <= set(args.models):
+        for label in args.policies:
+            # Fast-forward is exact by construction: same seeds, the episodes should agree.
+            ff = [r for r in rows if r["policy"] == label and r["model"] == "absorbing"]
+            nf = [r for r in rows if r["policy"] == label and r["model"] == "no fast-forward"]
+            worst = max(abs(a["seat_vdv_total"] / b["seat_vdv_total"] - 1) for a, b in zip(ff, nf, strict=True))
+            print(f"{label:10s} fast-forward vs stepping, same seeds: largest seat VDV difference {100 * worst:.2e} %")
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump({"episodes": rows, "summary": summary}, fh, indent=2)
+        write_json(args.json, {"episodes": rows, "summary": summary, "paired": paired})
 
 
 if __name__ == "__main__":

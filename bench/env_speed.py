@@ -8,6 +8,9 @@ Reported per episode:
   physics that was actually stepped (a truck at rest is fast-forwarded: see
   docs/environment.md);
 - env steps per second;
+- the cost against the truck alone measured in the same run (same configs, integrator,
+  timestep and number of physics steps): machines differ by several times, the ratio
+  much less;
 - overhead of ``env.step`` over the bare ``mj_step`` calls it makes, on the same model
   and states: (wall of env.step - wall inside mj_step) / wall inside mj_step;
 - where the time goes: MuJoCo's own stage timers and the top Python functions.
@@ -20,7 +23,6 @@ from __future__ import annotations
 import argparse
 import cProfile
 import io
-import json
 import os
 import pstats
 import time
@@ -34,6 +36,8 @@ from hislo_env.agents import make_policy  # noqa: E402
 import hislo_env  # noqa: E402, F401
 from hislo_env.envs.gentle_dump import SEAT_TOTAL  # noqa: E402
 from hislo_env.evaluation.episode import run_episode  # noqa: E402
+from hislo_env.evaluation.results import write_json  # noqa: E402
+from hislo_env.model.truck import TruckModel, TruckSetup  # noqa: E402
 from hislo_env.simulation import loading  # noqa: E402
 
 POLICIES = {"impulse (full rate, top)": ("impulse", {}), "slow low (20 %, 1.8 m)": ("constant", {"rate_fraction": 0.2, "height_m": 1.8})}
@@ -100,6 +104,22 @@ def measure(label: str, name: str, params: dict, seed: int, profile: bool) -> di
     return out
 
 
+def truck_alone_us_per_step(env_cfg: dict, n_steps: int) -> float:
+    """Wall time (us) of one bare `mj_step` of the truck alone, built from the env's own
+    truck, ground, operator and simulation configs (same integrator and timestep), after
+    an impact-like start, measured in the same run as the env: the reference its cost
+    is expressed against, robust to how fast the machine is today."""
+    setup = TruckSetup.default(env_cfg["truck"], env_cfg["ground"], env_cfg["operator"], env_cfg["simulation"])
+    truck = TruckModel(setup)
+    d = mujoco.MjData(truck.model)
+    d.qpos[:] = truck.empty_qpos
+    d.qvel[2] = -0.5
+    t0 = time.perf_counter()
+    for _ in range(n_steps):
+        mujoco.mj_step(truck.model, d)
+    return 1e6 * (time.perf_counter() - t0) / n_steps
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=1)
@@ -107,18 +127,23 @@ def main() -> None:
     ap.add_argument("--profile", action="store_true", help="also print the top Python functions")
     args = ap.parse_args()
     rows = [measure(label, name, params, args.seed, args.profile) for label, (name, params) in POLICIES.items()]
-    print(f"{'case':26s} {'sim s':>6s} {'wall s':>7s} {'RTF':>6s} {'RTF stepped':>11s} {'steps/s':>8s} {'mj_step us':>10s} {'overhead':>9s}")
+    env_cfg = gym.make(hislo_env.ENV_ID).unwrapped.cfg.model_dump()
+    for r in rows:
+        # The truck alone over the same number of physics steps the env stepped.
+        r["truck_alone_us_per_step"] = truck_alone_us_per_step(env_cfg, r["physics_steps"])
+        r["cost_vs_truck_alone"] = (1e6 * r["wall_s"] / r["physics_steps"]) / r["truck_alone_us_per_step"]
+    print(f"{'case':26s} {'sim s':>6s} {'wall s':>7s} {'RTF':>6s} {'RTF stepped':>11s} {'steps/s':>8s} {'mj_step us':>10s} {'overhead':>9s} {'truck us':>9s} {'x truck':>8s}")
     for r in rows:
         print(f"{r['case']:26s} {r['simulated_s']:6.1f} {r['wall_s']:7.2f} {r['real_time_factor']:6.1f} {r['stepped_real_time_factor']:11.1f} "
-              f"{r['env_steps_per_s']:8.1f} {r['mj_step_us']:10.1f} {100 * r['env_overhead']:8.1f}%")  # fmt: skip
+              f"{r['env_steps_per_s']:8.1f} {r['mj_step_us']:10.1f} {100 * r['env_overhead']:8.1f}% {r['truck_alone_us_per_step']:9.1f} {r['cost_vs_truck_alone']:8.2f}")  # fmt: skip
+    print("x truck: env wall time per stepped physics step / the truck alone's bare mj_step (same integrator and timestep, same run)")
     for r in rows:
         stages = ", ".join(f"{k} {v:.1f}" for k, v in r["mujoco_stage_us_per_step"].items() if k in ("step", "forward", "position", "constraint", "pos_collision", "col_broad", "col_narrow", "pos_kinematics"))
         print(f"\n{r['case']}: MuJoCo stages, us per physics step: {stages}")
         if "python_profile" in r:
             print(r["python_profile"])
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(rows, fh, indent=2)
+        write_json(args.json, rows)
 
 
 if __name__ == "__main__":

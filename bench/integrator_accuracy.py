@@ -11,10 +11,10 @@ window at the seat, lumbar, cervical and cab-floor sites (x, y, z), and the spee
 from __future__ import annotations
 
 import argparse
-import json
 import time
 
 from hislo_env.config import schema
+from hislo_env.evaluation.results import write_json
 from hislo_env.model import ninedof as nd
 from hislo_env.model.truck import TruckSetup
 from hislo_env.simulation import impulse_case
@@ -52,8 +52,7 @@ def main() -> None:
             print(f"{integ:>13} {1e3 * dt:6.2f} {wall:7.2f}  " + "  ".join(f"{'/'.join(f'{v:+.1f}' for v in err[s]):>24}" for s in SITES))
             out.append({"load": load, "integrator": integ, "timestep_s": dt, "wall_s": wall, "error_percent": err})
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(out, fh, indent=2)
+        write_json(args.json, out)
 
 
 if __name__ == "__main__":

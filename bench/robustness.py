@@ -21,12 +21,14 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
+from hislo_env.evaluation.results import write_json  # noqa: E402
+
 
 def check_episode(seed: int, max_steps: int = 1000, n_passes: int | None = None) -> dict:
     """One random-action episode; returns the counts of every kind of problem."""
     from hislo_env.envs import GentleDumpEnv
 
-    out = {"seed": seed, "steps": 0, "exception": None, "mujoco_warnings": 0, "non_finite": 0, "outside_space": 0, "mass_errors": 0, "terminated": False}
+    out = {"seed": seed, "steps": 0, "exception": None, "mujoco_warnings": 0, "non_finite": 0, "outside_space": 0, "mass_errors": 0, "pool_waits": 0, "terminated": False}
     try:
         env = GentleDumpEnv(**({} if n_passes is None else {"n_passes": n_passes}))
         rng = np.random.default_rng(seed + 10_000)
@@ -42,6 +44,8 @@ def check_episode(seed: int, max_steps: int = 1000, n_passes: int | None = None)
             parts = info["mass_dipper_kg"] + info["mass_airborne_kg"] + info["mass_body_kg"] + info["mass_spilled_kg"]
             if abs(parts - info["mass_dug_kg"]) > 1e-9 * info["mass_dug_kg"]:
                 out["mass_errors"] += 1
+            # Physics steps a due lump waited for a free pool body (the pool is sized so it does not).
+            out["pool_waits"] += int(info["pool_waits"])
             if terminated or truncated:
                 out["terminated"] = bool(terminated)
                 break
@@ -66,7 +70,7 @@ def main() -> None:
             rows.append(row)
             if i % 25 == 0 or i == len(seeds):
                 print(f"{i}/{len(seeds)} episodes, {time.time() - t0:.0f} s", flush=True)
-    totals = {k: sum(r[k] for r in rows) for k in ("steps", "mujoco_warnings", "non_finite", "outside_space", "mass_errors")}
+    totals = {k: sum(r[k] for r in rows) for k in ("steps", "mujoco_warnings", "non_finite", "outside_space", "mass_errors", "pool_waits")}
     totals["episodes"] = len(rows)
     totals["exceptions"] = sum(r["exception"] is not None for r in rows)
     totals["terminated"] = sum(r["terminated"] for r in rows)
@@ -75,8 +79,7 @@ def main() -> None:
         if r["exception"]:
             print(f"seed {r['seed']}:\n{r['exception']}")
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump({"totals": totals, "episodes": rows}, fh, indent=2)
+        write_json(args.json, {"totals": totals, "episodes": rows})
 
 
 if __name__ == "__main__":

@@ -14,7 +14,6 @@ and the rated-load truck, with the default integrator and with implicitfast:
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import time
 
@@ -25,6 +24,7 @@ import numpy as np  # noqa: E402
 from mujoco import rollout  # noqa: E402
 
 from hislo_env.config import schema  # noqa: E402
+from hislo_env.evaluation.results import write_json  # noqa: E402
 from hislo_env.model.truck import TruckModel, TruckSetup  # noqa: E402
 from hislo_env.simulation.truck_sim import TruckSim  # noqa: E402
 
@@ -99,8 +99,7 @@ def main() -> None:
             f"{r['raw_real_time_factor']:8.1f} {r['recorded_real_time_factor']:13.1f} {r['rollout_real_time_factor']:12.1f}"
         )
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump(rows, fh, indent=2)
+        write_json(args.json, rows)
 
 
 if __name__ == "__main__":

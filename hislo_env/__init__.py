@@ -7,14 +7,14 @@ truck, the material, the loading cycle) -> ``measurement`` (ISO 2631 at the oper
 with ``iso2631`` the measures themselves) -> ``envs`` (reward, Gymnasium interface) ->
 ``agents``.
 
-Importing the package registers ``hislo/GentleDump-v0`` with Gymnasium.
+Importing the package registers ``hislo/GentleDump-v1`` with Gymnasium.
 """
 
 import gymnasium
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
-ENV_ID = "hislo/GentleDump-v0"
+ENV_ID = "hislo/GentleDump-v1"
 
 if ENV_ID not in gymnasium.registry:
     gymnasium.register(

@@ -80,7 +80,10 @@ def test_loaded_truck_settles_with_plausible_sag(truck, setup):
 def test_payload_can_be_removed_exactly(truck):
     before = (truck.model.body_mass.copy(), truck.model.body_inertia.copy(), truck.model.body_ipos.copy())
     truck.set_payload(truck.layout.payload(1.0e5))
-    assert truck.model.body_mass[truck.body_id] == pytest.approx(before[0][truck.body_id] + 1.0e5)
+    payload_body = truck.model.body("payload").id
+    assert truck.model.body_mass[payload_body] == pytest.approx(1.0e5)
+    assert truck.model.body_mass[truck.body_id] == before[0][truck.body_id]  # the body's own frame never moves
+    assert truck.model.body_subtreemass[truck.body_id] == pytest.approx(before[0][truck.body_id] + 1.0e5)
     truck.set_payload(None)
     assert np.array_equal(truck.model.body_mass, before[0])
     assert np.array_equal(truck.model.body_inertia, before[1])

@@ -29,10 +29,10 @@ sources:
   segments.0.name: Diss. section 7.1 (shoulders and below)
   segments.0.mass_kg: Diss. section 7.1 (70 kg)
   segments.0.cg_height_m: 'estimate: trunk centre of mass above the seat pan'
-  segments.0.link.vertical_stiffness_n_per_m: 'calibration (hislo-calibrate 2026-12-13, fitted to Kumar Table 6.6 first-pass z at seat, lumbar, cervical, mean of seeds 0-5, loss 3.187 -> 3.128): 57632.0
+  segments.0.link.vertical_stiffness_n_per_m: 'calibration (hislo-calibrate 2026-12-13, fitted to Kumar Table 6.6 first-pass z at seat, lumbar, cervical, mean of seeds 0-5, loss 3.187 -> 3.128; fitted under the hislo_env 0.1 physics, whose lumps carried the inertia of the largest one, and not refitted since): 57632.0
     within [4.422e+04, 9.949e+04] (hislo-facts.md section 6: seated apparent-mass resonance 4-6 Hz, i.e. 44-99 kN/m for the 70 kg torso); before calibration 45005.3 (Diss. Table 6.5 human body K (45,005.3
     N/m, Rosen et al. 2003), used for the seat-to-torso link as well: the dissertation names one pair, and a torso rigid on the seat would make lumbar equal seat, against Kumar''s 3.49 vs 1.09 m/s^2 (docs/truck_model.md)'
-  segments.0.link.vertical_damping_ns_per_m: 'calibration (hislo-calibrate 2026-12-13, fitted to Kumar Table 6.6 first-pass z at seat, lumbar, cervical, mean of seeds 0-5, loss 3.187 -> 3.128): 3414.1 within
+  segments.0.link.vertical_damping_ns_per_m: 'calibration (hislo-calibrate 2026-12-13, fitted to Kumar Table 6.6 first-pass z at seat, lumbar, cervical, mean of seeds 0-5, loss 3.187 -> 3.128; fitted under the hislo_env 0.1 physics, whose lumps carried the inertia of the largest one, and not refitted since): 3414.1 within
     [710, 4200] (a bracket from half to three times the dissertation''s 1,360 Ns/m; over the stiffness range it spans damping ratios 0.13-1.2 of the 70 kg torso); before calibration 1360.0 (Diss. Table
     6.5 human body C (1,360 Ns/m), see the stiffness)'
   segments.0.link.horizontal_stiffness_n_per_m: 'assumption: isotropic link (the dissertation gives no fore-aft or lateral value)'

@@ -146,7 +146,7 @@ sources:
   cab_mount.shear_stiffness_ratio: 'estimate: shear (x, y) stiffness of elastomer mounts about half their compression stiffness'
   seat.stiffness_n_per_m: 'departure from Diss. Table 6.5 (K5 = 3,403 N/m gives 0.86 Hz and 0.33 m sag with the operator): 1.5 Hz with seat plus 100 kg operator, inside the 1.2-2 Hz of heavy-vehicle suspension
     seats (hislo-facts.md section 6)'
-  seat.damping_ns_per_m: 'calibration (hislo-calibrate 2026-12-13, fitted to Kumar Table 6.6 first-pass z at seat, lumbar, cervical, mean of seeds 0-5, loss 3.187 -> 3.128): 1883.1 within [500, 2000] (hislo-facts.md
+  seat.damping_ns_per_m: 'calibration (hislo-calibrate 2026-12-13, fitted to Kumar Table 6.6 first-pass z at seat, lumbar, cervical, mean of seeds 0-5, loss 3.187 -> 3.128; fitted under the hislo_env 0.1 physics, whose lumps carried the inertia of the largest one, and not refitted since): 1883.1 within [500, 2000] (hislo-facts.md
     section 6: heavy-vehicle suspension seats 0.5-2 kNs/m); before calibration 1329.0 (Diss. Table 6.5 (C5 = 1,329 Ns/m, Trangsrud et al. 2004)'
   seat.travel_m: hislo-facts.md section 6 (end stops at +-50-75 mm); the lower bound is used
   seat.end_stop_frequency_hz: 'estimate: rubber bump stop, 20 Hz with the seat-plus-operator mass'

@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import datetime
-import json
 import sys
 
 import numpy as np
@@ -21,6 +20,7 @@ from rich.table import Table
 
 from hislo_env.evaluation import calibration as cal
 from hislo_env.evaluation.episode import usable_cores
+from hislo_env.evaluation.results import write_json
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -70,13 +70,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"{p.label}: {v0:.5g} -> {v:.5g}{at_bound}")
 
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump({
+        write_json(args.json, {
                 "parameters": [{"label": p.label, "low": p.low, "high": p.high, "range_source": p.range_source} for p in params],
                 "targets_mps2": goal, "seeds": list(range(args.seeds)),
                 "trials": [{"values": t.values.tolist(), "rms_mps2": t.rms, "std_mps2": t.spread, "loss": t.loss} for t in calib.trials],
                 "best": {"values": best.values.tolist(), "loss": best.loss, "rms_mps2": best.rms},
-            }, fh, indent=1)  # fmt: skip
+            }, indent=1)  # fmt: skip
         print(f"trials written to {args.json}")
     if args.write and not args.evaluate_only:
         provenance = (f"hislo-calibrate {datetime.date.today().isoformat()}, fitted to Kumar Table 6.6 first-pass z at seat, "

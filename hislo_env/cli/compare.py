@@ -20,6 +20,8 @@ from pathlib import Path
 from rich.console import Console
 from rich.table import Table
 
+from hislo_env.evaluation.results import write_json
+
 VDV_SAVING_BAR = 0.50  # at least this fraction of the reference's seat VDV saved ...
 TIME_BAR = 0.10  # ... with at most this fraction more loading time
 
@@ -110,7 +112,7 @@ def main(argv: list[str] | None = None) -> int:
         args.markdown.write_text(markdown(table))
         print(f"table written to {args.markdown}")
     if args.json:
-        args.json.write_text(json.dumps(table, indent=1))
+        write_json(args.json, table, indent=1)
     return 0
 
 

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import io
-import json
 import sys
 from pathlib import Path
 
@@ -24,6 +23,7 @@ import numpy as np
 import yaml
 
 from hislo_env.cli.common import actor_from_args, add_policy_arguments
+from hislo_env.evaluation.results import write_json
 from hislo_env.model import dissertation as diss
 
 SITES = ("seat", "lumbar", "cervical")
@@ -240,7 +240,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     print(render(res), end="")
     if args.json:
-        args.json.write_text(json.dumps(res, indent=2))
+        write_json(args.json, res)
         print(f"results written to {args.json}")
     if args.plot:
         plot(history, res, args.plot)

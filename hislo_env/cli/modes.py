@@ -19,6 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from hislo_env.config import loader
+from hislo_env.evaluation.results import write_json
 from hislo_env.model import dissertation as diss
 from hislo_env.model import ninedof as nd
 from hislo_env.model import ninedof_mjcf
@@ -158,7 +159,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     res = compute(setup)
     if args.output:
-        args.output.write_text(json.dumps(res, indent=2))
+        write_json(args.output, res)
     if args.json:
         print(json.dumps(res, indent=2))
     else:

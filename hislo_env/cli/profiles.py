@@ -12,13 +12,13 @@ per-step profiles.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from hislo_env.cli.common import actor_from_spec
+from hislo_env.evaluation.results import write_json
 
 
 def profile(actor, seed: int, overrides: dict | None = None) -> dict:
@@ -145,7 +145,7 @@ def main(argv: list[str] | None = None) -> int:
     plot(results, args.out)
     print(f"profiles plotted to {args.out}")
     if args.json:
-        args.json.write_text(json.dumps(results, indent=1))
+        write_json(args.json, results, indent=1)
     return 0
 
 

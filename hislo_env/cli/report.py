@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from hislo_env.evaluation.results import write_json
 from hislo_env.model import dissertation as diss
 
 SITES = ("seat", "lumbar", "cervical")
@@ -53,7 +54,7 @@ def env_section(res: dict) -> list[str]:
     s = res["summary"]
     n = s["total_reward"]["n"]
     lines = [
-        "## 1. Impulse baseline on GentleDump-v0 (falling lumps)",
+        "## 1. Impulse baseline on GentleDump-v1 (falling lumps)",
         "",
         f"Policy `impulse` (each pass released at the maximum rate from the top dumping height on arrival), "
         f"{n} episode(s) on seeds {res['episodes'][0]['seed']}..{res['episodes'][-1]['seed']}, default configuration. "
@@ -199,6 +200,11 @@ def discussion(res: dict, split: dict[str, list[float]], dirac: dict, streamed: 
         "so it gives up some seat accuracy for lumbar and cervical; "
         + ("lumbar and cervical z stay outside the 10 % bar." if any(abs(_pct(zs[s]['mean'], kumar[s])) > 10 for s in ("lumbar", "cervical"))
            else "all three z values are within the 10 % bar."),
+        "- **The calibration predates the lump-inertia fix** (section 0): the three parameters of section 3 were fitted "
+        "when every lump hit the body with the inertia of the largest one, a harder load (section 0 compares the two); "
+        f"on the corrected physics the first-pass seat z is {_pct(zs['seat']['mean'], kumar['seat']):+.0f} % "
+        "from Kumar's with the same parameters. They are kept until the fidelity work refits them on many seeds, so "
+        "that this report shows the effect of the physics fix alone.",
         "- **x and y** are predictions (no horizontal parameter was fitted): seat x/y "
         + " / ".join(f"{_pct(p1['rms_mps2']['seat'][a]['mean'], diss.KUMAR_RMS_MPS2['seat'][0][a]):+.0f} %" for a in (0, 1))
         + ", lumbar x/y "
@@ -233,6 +239,52 @@ def second_pass_sentence(res: dict) -> str:
             f"{'as' if z2 < z1 else 'unlike'} the dissertation (ADAMS {diss.ADAMS_RMS_MPS2['seat'][1][2]} against "
             f"{diss.ADAMS_RMS_MPS2['seat'][0][2]}) and the field (Kumar {diss.KUMAR_RMS_MPS2['seat'][1][2]} against "
             f"{diss.KUMAR_RMS_MPS2['seat'][0][2]}).")  # fmt: skip
+
+
+BEFORE_AFTER_ROWS = (
+    ("pass 1 seat x r.m.s., m/s²", ("passes", 0, "rms_mps2", "seat", 0)),
+    ("pass 1 seat y r.m.s., m/s²", ("passes", 0, "rms_mps2", "seat", 1)),
+    ("pass 1 seat z r.m.s., m/s²", ("passes", 0, "rms_mps2", "seat", 2)),
+    ("pass 1 cab floor z r.m.s., m/s²", ("passes", 0, "rms_mps2", "cab_floor", 2)),
+    ("pass 1 chassis z r.m.s., m/s²", ("passes", 0, "rms_mps2", "chassis", 2)),
+    ("pass 1 body z r.m.s., m/s²", ("passes", 0, "rms_mps2", "body", 2)),
+    ("pass 2 seat z r.m.s., m/s²", ("passes", 1, "rms_mps2", "seat", 2)),
+    ("peak bed force, MN", ("bed_force_peak_n",)),
+    ("seat VDV total, m/s^1.75", ("seat_vdv_total",)),
+    ("seat a_w total, m/s²", ("seat_aw_total_mps2",)),
+    ("spilled, t", ("spilled_kg",)),
+    ("loading time, s", ("cycle_time_s",)),
+)
+
+
+def _summary_value(summary: dict, path: tuple) -> float | None:
+    node = summary
+    for key in path:
+        try:
+            node = node[key]
+        except (KeyError, IndexError, TypeError):
+            return None
+    scale = 1e-6 if path[-1] == "bed_force_peak_n" else 1e-3 if path[-1] == "spilled_kg" else 1.0
+    return node["mean"] * scale
+
+
+def before_after_section(before: dict, before_path: Path, res: dict, label: str | None = None) -> list[str]:
+    """The impulse case of an earlier ``hislo-eval --json`` next to this run's, same seeds
+    (``label`` says what made the earlier file when it carries no provenance)."""
+    made = before.get("provenance") or {}
+    origin = f"hislo_env {made.get('hislo_env')}, mujoco {made.get('mujoco')}" if made else (label or "no provenance recorded")
+    n_before = before["summary"]["seat_vdv_total"]["n"]
+    lines = ["## 0. Before and after the lump-inertia fix", "",
+             f"`{before_path}` ({origin}; {n_before} episodes) against this run, the impulse policy on the same seeds. "
+             "Until hislo_env 0.2 every lump carried the inertia of the largest one (3,622 kg) while gravity pulled on its real mass "
+             "(docs/environment.md, run-time changes of the model).", "",
+             "| quantity (mean over the episodes) | before | after | change |", "|---|---|---|---|"]  # fmt: skip
+    for label, path in BEFORE_AFTER_ROWS:
+        b, a = _summary_value(before["summary"], path), _summary_value(res["summary"], path)
+        if b is None or a is None:
+            continue
+        lines.append(f"| {label} | {b:.2f} | {a:.2f} | {_pct(a, b):+.0f} % |")
+    return lines + [""]
 
 
 def bar_plot(res: dict, path: Path) -> None:
@@ -281,6 +333,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--config", help="YAML of GentleDump settings overriding the default configuration")
     ap.add_argument("--out", type=Path, default=Path("docs/validation.md"))
     ap.add_argument("--scripted-end-s", type=float, default=60.0, help="simulated time of the scripted-load cases")
+    ap.add_argument("--before", type=Path, default=Path("docs/results/impulse_v0.json"),
+                    help="an earlier hislo-eval --json of the impulse policy on the same seeds, shown before/after (skipped if absent)")
+    ap.add_argument("--before-label", default="hislo_env 0.1.0 at commit 6c95e93, mujoco 4.1.0: `hislo-eval --policy impulse --episodes 20 --json` on that commit",
+                    help="what made --before, for a file without provenance")
     args = ap.parse_args(argv)
     if args.episodes < 1:
         ap.error(f"--episodes must be >= 1, got {args.episodes}")
@@ -325,6 +381,8 @@ def main(argv: list[str] | None = None) -> int:
         "the oil sands (Table 6.6, seat pan, L3 and C7, 5.6 s window for the first pass).",
         "",
     ]  # fmt: skip
+    if args.before.is_file():
+        lines += before_after_section(json.loads(args.before.read_text()), args.before, res, args.before_label)
     lines += env_section(res) + bar_check(res)
     lines += ["![r.m.s. by site and axis](figures/validation_rms_bars.png)", "",
               "![seat z, running r.m.s. against the comfort bands, impact force](figures/validation_impulse_episode.png)", ""]
@@ -338,7 +396,7 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(f"| {param} | {text} |")
     lines += [""] + discussion(res, band_split(history, res), dirac, streamed)
     args.out.write_text("\n".join(lines))
-    (out_dir / "validation.json").write_text(json.dumps({"impulse": res["summary"], "scripted_dirac": dirac, "scripted_streamed": streamed}, indent=1))
+    write_json(out_dir / "validation.json", {"impulse": res["summary"], "scripted_dirac": dirac, "scripted_streamed": streamed}, indent=1)
     print(f"report written to {args.out} (figures in {fig_dir}/, numbers in {out_dir / 'validation.json'})")
     return 0
 

@@ -26,6 +26,7 @@ from tqdm import tqdm
 from hislo_env.cli.eval import load_overrides
 from hislo_env.evaluation import sweep as sw
 from hislo_env.evaluation.episode import usable_cores
+from hislo_env.evaluation.results import write_json
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -102,8 +103,7 @@ def main(argv: list[str] | None = None) -> int:
     console.print(f"best return: {best_reward.point.label} ({best_reward.total_reward:.2f})"
                   + (f"; best constant: {best_constant.point.label} ({best_constant.total_reward:.2f})" if best_constant else ""))  # fmt: skip
     if args.json:
-        with open(args.json, "w") as fh:
-            json.dump({
+        write_json(args.json, {
                 "seeds": seeds, "config_overrides": overrides, "wall_s": wall, "workers": args.workers,
                 "points": [s.as_dict() for s in summaries],
                 "outcomes": [{"label": o.point.label, "seed": o.seed, "seat_vdv_total": o.seat_vdv_total, "cycle_time_s": o.cycle_time_s,
@@ -111,7 +111,7 @@ def main(argv: list[str] | None = None) -> int:
                 "savings": rows,
                 "best_by_reward": best_reward.as_dict(),
                 "best_constant_by_reward": best_constant.as_dict() if best_constant else None,
-            }, fh, indent=1)  # fmt: skip
+            }, indent=1)  # fmt: skip
         print(f"sweep written to {args.json}")
     if args.plot:
         sw.plot_front(summaries, args.plot)

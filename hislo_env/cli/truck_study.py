@@ -12,13 +12,13 @@ from __future__ import annotations
 
 import argparse
 import io
-import json
 import sys
 from pathlib import Path
 
 import numpy as np
 
 from hislo_env.config import loader
+from hislo_env.evaluation.results import write_json
 from hislo_env.model import dissertation as diss
 from hislo_env.model import ninedof as nd
 from hislo_env.model.truck import TruckModel, TruckSetup
@@ -225,7 +225,7 @@ def main(argv: list[str] | None = None) -> int:
     }
     print(render(static, impulse), end="")
     if args.json:
-        args.json.write_text(json.dumps({"static": static, "two_pass_case": impulse}, indent=2))
+        write_json(args.json, {"static": static, "two_pass_case": impulse})
     if args.plot:
         plot({"dirac": series, "streamed": streamed_series}, args.plot, args.spread_s)
         print(f"plot written to {args.plot}")

@@ -1,4 +1,4 @@
-"""GentleDump-v0: dump shovel passes into a haul truck gently, without losing time."""
+"""GentleDump-v1: dump shovel passes into a haul truck gently, without losing time."""
 
 from __future__ import annotations
 
@@ -116,7 +116,12 @@ class GentleDumpEnv(gym.Env, EzPickle):
     ``"rgb_array"`` or ``"human"``. ``record=True`` keeps the per-physics-step signals in
     ``env.unwrapped.history()`` for evaluation.
 
-    **Version history.** v0: first release.
+    **Version history.** v1 (hislo_env 0.2): lumps carry their own inertia (v0 gave every
+    lump the inertia of the largest one, 3,622 kg, while gravity pulled on its real mass;
+    lumps sank at 1-4 m/s^2 and hit the body with several times their mass), the payload
+    is a body welded to the dump body (its collision tree stays where it was compiled),
+    MuJoCo pinned to 4.1.0. Every number changed; v0 is no longer registered.
+    v0 (hislo_env 0.1): first release.
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 10}

@@ -5,11 +5,12 @@ Added to the truck of `truck_mjcf`:
 - a pool of lump bodies (free joints, one sphere each). Parked lumps do not collide,
   are held by gravity compensation and fall asleep (MuJoCo sleeping), so they cost
   nothing; the material model (`hislo_env.simulation.material`) wakes one by giving it
-  a size, a mass, a pose and a velocity;
+  a size, a mass (with every constant MuJoCo derives from them: `hislo_env.model.runtime`),
+  a pose and a velocity;
 - the pile: a grid of box columns on the body floor whose heights follow the volume of
   the material that has settled (`hislo_env.simulation.pile`). The columns are compiled at
-  their full height, so MuJoCo's collision bounds and bounding-volume tree stay
-  conservative when they are lowered at run time;
+  their full height, so the dump body's bounding-volume tree contains them at any lower
+  height (their own bounds follow their sizes);
 - the dipper: a mocap body (drawn, never colliding) with a site at its door;
 - sensors read at every physics step: the net contact force of material on the dump
   body and the orientation of each accelerometer site (to take gravity out).
@@ -28,6 +29,7 @@ import numpy as np
 
 from hislo_env.config.schema import ContactModel, MaterialConfig, ShovelConfig
 from hislo_env.model import truck_mjcf
+from hislo_env.model.runtime import RuntimeModel
 from hislo_env.model.spec_tools import set_inertial
 from hislo_env.model.truck import TruckModel
 
@@ -159,6 +161,10 @@ class LoadingScene:
 
         self.spec = spec
         self.model = spec.compile()
+        if truck.payload is not None:
+            raise ValueError("build the loading scene on an empty truck: material settles into it at run time")
+        # Every run-time change of the scene's parameters goes through here (and reset restores them).
+        self.runtime = RuntimeModel(self.model, truck.model)
         self._index()
 
     def park_position(self, k: int) -> np.ndarray:

@@ -2,8 +2,8 @@
 
 `TruckModel` owns the MuJoCo model built by `truck_mjcf`, sets the strut and seat
 preloads so that the empty truck (with operator) stands still at its design ride height,
-and can put a payload into the body (its mass, centre of mass and inertia are added to
-the dump body and `mj_setConst` refreshes the derived constants). `static_pose` solves
+and can put a payload into the body (the mass, centre of mass and inertia of a body welded
+to the dump body, written with every derived constant by `hislo_env.model.runtime`). `static_pose` solves
 the static equilibrium for the current payload; `sag` compares two poses.
 """
 
@@ -20,6 +20,7 @@ from hislo_env.config.schema import HalfSpaceGround, OperatorConfig, SimulationC
 from hislo_env.model import equilibrium, truck_mjcf
 from hislo_env.model.ground import patch_soil
 from hislo_env.model.layout import RigidPart, TruckLayout
+from hislo_env.model.runtime import RuntimeModel
 
 
 @dataclass(frozen=True)
@@ -70,57 +71,32 @@ class TruckModel:
         self.spec, self.names = truck_mjcf.build_spec(s.truck, s.ground, s.operator, s.simulation)
         self.model = self.spec.compile()
         self.body_id = self.model.body("dump_body").id
-        self._empty_body = (
-            float(self.model.body_mass[self.body_id]),
-            self.model.body_ipos[self.body_id].copy(),
-            self.model.body_iquat[self.body_id].copy(),
-            self.model.body_inertia[self.body_id].copy(),
-        )
         self.payload: RigidPart | None = None
-        self._scratch = mujoco.MjData(self.model)
         self.design_qpos = self.model.qpos0.copy()
         self.empty_qpos = equilibrium.preload(self.model, self.design_qpos, self.names.preloaded_joints)
         # Keep the spec in step with the compiled model, so an exported MJCF is the same model.
         for name in self.names.preloaded_joints:
             self.spec.joint(name).springref = float(self.model.qpos_spring[self.model.jnt_qposadr[self.model.joint(name).id]])
         self.spec.add_key(name="empty_static", qpos=self.empty_qpos.tolist())
+        self.runtime = RuntimeModel(self.model)
 
     # ----------------------------------------------------------------- payload
     def set_payload(self, payload: RigidPart | None) -> None:
         """Carry ``payload`` (truck-frame centre of mass, at the design pose) rigidly in
         the dump body, or nothing. Replaces any previous payload."""
-        self.apply_payload(self.model, payload, self._scratch)
+        self.write_payload(self.runtime, payload)
         self.payload = payload
 
-    def apply_payload(
-        self, model: mujoco.MjModel, payload: RigidPart | None, scratch: mujoco.MjData | None = None, refresh: bool = True
-    ) -> None:
-        """Write the dump body's inertial properties with ``payload`` on board into
-        ``model`` (this truck's model or a scene built on it).
-
-        With ``refresh`` (default), `mj_setConst` recomputes every derived constant;
-        ``scratch`` is an MjData of ``model`` it may overwrite (never the simulation's
-        own data). Without it only the subtree masses are updated: the bodies' reference
-        inverse weights, which scale constraint softness, keep their empty-body values
-        (for a contact between a lump and the body the lump's own, far smaller, inertia
-        dominates them), and the call costs microseconds instead of milliseconds."""
-        b = model.body("dump_body").id
+    def write_payload(self, runtime: RuntimeModel, payload: RigidPart | None) -> None:
+        """Write ``payload`` as the inertial properties of the payload body (welded to the
+        dump body, same frame) of ``runtime``'s model: this truck's or a scene built on it."""
         if payload is None:
-            mass, ipos, iquat, inertia = self._empty_body
-        else:
-            both = RigidPart.combine([self.layout.body, payload])
-            inertia, axes = both.principal()
-            iquat = np.zeros(4)
-            mujoco.mju_mat2Quat(iquat, axes.flatten())
-            mass, ipos = both.mass_kg, both.com_m - self.layout.body_pivot_m
-        delta_kg = mass - float(model.body_mass[b])
-        model.body_mass[b], model.body_ipos[b], model.body_iquat[b], model.body_inertia[b] = mass, ipos, iquat, inertia
-        if refresh:
-            mujoco.mj_setConst(model, scratch if scratch is not None else mujoco.MjData(model))
+            runtime.set_payload(0.0, np.zeros(3), np.array([1.0, 0.0, 0.0, 0.0]), np.zeros(3))
             return
-        while b >= 0:  # the body and all its ancestors carry the change in their subtrees
-            model.body_subtreemass[b] += delta_kg
-            b = int(model.body_parentid[b]) if b > 0 else -1
+        moments, axes = payload.principal()
+        iquat = np.zeros(4)
+        mujoco.mju_mat2Quat(iquat, axes.flatten())
+        runtime.set_payload(payload.mass_kg, payload.com_m - self.layout.body_pivot_m, iquat, moments)
 
     @property
     def payload_kg(self) -> float:

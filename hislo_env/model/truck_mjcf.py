@@ -8,6 +8,7 @@ so its N/m and Ns/m are exact, not MuJoCo's acceleration-level constraint softne
     |  |- rear_axle: slide z + roll hinge (two rear struts K2r, C2r), four wheels
     |  |- front_left_wheel / front_right_wheel: slide z (one front strut each, K2f/2)
     |  |- dump_body: hinge y at the rear pivot pins (pads K1 at their lever)
+    |  |  |- payload: welded, massless until material settles in the body
     |  |- cab: slides x, y, z + hinges x, y, z at the mount plane (mounts K4, shear)
     |     |- seat: slide z (K5, C5) with end stops (joint limits)
     |        |- operator segments: slides x, y, z each (link springs)
@@ -38,6 +39,7 @@ import numpy as np
 from hislo_env.config.schema import HalfSpaceGround, OperatorConfig, SimulationConfig, TruckConfig
 from hislo_env.model.ground import in_series, patch_soil
 from hislo_env.model.layout import RigidPart, TruckLayout
+from hislo_env.model.runtime import PAYLOAD_BODY
 from hislo_env.model.spec_tools import integrator, linear, set_inertial
 
 # Collision filtering: truck surfaces that material can hit have contype SURFACE and
@@ -192,6 +194,9 @@ def build_spec(
     floor_center = np.array([0.5 * (truck.geometry.body_tail_x_m + truck.geometry.body_headboard_x_m), 0.0, truck.geometry.body_floor_z_m])
     body.add_site(name="body", pos=(floor_center - pivot).tolist(), size=[0.1, 0, 0])
     body.add_site(name="body_floor_center", pos=(floor_center - pivot).tolist(), size=[0.05, 0, 0])
+    # The material carried rigidly: a massless body welded to the dump body (same frame)
+    # whose inertial properties change as material settles (hislo_env.model.runtime).
+    set_inertial(body.add_body(name=PAYLOAD_BODY), 0.0, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0])
 
     # ------------------------------------------------------------------- cab
     mount = lay.cab_mount_m

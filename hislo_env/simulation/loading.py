@@ -72,16 +72,6 @@ class StepReport:
     forced_release: bool = False  # the pass time limit overrode the rate command
 
 
-def _model_arrays(model: mujoco.MjModel):
-    """(name, array) of every numeric parameter array of ``model``."""
-    for name in dir(model):
-        if name.startswith("_"):
-            continue
-        arr = getattr(model, name, None)
-        if isinstance(arr, np.ndarray) and arr.dtype != object and arr.size:
-            yield name, arr
-
-
 class LoadingSim:
     def __init__(self, cfg: EnvConfig, record: bool = False):
         self.cfg = cfg
@@ -104,10 +94,6 @@ class LoadingSim:
         self.dipper = Dipper(self.shovel, self.material_cfg, self.floor_z_m)
         self._rows = np.zeros((self.n_sub, self.model.nsensordata))
         self.rng = np.random.default_rng(0)
-        # Episodes change the model (lump sizes and masses, pile columns, the payload's
-        # mass and inertia, contact bits); reset restores every parameter array so that
-        # an episode does not depend on the ones before it (bit-identical replays).
-        self._pristine = {name: arr.copy() for name, arr in _model_arrays(self.model)}
         self.reset(self.rng)
 
     def _design_floor_z(self) -> float:
@@ -119,8 +105,9 @@ class LoadingSim:
     # ----------------------------------------------------------------- reset
     def reset(self, rng: np.random.Generator) -> None:
         self.rng = rng
-        for name, arr in _model_arrays(self.model):
-            arr[...] = self._pristine[name]
+        # Episodes change the model (lump sizes and masses, pile columns, the payload,
+        # contact bits): an episode must not depend on the ones before it.
+        self.scene.runtime.restore()
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = self.qpos0
         self.material.reset()

@@ -144,7 +144,7 @@ class MaterialModel:
         for slot in range(self.scene.n_lumps):
             self._park(slot)
         self.pile.reset()
-        self.truck.apply_payload(self.model, None, refresh=False)
+        self.truck.write_payload(self.scene.runtime, None)
 
     def load_pass(self, mass_kg: float) -> None:
         """A new pass fills the dipper (it has been dug)."""
@@ -200,21 +200,11 @@ class MaterialModel:
         if not self.free_slots:
             return False
         slot = self.free_slots.pop(0)
-        m, d, sc = self.model, self.data, self.scene
+        d, sc = self.data, self.scene
         body, geom, qadr, dadr = sc.lump_body[slot], sc.lump_geom[slot], sc.lump_qpos[slot], sc.lump_dof[slot]
-        inertia = 0.4 * mass_kg * radius_m**2
-        m.geom_size[geom, 0] = radius_m
-        m.body_mass[body] = mass_kg
-        m.body_inertia[body] = inertia
-        # What mj_setConst would compute for a lone sphere: it scales the lump's contact softness.
-        m.body_invweight0[body] = (1.0 / mass_kg, 1.0 / inertia)
-        m.dof_invweight0[dadr : dadr + 3] = 1.0 / mass_kg
-        m.dof_invweight0[dadr + 3 : dadr + 6] = 1.0 / inertia
-        m.body_subtreemass[body] = mass_kg
-        m.body_gravcomp[body] = 0.0
-        # The broadphase filters bodies by the OR of their geoms' bits: keep both in step.
-        m.geom_contype[geom] = m.body_contype[body] = MATERIAL_CONTYPE
-        m.geom_conaffinity[geom] = m.body_conaffinity[body] = MATERIAL_CONTYPE | SURFACE_CONTYPE
+        sc.runtime.set_sphere(body, geom, mass_kg, radius_m)
+        sc.runtime.set_collision(geom, MATERIAL_CONTYPE, MATERIAL_CONTYPE | SURFACE_CONTYPE)
+        sc.runtime.set_gravcomp(body, 0.0)
         d.qpos[qadr : qadr + 3] = position_m
         d.qpos[qadr + 3 : qadr + 7] = (1.0, 0.0, 0.0, 0.0)
         d.qvel[dadr : dadr + 3] = velocity_mps
@@ -314,7 +304,7 @@ class MaterialModel:
             impulses.append((lump.mass_kg * dv, p_world.copy()))
             self._park(int(s))
         self.payload = RigidPart.combine(parts)
-        self.truck.apply_payload(self.model, self.payload, refresh=False)
+        self.truck.write_payload(self.scene.runtime, self.payload)
         # Hand the lumps' remaining momentum relative to the body to the body.
         mujoco.mj_forward(self.model, self.data)
         jacp = np.zeros((3, self.model.nv))
@@ -327,11 +317,10 @@ class MaterialModel:
         self.data.qvel[:] += dv
 
     def _park(self, slot: int) -> None:
-        m, d, sc = self.model, self.data, self.scene
+        d, sc = self.data, self.scene
         body, geom, qadr, dadr = sc.lump_body[slot], sc.lump_geom[slot], sc.lump_qpos[slot], sc.lump_dof[slot]
-        m.geom_contype[geom] = m.body_contype[body] = 0
-        m.geom_conaffinity[geom] = m.body_conaffinity[body] = 0
-        m.body_gravcomp[body] = 1.0
+        sc.runtime.set_collision(geom, 0, 0)
+        sc.runtime.set_gravcomp(body, 1.0)
         d.qpos[qadr : qadr + 3] = sc.park_position(slot)
         d.qpos[qadr + 3 : qadr + 7] = (1.0, 0.0, 0.0, 0.0)
         d.qvel[dadr : dadr + 6] = 0.0

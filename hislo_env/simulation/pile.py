@@ -141,8 +141,11 @@ class Pile:
         m = self.scene.model
         geoms = self._geoms[changed]
         h = np.maximum(self.heights_m[changed], 1e-3)
-        m.geom_size[geoms, 2] = h / 2
-        m.geom_pos[geoms, 2] = self._base_z[changed] + h / 2
+        size = m.geom_size[geoms].copy()
+        pos = m.geom_pos[geoms].copy()
+        size[:, 2] = h / 2
+        pos[:, 2] = self._base_z[changed] + h / 2
+        self.scene.runtime.set_boxes(geoms, size, pos)
         on = self.heights_m[changed] >= ACTIVE_HEIGHT_M
-        m.geom_contype[geoms] = np.where(on, SURFACE_CONTYPE, 0)
+        self.scene.runtime.set_collision(geoms, np.where(on, SURFACE_CONTYPE, 0), m.geom_conaffinity[geoms])
         m.geom_rgba[geoms, 3] = np.where(on, 1.0, 0.0)

@@ -1,0 +1,49 @@
+"""Results files: every JSON the project writes says which code and which physics made it.
+
+The numbers of a simulation depend on the MuJoCo version (the same impulse episode
+simulates 55.9 s on MuJoCo 4.0.0 and 51.9 s on 4.1.0), so each results file carries the
+versions of the packages that compute them, next to the data.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import platform
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+PACKAGES = ("hislo_env", "mujoco", "numpy", "scipy", "gymnasium")
+
+
+def provenance() -> dict[str, Any]:
+    """Versions of Python and of the packages the physics and the measures come from."""
+    versions = {}
+    for name in PACKAGES:
+        try:
+            versions[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            versions[name] = None
+    return {"provenance": {"python": platform.python_version(), **versions}}
+
+
+def _strict(value: Any) -> Any:
+    """JSON has no NaN or infinity: a value that is not a finite number is written as null."""
+    if isinstance(value, float):
+        return value if math.isfinite(value) else None
+    if isinstance(value, dict):
+        return {k: _strict(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_strict(v) for v in value]
+    return value
+
+
+def dumps(payload: Any, indent: int | None = 2) -> str:
+    """Strict JSON with the provenance block first (a list payload goes under "data")."""
+    body = payload if isinstance(payload, dict) else {"data": payload}
+    return json.dumps(_strict({**provenance(), **body}), indent=indent, allow_nan=False) + "\n"
+
+
+def write_json(path: str | Path, payload: Any, indent: int | None = 2) -> None:
+    Path(path).write_text(dumps(payload, indent))

@@ -1,0 +1,222 @@
+"""The one door through which the simulation changes a compiled MuJoCo model.
+
+MuJoCo derives constants from masses, inertias and geom sizes when it compiles a model
+(`mj_setConst`): subtree masses; ``dof_M0``, the composite-rigid-body diagonal that *is*
+the mass matrix of a "simple" body (a lone free sphere: ``body_simple`` = 1, its rows of
+``qM`` are copied from ``dof_M0`` and never rebuilt from ``body_mass``); the reference
+inverse weights that scale constraint softness; ``stat.meaninertia``, which scales the
+solver's termination tolerance; the geoms' bounding spheres and boxes that the
+broadphase and midphase test; the bodies' collision bits (the OR of their geoms').
+Writing ``body_mass`` alone leaves all of these stale: a 500 kg lump in a pool compiled
+for 3,622 kg fell at 1.35 m/s^2. `mj_setConst` itself costs 2.6 ms on the loading
+scene, too much for every lump, so `RuntimeModel` writes the derived values itself:
+
+- a lump (a lone free sphere, a tree of its own) in closed form: mass, 2/5 m r^2, the
+  radius and its bounds, ``dof_M0`` = (m, m, m, I, I, I), inverse weights 1/m and 1/I;
+- the payload (a massless body welded to the dump body, see below) by `mj_setConst` on
+  a twin of the truck model, 0.06 ms: the truck is tree 0 of the scene, its bodies,
+  joints, dofs and tendons come first and the lumps share none of its mass matrix, so
+  the truck's slices of every derived array are the twin's;
+- the pile columns' sizes, positions and bounds (massless boxes);
+- the statistics that sum over the whole model (the world's subtree mass,
+  ``stat.meanmass`` and ``stat.meaninertia``) after each of these.
+
+`hislo_env.evaluation.physics_checks.derived_constants` (run by the test suite and
+``bench/physics_checks.py``) holds every write against `mj_setConst` on a copy of the
+model, array by array. Two things are deliberately left as compiled: the bounding
+volume hierarchy of the dump body (``bvh_aabb``), compiled with every pile column at its
+full height, so it contains them at any lower height (checked); and the viewer's
+statistics (``stat.extent``, ``center``, ``meansize``) and the offsets of cameras and
+lights from the centre of mass, which no physics reads (the cameras are fixed).
+
+Why the payload is a body of its own: MuJoCo keeps a body's bounding-volume hierarchy in
+that body's inertial frame, fixed at compile time (`mj_setConst` of MuJoCo >= 4.1
+refits it; earlier versions never do). Moving the dump body's own inertial frame as
+material settles (0.6 m and 3 degrees with a full payload) would move its collision tree
+with it. The payload body has no geoms and no tree, so its inertial frame can move
+freely while the dump body's, and its collision tree, stay where they were compiled.
+(In today's scene only single-geom lumps touch the dump body, and MuJoCo tests those
+against its geoms' own bounds without the tree; the tree is right for any body that
+would use it.)
+"""
+
+from __future__ import annotations
+
+import copy
+
+import mujoco
+import numpy as np
+
+PAYLOAD_BODY = "payload"
+
+
+def numeric_arrays(model: mujoco.MjModel):
+    """(name, array) of every numeric parameter array of ``model``."""
+    for name in dir(model):
+        if name.startswith("_"):
+            continue
+        arr = getattr(model, name, None)
+        if isinstance(arr, np.ndarray) and arr.dtype != object and arr.size:
+            yield name, arr
+
+
+def sphere_inertia_kg_m2(mass_kg: float, radius_m: float) -> float:
+    """Moment of inertia of a solid sphere about any axis through its centre."""
+    return 0.4 * mass_kg * radius_m**2
+
+
+class RuntimeModel:
+    """Writes run-time changes into ``model`` with everything MuJoCo derives from them.
+
+    ``truck_model`` is the compiled truck alone whose bodies, joints, dofs and tendons
+    are the first ones of ``model`` (the loading scene is built by adding to the truck's
+    spec); pass ``None`` when ``model`` is the truck itself."""
+
+    def __init__(self, model: mujoco.MjModel, truck_model: mujoco.MjModel | None = None):
+        self.model = model
+        self._twin = None if truck_model is None else copy.deepcopy(truck_model)
+        target = self._twin if self._twin is not None else model
+        self._scratch = mujoco.MjData(target)
+        self.payload_body = int(model.body(PAYLOAD_BODY).id)
+        if self._twin is not None:
+            self._check_prefix(self._twin)
+            t = self._twin
+            self._slices = (t.nbody, t.njnt, t.nv, t.ntendon)
+            self._check_twin_constants()
+        self._pristine = {name: arr.copy() for name, arr in numeric_arrays(model)}
+        self.compiled = self._pristine  # read-only view for checks: the arrays as compiled
+        self._pristine_stat = (float(model.stat.meanmass), float(model.stat.meaninertia))
+        self._twin_pristine = None if self._twin is None else {n: a.copy() for n, a in numeric_arrays(self._twin)}
+
+    def _check_prefix(self, twin: mujoco.MjModel) -> None:
+        m = self.model
+        for kind, n in ((mujoco.mjtObj.mjOBJ_BODY, twin.nbody), (mujoco.mjtObj.mjOBJ_JOINT, twin.njnt), (mujoco.mjtObj.mjOBJ_TENDON, twin.ntendon)):
+            for i in range(n):
+                if mujoco.mj_id2name(m, kind, i) != mujoco.mj_id2name(twin, kind, i):
+                    raise ValueError(f"the scene's {kind.name} {i} is not the truck's: the truck must come first in the scene")
+        if int(m.body_treeid[m.body(PAYLOAD_BODY).id]) != 0:
+            raise ValueError("the payload body must belong to the truck's tree (tree 0)")
+        if int(m.tree_bodynum[0]) != twin.nbody - 1 or int(m.tree_dofnum[0]) != twin.nv:
+            raise ValueError("the scene's first tree is not exactly the truck's bodies and dofs")
+        if twin.nu or twin.neq:
+            # Their derived constants (actuator_acc0, eq_data) would need copying too.
+            raise ValueError("the truck has actuators or equality constraints: RuntimeModel does not refresh them")
+
+    def _check_twin_constants(self) -> None:
+        """The scene's truck slices of the derived arrays are the twin's as compiled."""
+        m, t = self.model, self._twin
+        nbody, _, nv, ntendon = self._slices
+        for name, sl in (("dof_M0", slice(0, nv)), ("body_subtreemass", slice(1, nbody)),
+                         ("body_invweight0", slice(1, nbody)), ("tendon_invweight0", slice(0, ntendon))):  # fmt: skip
+            if not np.allclose(getattr(m, name)[sl], getattr(t, name)[sl], rtol=1e-12, atol=0.0):
+                raise ValueError(f"the scene's {name} differs from the truck's: the scene changed the truck's masses")
+
+    # ------------------------------------------------------------------ reset
+    def restore(self) -> None:
+        """Every parameter as compiled (an episode must not depend on the ones before it)."""
+        for name, arr in numeric_arrays(self.model):
+            arr[...] = self._pristine[name]
+        self.model.stat.meanmass, self.model.stat.meaninertia = self._pristine_stat
+        if self._twin is not None:
+            for name, arr in numeric_arrays(self._twin):
+                arr[...] = self._twin_pristine[name]
+
+    # ------------------------------------------------------------------ lumps
+    def set_sphere(self, body: int, geom: int, mass_kg: float, radius_m: float) -> None:
+        """Size and mass of a lone free sphere (a simple body with one free joint and one
+        geom, inertial frame at its centre), and every constant derived from them."""
+        m = self.model
+        if int(m.body_simple[body]) != 1 or int(m.body_dofnum[body]) != 6 or int(m.body_geomnum[body]) != 1:
+            raise ValueError(f"body {body} is not a lone free sphere")
+        inertia = sphere_inertia_kg_m2(mass_kg, radius_m)
+        dof = int(m.body_dofadr[body])
+        m.body_mass[body] = mass_kg
+        m.body_inertia[body] = inertia
+        m.body_subtreemass[body] = mass_kg
+        m.dof_M0[dof : dof + 3] = mass_kg + m.dof_armature[dof : dof + 3]
+        m.dof_M0[dof + 3 : dof + 6] = inertia + m.dof_armature[dof + 3 : dof + 6]
+        # The inverse of the (diagonal) mass matrix at qpos0, armature included.
+        m.body_invweight0[body] = (1.0 / m.dof_M0[dof], 1.0 / m.dof_M0[dof + 3])
+        m.dof_invweight0[dof : dof + 6] = 1.0 / m.dof_M0[dof : dof + 6]
+        # A rotational dof's length scale (for sleeping) is its body's size: the radius.
+        m.dof_length[dof + 3 : dof + 6] = radius_m
+        m.geom_size[geom, 0] = radius_m
+        m.geom_rbound[geom] = radius_m
+        m.geom_aabb[geom] = (0.0, 0.0, 0.0, radius_m, radius_m, radius_m)
+        self._refresh_totals()
+
+    # ---------------------------------------------------------------- payload
+    def set_payload(self, mass_kg: float, com_m: np.ndarray, iquat: np.ndarray, moments_kg_m2: np.ndarray) -> None:
+        """The payload body's mass, centre of mass and principal inertia (in the dump
+        body's frame), and every constant of the truck's tree derived from them."""
+        b = self.payload_body
+        frame = _sameframe(com_m, iquat)
+        for model in (self.model, self._twin) if self._twin is not None else (self.model,):
+            model.body_mass[b] = mass_kg
+            model.body_ipos[b] = com_m
+            model.body_iquat[b] = iquat
+            model.body_inertia[b] = moments_kg_m2
+            # Kinematics puts the centre of mass at the body origin of a body compiled
+            # with its inertial frame there (body_sameframe), whatever body_ipos says.
+            model.body_sameframe[b] = frame
+        if self._twin is None:
+            mujoco.mj_setConst(self.model, self._scratch)
+            return
+        t, m = self._twin, self.model
+        mujoco.mj_setConst(t, self._scratch)
+        nbody, njnt, nv, ntendon = self._slices
+        m.body_subtreemass[1:nbody] = t.body_subtreemass[1:nbody]
+        m.body_invweight0[1:nbody] = t.body_invweight0[1:nbody]
+        m.dof_M0[:nv] = t.dof_M0
+        m.dof_invweight0[:nv] = t.dof_invweight0
+        m.tendon_invweight0[:ntendon] = t.tendon_invweight0
+        self._refresh_totals()
+
+    # ------------------------------------------------------------------- pile
+    def set_boxes(self, geoms: np.ndarray, half_sizes_m: np.ndarray, positions_m: np.ndarray) -> None:
+        """Half sizes and positions (in their body's frame) of massless box geoms, with
+        their bounding boxes and spheres."""
+        m = self.model
+        m.geom_size[geoms] = half_sizes_m
+        m.geom_pos[geoms] = positions_m
+        m.geom_aabb[geoms, :3] = 0.0
+        m.geom_aabb[geoms, 3:] = half_sizes_m
+        m.geom_rbound[geoms] = np.linalg.norm(half_sizes_m, axis=-1)
+
+    # -------------------------------------------------------------- collision
+    def set_collision(self, geoms: np.ndarray | int, contype: np.ndarray | int, conaffinity: np.ndarray | int) -> None:
+        """Collision bits of geoms, and of their bodies (the broadphase filters bodies
+        by the OR of their geoms' bits)."""
+        m = self.model
+        geoms = np.atleast_1d(geoms)
+        m.geom_contype[geoms] = contype
+        m.geom_conaffinity[geoms] = conaffinity
+        for body in np.unique(m.geom_bodyid[geoms]):
+            sl = slice(int(m.body_geomadr[body]), int(m.body_geomadr[body] + m.body_geomnum[body]))
+            m.body_contype[body] = np.bitwise_or.reduce(m.geom_contype[sl])
+            m.body_conaffinity[body] = np.bitwise_or.reduce(m.geom_conaffinity[sl])
+
+    def set_gravcomp(self, body: int, factor: float) -> None:
+        """Gravity compensation of a body (parked lumps float). MuJoCo applies it only if
+        some body had it at compile time (``flg_gravcomp``, which it does not refresh at
+        run time): the lump pool is compiled with it on."""
+        if not self.model.flg_gravcomp and factor > 0:
+            raise ValueError("the model was compiled without gravity compensation: MuJoCo would ignore it")
+        self.model.body_gravcomp[body] = factor
+
+    # ----------------------------------------------------------------- totals
+    def _refresh_totals(self) -> None:
+        m = self.model
+        m.body_subtreemass[0] = float(np.sum(m.body_mass))
+        m.stat.meanmass = float(np.mean(m.body_mass[1:]))
+        # mj_setConst: the mean diagonal of the mass matrix at qpos0, which is dof_M0.
+        m.stat.meaninertia = float(np.mean(m.dof_M0))
+
+
+def _sameframe(ipos: np.ndarray, iquat: np.ndarray, eps: float = 1e-6) -> int:
+    """How a body's inertial frame relates to the body frame, as MuJoCo's compiler and
+    `mj_setConst` classify it (their tolerance is 1e-6)."""
+    aligned = bool(np.all(np.abs(np.abs(iquat) - (1.0, 0.0, 0.0, 0.0)) < eps))
+    if aligned and bool(np.all(np.abs(ipos) < eps)):
+        return int(mujoco.mjtSameFrame.mjSAMEFRAME_BODY)
+    return int(mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT if aligned else mujoco.mjtSameFrame.mjSAMEFRAME_NONE)
