@@ -34,7 +34,7 @@ import numpy as np
 from hislo_env.config import loader
 from hislo_env.model.runtime import numeric_arrays
 from hislo_env.simulation.loading import LoadingSim
-from hislo_env.simulation.material import sphere_diameter_m
+from hislo_env.simulation.material import sphere_diameter_m, sphere_mass_kg
 
 # A place over the ground plane, far from the truck, for the checks that need open space (m).
 OPEN_GROUND_XY_M = (-40.0, 40.0)
@@ -77,9 +77,9 @@ def make_sim(**overrides) -> LoadingSim:
 
 
 def _lump_mass_kg(sim: LoadingSim, diameter_m: float) -> tuple[float, float]:
-    mat = sim.material_cfg
-    mass = mat.particle_density_kg_per_m3 * np.pi / 6 * diameter_m**3
-    return float(mass), sphere_diameter_m(mass, mat.particle_density_kg_per_m3) / 2
+    density = sim.material_cfg.particle_density_kg_per_m3
+    mass = float(sphere_mass_kg(diameter_m, density))
+    return mass, sphere_diameter_m(mass, density) / 2
 
 
 def _emit(sim: LoadingSim, position_m, velocity_mps, mass_kg: float, radius_m: float) -> int:

@@ -29,7 +29,7 @@ import numpy as np
 
 from hislo_env.config.schema import ContactModel, MaterialConfig, ShovelConfig
 from hislo_env.model import truck_mjcf
-from hislo_env.model.runtime import RuntimeModel
+from hislo_env.model.runtime import RuntimeModel, sphere_inertia_kg_m2
 from hislo_env.model.spec_tools import set_inertial
 from hislo_env.model.truck import TruckModel
 
@@ -130,7 +130,7 @@ class LoadingScene:
             lump = spec.worldbody.add_body(name=f"lump_{k}", pos=self.park_position(k).tolist(), gravcomp=1.0)
             lump.sleep = mujoco.mjtSleepPolicy.mjSLEEP_INIT
             lump.add_freejoint(name=f"lump_{k}")
-            set_inertial(lump, m_max, [0.0, 0.0, 0.0], [0.4 * m_max * r_max**2] * 3)
+            set_inertial(lump, m_max, [0.0, 0.0, 0.0], [sphere_inertia_kg_m2(m_max, r_max)] * 3)
             geom = lump.add_geom(
                 name=f"lump_{k}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[r_max, 0, 0],
                 rgba=[0.55, 0.45, 0.3, 1.0], contype=0, conaffinity=0, mass=0.0, density=0.0,

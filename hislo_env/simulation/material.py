@@ -32,6 +32,7 @@ import numpy as np
 
 from hislo_env.config.schema import MaterialConfig
 from hislo_env.model.layout import RigidPart
+from hislo_env.model.runtime import sphere_inertia_kg_m2
 from hislo_env.model.scene import LoadingScene
 from hislo_env.model.truck_mjcf import MATERIAL_CONTYPE, SURFACE_CONTYPE
 from hislo_env.simulation.pile import LUMP_GAP_M, Pile
@@ -295,7 +296,7 @@ class MaterialModel:
         impulses = []
         for s, p_world, p_local, dv in zip(slots, pos, local, v_rel, strict=True):
             lump = self.active.pop(int(s))
-            inertia = 0.4 * lump.mass_kg * lump.radius_m**2 * np.eye(3)
+            inertia = sphere_inertia_kg_m2(lump.mass_kg, lump.radius_m) * np.eye(3)
             parts.append(RigidPart(lump.mass_kg, p_local.copy(), inertia))
             overflow = self.pile.add(float(p_local[0]), float(p_local[1]), lump.radius_m, lump.mass_kg / self.material.bulk_density_kg_per_m3)
             self.ledger.pile_overflow_m3 += overflow
