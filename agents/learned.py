@@ -1,8 +1,8 @@
 """A trained Stable-Baselines3 agent behind the scripted-policy interface.
 
 `LearnedPolicy.load("runs/ppo/best_model.zip")` finds the algorithm from the zip itself
-and the observation normalisation (``vecnormalize.pkl``) next to it, as `hislo-train`
-and rl-baselines3-zoo save them, so `hislo-eval --policy model.zip` evaluates a trained
+and the observation normalisation (``vecnormalize.json``) next to it, as `hislo-train`
+saves them, without unpickling anything (`hislo_env.agents.sb3_files`), so `hislo-eval --policy model.zip` evaluates a trained
 agent exactly like a scripted one. Actions are the deterministic ones (the mean of the
 Gaussian policy), so evaluation is reproducible.
 """
@@ -11,9 +11,9 @@ from __future__ import annotations
 
 import json
 import pickle
-import warnings
 import zipfile
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 from hislo_env.agents.scripted import Limits
@@ -56,17 +56,19 @@ def algorithm_of(path: str | Path) -> str:
 
 def find_vecnormalize(path: str | Path) -> Path | None:
     """The VecNormalize statistics saved with the model: a checkpoint's own
-    (``<prefix>_vecnormalize_<N>_steps.pkl`` beside ``<prefix>_<N>_steps.zip``), else
-    ``vecnormalize.pkl`` beside it (hislo-train), else the zoo's
-    ``<env id with / as ->/vecnormalize.pkl`` beside it."""
+    (``<prefix>_vecnormalize_<N>_steps.json`` beside ``<prefix>_<N>_steps.zip``), else
+    ``vecnormalize.json`` beside it (hislo-train), else the zoo's
+    ``<env id with / as ->/vecnormalize.json`` beside it; for each name the JSON file
+    (data) first, then the ``.pkl`` (a pickle, read only when trusted)."""
     path = Path(path)
     folder = path.parent
     prefix, sep, rest = path.stem.rpartition("_")
-    candidates = []
+    stems = []
     if sep and rest == "steps":
         head, _, steps = prefix.rpartition("_")
-        candidates.append(folder / f"{head}_vecnormalize_{steps}_steps.pkl")
-    candidates += [folder / "vecnormalize.pkl", folder / ENV_ID.replace("/", "-") / "vecnormalize.pkl"]
+        stems.append(folder / f"{head}_vecnormalize_{steps}_steps")
+    stems += [folder / "vecnormalize", folder / ENV_ID.replace("/", "-") / "vecnormalize"]
+    candidates = [stem.with_suffix(ext) for stem in stems for ext in (".json", ".pkl")]
     return next((c for c in candidates if c.is_file()), None)
 
 
@@ -81,30 +83,58 @@ class LearnedPolicy:
         self.name = name
 
     @classmethod
-    def load(cls, path: str | Path, device: str = "cpu") -> LearnedPolicy:
-        import stable_baselines3 as sb3
+    def load(cls, path: str | Path, device: str = "cpu", trust_pickle: bool = False, normalize: bool | None = None) -> LearnedPolicy:
+        """Load a model and its observation normalisation, without unpickling anything
+        unless ``trust_pickle`` (see `hislo_env.agents.sb3_files`).
+
+        ``normalize``: None (default) takes what the model's ``model.json`` says and
+        refuses a model whose statistics are missing; a model without a sidecar and
+        without statistics is refused too (nothing tells whether it was trained on
+        normalised observations), unless ``normalize=False`` says it was not."""
+        from hislo_env.agents import sb3_files
 
         path = Path(path)
         if not path.is_file():
             raise FileNotFoundError(f"--policy {path}: no such model file")
         algo = algorithm_of(path)
-        with warnings.catch_warnings():
-            # A model trained with n-step returns saved its NStepReplayBuffer class; SB3
-            # warns at load that n_steps is "ignored", which only matters for training.
-            warnings.filterwarnings("ignore", message=r"`n_steps=\d+` is ignored")
-            model = getattr(sb3, algo).load(path, device=device)
-        obs_rms, clip, eps = None, 10.0, 1e-8
+        sidecar_path = path.with_suffix(".json")
+        if not sidecar_path.is_file() and path.stem.endswith("_steps"):
+            sidecar_path = path.with_name("checkpoints.json")  # hislo-train's checkpoints share one
+        sidecar = json.loads(sidecar_path.read_text()) if sidecar_path.is_file() else None
+        try:
+            model = sb3_files.load_model(path, algo, device=device, sidecar=sidecar, trust_pickle=trust_pickle)
+        except sb3_files.UnsafeModelError as err:
+            raise sb3_files.UnsafeModelError(f"{err}; SB3 model files can run code when unpickled: pass --trust-pickle "
+                                             "(trust_pickle=True) only for a file from a trusted source") from None  # fmt: skip
+        expects = bool(sidecar.get("normalize", False)) if sidecar is not None else None
+        if normalize is False:
+            return cls(model, name=str(path))
         norm_path = find_vecnormalize(path)
-        sidecar = path.with_suffix(".json")
-        expects = sidecar.is_file() and bool(json.loads(sidecar.read_text()).get("normalize", False))
-        if norm_path is None and expects:
-            raise FileNotFoundError(f"{path} was trained with VecNormalize but its statistics (vecnormalize.pkl) are missing")
-        if norm_path is not None:
-            with open(norm_path, "rb") as fh:
-                vec_norm = pickle.load(fh)
-            if getattr(vec_norm, "norm_obs", False):
-                obs_rms, clip, eps = vec_norm.obs_rms, float(vec_norm.clip_obs), float(vec_norm.epsilon)
-        return cls(model, obs_rms, clip, eps, name=str(path))
+        if norm_path is None:
+            if expects or normalize:
+                raise FileNotFoundError(f"{path} was trained with VecNormalize but its statistics "
+                                        f"(vecnormalize.json) are missing beside it: refusing to run it unnormalised")  # fmt: skip
+            if expects is None:
+                raise ValueError(f"{path}: no {sidecar_path.name} and no vecnormalize.json beside it, so nothing says "
+                                 "whether it was trained on normalised observations; pass --no-normalize "
+                                 "(normalize=False) if it was not")  # fmt: skip
+            return cls(model, name=str(path))
+        if norm_path.suffix == ".json":
+            stats = sb3_files.load_normalization(norm_path)
+            if not stats["norm_obs"]:
+                return cls(model, name=str(path))
+            return cls(model, SimpleNamespace(**stats["obs_rms"]), stats["clip_obs"], stats["epsilon"], name=str(path))
+        if not trust_pickle:
+            raise sb3_files.UnsafeModelError(
+                f"{norm_path}: the normalisation statistics are a pickle, which can run code when loaded; pass "
+                "--trust-pickle (trust_pickle=True) for a file from a trusted source, or convert it once with "
+                "`python -m hislo_env.agents.sb3_files PKL` (writes vecnormalize.json)"
+            )
+        with open(norm_path, "rb") as fh:
+            vec_norm = pickle.load(fh)  # noqa: S301 - explicit opt-in above
+        if not getattr(vec_norm, "norm_obs", False):
+            return cls(model, name=str(path))
+        return cls(model, vec_norm.obs_rms, float(vec_norm.clip_obs), float(vec_norm.epsilon), name=str(path))
 
     def reset(self) -> None:
         """Stateless (MLP policies)."""

@@ -64,6 +64,14 @@ class Policy:
     def params(self) -> dict[str, float]:
         return {f.name: getattr(self, f.name) for f in fields(self)} if hasattr(self, "__dataclass_fields__") else {}
 
+    def check_limits(self, limits: Limits) -> None:
+        """Refuse a door height the env would clip (the policy would not do what its
+        parameters, as recorded in the results, say)."""
+        height = getattr(self, "height_m", None)
+        if height is not None and not limits.min_height_m <= height <= limits.max_height_m:
+            raise ValueError(f"{self.name}: height_m = {height!r} m is outside this shovel's door-height range "
+                             f"[{limits.min_height_m:g}, {limits.max_height_m:g}] m above the body floor")  # fmt: skip
+
 
 def _check_fraction(name: str, value: float) -> float:
     if not 0.0 <= value <= 1.0:
@@ -71,9 +79,15 @@ def _check_fraction(name: str, value: float) -> float:
     return float(value)
 
 
+def _check_tolerance(value: float) -> float:
+    if not 0.0 <= value <= 1.0:  # NaN fails too: the door would wait for the forced release
+        raise ValueError(f"tolerance_m must lie in [0, 1] m, got {value}")
+    return float(value)
+
+
 def _check_height(value: float) -> float:
-    if not value > 0.0:
-        raise ValueError(f"height_m must be > 0 (door height above the floor), got {value}")
+    if not 0.0 < value < 100.0:  # NaN and infinity fail too; the env's own range is checked in check_limits
+        raise ValueError(f"height_m must be a door height above the floor in m, got {value}")
     return float(value)
 
 
@@ -109,6 +123,7 @@ class LowerThenRelease(Policy):
     def __post_init__(self):
         self.height_m = _check_height(self.height_m)
         self.rate_fraction = _check_fraction("rate_fraction", self.rate_fraction)
+        self.tolerance_m = _check_tolerance(self.tolerance_m)
 
     def command(self, obs, limits):
         target = float(np.clip(self.height_m, limits.min_height_m, limits.max_height_m))

@@ -67,7 +67,14 @@ def steps() -> dict[str, list[tuple[list[str], Path | None]]]:
     py = "python"
     out = {
         "physics": [([py, "bench/physics_checks.py", "--json", str(RESULTS / "physics_checks.json")], RESULTS / "physics_checks.txt")],
-        "absorption": [([py, "bench/absorption_validation.py", "--seeds", "4", "--passes", "2", "--policies", "impulse", "--json", str(RESULTS / "absorption.json"), "--rows", str(RESULTS / "absorption_rows.jsonl")], RESULTS / "absorption.txt")],
+        # Two passes: the shipped model on seeds 0-3, full contact seed by seed (18-58 min
+        # of one core each; separate commands run side by side on two cores), then the summary.
+        "absorption": [([py, "bench/absorption_validation.py", "--seeds", "4", "--passes", "2", "--policies", "impulse",
+                         "--models", "absorbing", "--rows", str(RESULTS / "absorption_rows.jsonl")], None)]
+        + [([py, "bench/absorption_validation.py", "--first-seed", str(s), "--seeds", "1", "--passes", "2", "--policies", "impulse",
+             "--models", "full contact", "--rows", str(RESULTS / "absorption_rows.jsonl")], None) for s in range(4)]
+        + [([py, "bench/absorption_validation.py", "--from-rows", str(RESULTS / "absorption_rows.jsonl"), "--policies", "impulse",
+             "--models", "absorbing", "full contact", "--json", str(RESULTS / "absorption.json")], RESULTS / "absorption.txt")],
         "absorption_1pass": [
             ([py, "bench/absorption_validation.py", "--first-seed", str(first), "--seeds", str(n), "--passes", "1", "--policies", "impulse",
               "--models", "absorbing", "full contact", "--rows", str(RESULTS / "absorption_1pass_rows.jsonl")], None)
@@ -82,7 +89,10 @@ def steps() -> dict[str, list[tuple[list[str], Path | None]]]:
             (["hislo-dump-physics", "--out", str(FIGURES / "dump_physics.png")], RESULTS / "dump_physics.txt"),
         ],
         "speed": [([py, "bench/env_speed.py", "--json", str(RESULTS / "env_speed.json")], RESULTS / "env_speed.txt")],
-        "robustness": [([py, "bench/robustness.py", "--episodes", "40", "--workers", "1", "--json", str(RESULTS / "robustness.json")], RESULTS / "robustness.txt")],
+        # 1,000 random-action episodes over the grounds and 1-3 passes (~3 h on 2 cores);
+        # --rows keeps each finished episode, so a run may be split (--first-seed) and summarised.
+        "robustness": [([py, "bench/robustness.py", "--episodes", "1000", "--workers", "2", "--rows", str(RESULTS / "robustness_rows.jsonl")], None),
+                       ([py, "bench/robustness.py", "--from-rows", str(RESULTS / "robustness_rows.jsonl"), "--json", str(RESULTS / "robustness.json")], RESULTS / "robustness.txt")],
     }
     compared = ["impulse"]
     if (ROOT / RESULTS / "sweep.json").exists():
@@ -117,9 +127,9 @@ def main(argv: list[str] | None = None) -> int:
         ap.error(f"--steps: unknown step(s) {unknown}; known: {list(plan)}")
     for step in chosen:
         plan = steps()  # the sweep step changes what the evals are
-        if step in ("absorption", "absorption_1pass") and not args.list:
+        if step in ("absorption", "absorption_1pass", "robustness") and not args.list:
             # Appended episode by episode.
-            (ROOT / RESULTS / ("absorption_rows.jsonl" if step == "absorption" else "absorption_1pass_rows.jsonl")).unlink(missing_ok=True)
+            (ROOT / RESULTS / f"{step}_rows.jsonl").unlink(missing_ok=True)
         if step == "evals" and not args.list:
             # Results of a selection the current sweep no longer makes must not linger.
             for name in set(SELECTIONS) - set(_sweep_selections()):

@@ -3,9 +3,11 @@
 For every episode and step it checks: no exception, no MuJoCo warning (instability,
 contact buffer, ...), no NaN or infinity in observation, reward and the numeric info,
 the observation inside its space, and the mass ledger (dipper + airborne + body +
-spilled = dug, to 1e-9 relative). Prints the counts.
+spilled = dug, to 1e-9 relative). Prints the counts, also per config: the episodes are
+spread over the grounds (frozen, medium, soft) and 1-3 passes by seed (`config_of`).
 
-    python bench/robustness.py [--episodes 300] [--workers 2] [--json out.json]
+    python bench/robustness.py [--episodes 300] [--workers 2] [--json out.json] [--rows rows.jsonl]
+    python bench/robustness.py --from-rows rows.jsonl --json out.json   # summarise (also several runs' rows)
 """
 
 from __future__ import annotations
@@ -23,14 +25,24 @@ import numpy as np  # noqa: E402
 
 from hislo_env.evaluation.results import write_json  # noqa: E402
 
+GROUNDS = ("frozen", "medium", "soft")
 
-def check_episode(seed: int, max_steps: int = 1000, n_passes: int | None = None) -> dict:
+
+def config_of(seed: int) -> dict:
+    """The configs are spread over the seeds: ground seed % 3, 1-3 passes (seed // 3) % 3."""
+    return {"ground": GROUNDS[seed % 3], "n_passes": 1 + (seed // 3) % 3}
+
+
+def check_episode(seed: int, max_steps: int = 1000, n_passes: int | None = None, config: dict | None = None) -> dict:
     """One random-action episode; returns the counts of every kind of problem."""
     from hislo_env.envs import GentleDumpEnv
 
-    out = {"seed": seed, "steps": 0, "exception": None, "mujoco_warnings": 0, "non_finite": 0, "outside_space": 0, "mass_errors": 0, "pool_waits": 0, "terminated": False}
+    config = dict(config or {})
+    if n_passes is not None:
+        config["n_passes"] = n_passes
+    out = {"seed": seed, "config": config, "steps": 0, "exception": None, "mujoco_warnings": 0, "non_finite": 0, "outside_space": 0, "mass_errors": 0, "pool_waits": 0, "terminated": False}
     try:
-        env = GentleDumpEnv(**({} if n_passes is None else {"n_passes": n_passes}))
+        env = GentleDumpEnv(config)
         rng = np.random.default_rng(seed + 10_000)
         obs, info = env.reset(seed=seed)
         for _ in range(max_steps):
@@ -55,25 +67,45 @@ def check_episode(seed: int, max_steps: int = 1000, n_passes: int | None = None)
     return out
 
 
+def _job(job: tuple[int, dict]) -> dict:
+    seed, config = job
+    return check_episode(seed, config=config)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--episodes", type=int, default=300)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--json", help="write per-episode results to this file")
+    ap.add_argument("--default-config", action="store_true", help="every episode on the default config (else spread, config_of)")
+    ap.add_argument("--rows", help="append each finished episode to this JSON-lines file (an interrupted run keeps them)")
+    ap.add_argument("--from-rows", help="summarise a --rows file instead of running")
     args = ap.parse_args()
     seeds = list(range(args.first_seed, args.first_seed + args.episodes))
     t0 = time.time()
-    with mp.get_context("spawn").Pool(args.workers) as pool:
-        rows = []
-        for i, row in enumerate(pool.imap_unordered(check_episode, seeds), 1):
-            rows.append(row)
-            if i % 25 == 0 or i == len(seeds):
-                print(f"{i}/{len(seeds)} episodes, {time.time() - t0:.0f} s", flush=True)
+    rows = []
+    if args.from_rows:
+        rows = [json.loads(line) for line in open(args.from_rows) if line.strip()]
+    else:
+        jobs = [(s, {} if args.default_config else config_of(s)) for s in seeds]
+        with mp.get_context("spawn").Pool(args.workers) as pool:
+            for i, row in enumerate(pool.imap_unordered(_job, jobs), 1):
+                rows.append(row)
+                if args.rows:
+                    with open(args.rows, "a") as fh:
+                        fh.write(json.dumps(row) + "\n")
+                if i % 25 == 0 or i == len(seeds):
+                    print(f"{i}/{len(seeds)} episodes, {time.time() - t0:.0f} s", flush=True)
     totals = {k: sum(r[k] for r in rows) for k in ("steps", "mujoco_warnings", "non_finite", "outside_space", "mass_errors", "pool_waits")}
     totals["episodes"] = len(rows)
     totals["exceptions"] = sum(r["exception"] is not None for r in rows)
     totals["terminated"] = sum(r["terminated"] for r in rows)
+    by_config: dict[str, int] = {}
+    for r in rows:
+        key = ", ".join(f"{k}={v}" for k, v in sorted(r.get("config", {}).items())) or "default"
+        by_config[key] = by_config.get(key, 0) + 1
+    totals["episodes_by_config"] = by_config
     print(json.dumps(totals, indent=2))
     for r in rows:
         if r["exception"]:

@@ -19,6 +19,8 @@ ENV_ID = "hislo/GentleDump-v1"
 if ENV_ID not in gymnasium.registry:
     gymnasium.register(
         id=ENV_ID,
-        entry_point="hislo_env.envs.gentle_dump:GentleDumpEnv",
-        max_episode_steps=1000,
+        # The entry point applies the config's own TimeLimit: the config is the one
+        # source of the episode length (a registry limit would override it).
+        entry_point="hislo_env.envs.gentle_dump:make_gentle_dump",
+        max_episode_steps=None,
     )

@@ -64,7 +64,7 @@ def test_json_schema_and_values(tmp_path, capsys):
         == 0
     )
     report = json.loads(capsys.readouterr().out)
-    assert set(report) == {"file", "fs_hz", "n_samples", "columns", "seat_exposure", "iso2631_5"}
+    assert set(report) == {"file", "fs_hz", "n_samples", "columns", "seat_exposure", "iso2631_5", "warnings"}
     assert report["fs_hz"] == pytest.approx(FS_HZ, rel=1e-9)
     assert report["n_samples"] == 5000
     assert report["columns"] == {"time": "time", "x": "x", "y": "y", "z": "z"}

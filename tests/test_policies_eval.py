@@ -145,8 +145,8 @@ def test_pareto_front_and_savings():
 
 
 def test_sweep_runs_points_on_common_seeds():
-    points = sw.grid_points({"impulse": {}, "constant": {"rate_fraction": [0.5], "height_m": [1.0]}})
-    assert [p.label for p in points] == ["impulse", "constant(rate_fraction=0.5, height_m=1)"]
+    points = sw.grid_points({"impulse": {}, "constant": {"rate_fraction": [0.5], "height_m": [1.8]}})
+    assert [p.label for p in points] == ["impulse", "constant(rate_fraction=0.5, height_m=1.8)"]
     outcomes = sw.run_local(points, [0], SHORT, workers=1)
     summaries = sw.summarise(outcomes)
     assert {s.point.label for s in summaries} == {p.label for p in points}

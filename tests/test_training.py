@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 from hislo_env.agents import training
@@ -59,19 +60,23 @@ def test_zoo_file_errors_name_the_problem(tmp_path):
 def test_tiny_training_saves_a_model_that_evaluates_deterministically(tmp_path, algo):
     hp = training.load_hyperparameters(_tiny_zoo(tmp_path, algo), algo)
     run = tmp_path / "run"
-    final = training.train(hp, run, seed=1, eval_freq=100, eval_episodes=1, checkpoint_freq=100, subproc=False, progress_bar=False)
-    for rel in ("config.yaml", "final/model.zip", "final/vecnormalize.pkl", "final/model.json", "episodes.csv",
-                "eval/evaluations.npz", "best/best_model.zip", "best/vecnormalize.pkl"):  # fmt: skip
+    result = training.train(hp, run, seed=1, eval_freq=100, eval_episodes=1, checkpoint_freq=100, subproc=False, progress_bar=False)
+    final = result.model
+    assert result.interrupted_by is None and result.num_timesteps == 200
+    for rel in ("config.yaml", "final/model.zip", "final/vecnormalize.json", "final/vecnormalize.pkl", "final/model.json",
+                "episodes.csv", "eval/evaluations.npz", "best/best_model.zip", "best/vecnormalize.json",
+                "state/model.zip", "state/state.json"):  # fmt: skip
         assert (run / rel).is_file(), rel
     resolved = yaml.safe_load((run / "config.yaml").read_text())
     assert resolved["algo"] == algo and resolved["seed"] == 1 and resolved["env_config"]["n_passes"] == 1
     assert algorithm_of(final) == algo.upper()
     policy = LearnedPolicy.load(final)
     assert policy.obs_rms is not None
-    # A checkpoint has no sidecar: the algorithm comes from the zip, the statistics from
-    # its own <prefix>_vecnormalize_<N>_steps.pkl.
+    # A checkpoint has no sidecar of its own: the algorithm comes from the zip, the
+    # statistics from its own <prefix>_vecnormalize_<N>_steps.json.
     checkpoint = run / "checkpoints" / f"{algo}_100_steps.zip"
     assert not checkpoint.with_suffix(".json").exists()
+    assert (run / "checkpoints" / f"{algo}_vecnormalize_100_steps.json").is_file()
     assert algorithm_of(checkpoint) == algo.upper()
     assert LearnedPolicy.load(checkpoint).obs_rms is not None
     env = make_env(SHORT_ENV)
@@ -107,7 +112,10 @@ def test_rl_zoo_trains_with_the_project_file(tmp_path):
     assert proc.returncode == 0, proc.stderr[-3000:]
     models = list((tmp_path / "logs").rglob("*.zip"))
     assert models, proc.stdout[-2000:]
-    policy = LearnedPolicy.load(models[0])
+    # The zoo's files are pickles: refused by default, read when trusted (our own run).
+    with pytest.raises(ValueError, match="trust-pickle"):
+        LearnedPolicy.load(models[0])
+    policy = LearnedPolicy.load(models[0], trust_pickle=True)
     assert policy.obs_rms is not None  # the zoo's vecnormalize.pkl was found beside it
 
 
@@ -124,3 +132,80 @@ def test_rllib_ppo_trains_on_a_local_ray_with_two_env_runners(tmp_path):
         ray.shutdown()
     assert history[0]["env_steps"] >= 120
     assert any((tmp_path / "ckpt").iterdir())
+
+
+def _train_command(tmp_path: Path, algo: str, run: Path, *extra: str) -> list[str]:
+    return [sys.executable, "-m", "hislo_env.cli.train", "--algo", algo, "--config", str(_tiny_zoo(tmp_path, algo)),
+            "--run", str(run), "--no-progress", "--state-every-min", "0.002", "--eval-freq", "100",
+            "--eval-episodes", "1", "--checkpoint-freq", "100", *extra]  # fmt: skip
+
+
+def _wait_for_state(run: Path, proc: subprocess.Popen, at_least: int, timeout_s: float = 600.0) -> int:
+    import time
+
+    t0 = time.monotonic()
+    while time.monotonic() - t0 < timeout_s:
+        state = run / "state" / "state.json"
+        if state.is_file():
+            try:
+                steps = json.loads(state.read_text())["num_timesteps"]
+            except (json.JSONDecodeError, KeyError):
+                steps = -1
+            if steps >= at_least:
+                return steps
+        assert proc.poll() is None, proc.communicate()
+        time.sleep(0.5)
+    raise AssertionError("no state saved in time")
+
+
+@pytest.mark.parametrize("algo", ["ppo", pytest.param("sac", marks=pytest.mark.slow)])
+def test_a_killed_run_resumes_to_the_same_step_count(tmp_path, algo):
+    """SIGKILL mid-run (nothing to catch), then --resume: the run ends at the step count
+    an uninterrupted run ends at, with a loadable model, its episodes up to the state
+    kept once, and the held-out evaluations of before the kill kept."""
+    import signal
+
+    run = tmp_path / "run"
+    proc = subprocess.Popen(_train_command(tmp_path, algo, run, "--no-subproc"), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, cwd=tmp_path)  # fmt: skip
+    saved = _wait_for_state(run, proc, at_least=100)
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    assert saved < 200
+    done = subprocess.run([sys.executable, "-m", "hislo_env.cli.train", "--resume", str(run), "--no-progress", "--no-subproc"],
+                          capture_output=True, text=True, timeout=900, cwd=tmp_path)  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert f"at step {saved} of 200" in done.stdout
+    meta = json.loads((run / "final" / "model.json").read_text())
+    assert meta["timestep"] == 200
+    policy = LearnedPolicy.load(run / "final" / "model.zip")
+    assert policy.model.num_timesteps == 200 and policy.obs_rms is not None
+    steps = [int(r.split(",")[0]) for r in (run / "episodes.csv").read_text().splitlines()[1:]]
+    assert steps == sorted(steps)  # no episode logged twice
+    evaluations = np.load(run / "eval" / "evaluations.npz")
+    assert list(evaluations["timesteps"]) == sorted(set(evaluations["timesteps"])) and evaluations["timesteps"][-1] == 200
+    assert "resumed at step" in (run / "resumes.log").read_text()
+
+
+def test_sigterm_saves_the_state_and_exits_with_one_line(tmp_path):
+    import signal
+
+    run = tmp_path / "run"
+    proc = subprocess.Popen(_train_command(tmp_path, "sac", run), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, cwd=tmp_path)  # fmt: skip
+    _wait_for_state(run, proc, at_least=60)
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=300)
+    assert proc.returncode == 143, err[-2000:]
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert lines[-1].startswith("hislo-train: SIGTERM") and "--resume" in lines[-1]
+    assert "Traceback" not in err
+    for name in ("model.zip", "vecnormalize.json", "replay_buffer.npz", "rng.npz", "state.json"):
+        assert (run / "state" / name).is_file(), name
+    state = json.loads((run / "state" / "state.json").read_text())
+    with np.load(run / "state" / "replay_buffer.npz") as buf:
+        # The buffer holds exactly the transitions of the saved steps (2 envs per row).
+        assert int(buf["pos"]) * 2 == state["num_timesteps"]
+    # The same command again does not overwrite the run.
+    again = subprocess.run(_train_command(tmp_path, "sac", run), capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    assert again.returncode == 2 and "--resume" in again.stderr and "--overwrite" in again.stderr

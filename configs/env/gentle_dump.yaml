@@ -29,7 +29,7 @@ sources:
   simulation: "configs/simulation/env.yaml"
   n_passes: "Diss. section 3.1: the two-pass case (218 t payload / ~100 t per pass)"
   control_period_s: "modelling choice: 10 Hz, faster than the hoist and door can change the flow"
-  absorb_settled: "modelling choice for speed (12-19x): settled lumps join the body's payload and the pile; against the full-contact model (docs/environment.md) the impact force is exact and the seat a_w is 19-22 % high"
+  absorb_settled: "modelling choice for speed (30-95x on two passes): settled lumps join the body's payload and the pile; against the full-contact model (docs/environment.md, bench/absorption_validation.py) the seat VDV total differs by -0.4 +- 3.9 % (one pass, 16 seeds) and -1.8 +- 9.1 % (two passes, 4 seeds), the a_w total by -1.7 +- 3.9 % and -2.8 +- 5.9 %"
   n_lumps: "modelling choice: pool of free lump bodies, sized so the door never waits for one (docs/environment.md)"
   settle_speed_mps: "modelling choice, checked with absorb_settled against the full-contact model (docs/environment.md): a lump in the body moving slower than this relative to it has settled"
   settled_seat_rms_mps2: "modelling choice: the truck has settled when the seat's 1 s r.m.s. z falls below this"

@@ -20,7 +20,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from hislo_env.cli.common import actor_from_args, add_policy_arguments
 from hislo_env.evaluation.results import write_json
@@ -36,10 +35,12 @@ def load_overrides(path: str | None) -> dict:
         return {}
     if not Path(path).is_file():
         raise FileNotFoundError(f"--config {path}: no such file")
+    from hislo_env.config import yaml_io
+
     try:
-        data = yaml.safe_load(Path(path).read_text())
-    except yaml.YAMLError as err:
-        raise ValueError(f"--config {path}: not valid YAML ({err})") from None
+        data = yaml_io.load(path)
+    except yaml_io.YamlError as err:
+        raise ValueError(f"--config {err}") from None
     if not isinstance(data, dict):
         raise ValueError(f"--config {path}: expected a mapping of GentleDump settings, got {type(data).__name__}")
     data.pop("sources", None)
@@ -231,6 +232,10 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.episodes < 1:
             raise ValueError(f"--episodes must be >= 1, got {args.episodes}")
+        if not 0.0 < args.shift_hours <= 24.0:  # checked before any episode runs
+            raise ValueError(f"--shift-hours must be in (0, 24] hours, got {args.shift_hours}")
+        if args.seed < 0:
+            raise ValueError(f"--seed must be >= 0, got {args.seed}")
         actor = actor_from_args(args)
         overrides = load_overrides(args.config)
         params = getattr(actor, "params", lambda: {})()

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hislo_env.cli.common import actor_from_spec
+from hislo_env.cli.common import actor_from_spec, add_model_arguments
 from hislo_env.evaluation.results import write_json
 
 
@@ -124,10 +124,11 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", default="1000", help="comma-separated seeds")
     ap.add_argument("--out", type=Path, default=Path("profiles.png"))
     ap.add_argument("--json", type=Path)
+    add_model_arguments(ap)
     args = ap.parse_args(argv)
     try:
         seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
-        actors = [(spec, actor_from_spec(spec)) for spec in args.policy]
+        actors = [(spec, actor_from_spec(spec, args.trust_pickle, args.no_normalize)) for spec in args.policy]
     except (ValueError, FileNotFoundError) as err:
         print(f"hislo-profiles: {err}", file=sys.stderr)
         return 2

@@ -3,6 +3,12 @@
     hislo-train --algo ppo                                   # configs/train/ppo.yaml
     hislo-train --algo sac --config my_sac.yaml --timesteps 20000 --run runs/sac-try
     hislo-eval --policy runs/ppo-seed0/best/best_model.zip   # evaluate like any policy
+    hislo-train --resume runs/ppo-seed0                      # continue a stopped run
+
+Ctrl-C or SIGTERM saves the run's state (model, normalisation statistics, SAC's replay
+buffer, RNG) and stops with a one-line message (exit 130 / 143); the state is also
+saved every --state-every-min minutes, so a killed run loses at most that much.
+An existing run folder is never overwritten unless --overwrite is given.
 
 Everything (models with their VecNormalize statistics, checkpoints, TensorBoard logs,
 episodes.csv, evaluations, learning_curves.png and the resolved config.yaml) lands in
@@ -12,6 +18,8 @@ the run folder (default runs/<algo>-seed<seed>). See hislo_env/agents/training.p
 from __future__ import annotations
 
 import argparse
+import json
+import shutil
 import sys
 import time
 from pathlib import Path
@@ -34,13 +42,18 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--n-envs", type=int, help=f"override n_envs (this machine has {usable_cores()} cores)")
     ap.add_argument("--eval-freq", type=int, default=10_000, help="environment steps between held-out evaluations")
     ap.add_argument("--eval-episodes", type=int, default=3)
-    ap.add_argument("--checkpoint-freq", type=int, default=20_000)
+    ap.add_argument("--checkpoint-freq", type=int, default=20_000, help="environment steps between kept checkpoints")
+    ap.add_argument("--state-every-min", type=float, default=5.0, help="minutes of wall time between saves of the resumable state")
+    ap.add_argument("--resume", metavar="RUN", help="continue the stopped run in folder RUN from its saved state")
+    ap.add_argument("--overwrite", action="store_true", help="delete an existing run folder and start over")
     ap.add_argument("--no-subproc", action="store_true", help="DummyVecEnv instead of SubprocVecEnv")
     ap.add_argument("--no-progress", action="store_true")
     ap.add_argument("--verbose", type=int, default=0)
     args = ap.parse_args(argv)
     if args.replot:
         return replot(args)
+    if args.resume:
+        return resume(args, ap)
     if not args.algo:
         ap.error("--algo is required")
 
@@ -50,20 +63,65 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, FileNotFoundError) as err:
         print(f"hislo-train: {err}", file=sys.stderr)
         return 2
-    for name in ("timesteps", "n_envs", "eval_freq", "eval_episodes", "checkpoint_freq"):
-        value = getattr(args, name)
-        if value is not None and value < 1:
-            ap.error(f"--{name.replace('_', '-')} must be >= 1, got {value}")
+    _check_positive(args, ap)
     run = Path(args.run or f"runs/{args.algo}-seed{args.seed}")
+    if run.exists() and any(run.iterdir()):
+        if not args.overwrite:
+            print(f"hislo-train: {run} already holds a run; continue it with --resume {run}, choose another --run, "
+                  "or pass --overwrite to delete it", file=sys.stderr)  # fmt: skip
+            return 2
+        shutil.rmtree(run)
     print(f"training {args.algo.upper()} on {training.ENV_ID} from {config} into {run}/ "
           f"({args.timesteps or hp.n_timesteps} steps, {args.n_envs or hp.n_envs} envs, seed {args.seed})")  # fmt: skip
+    return _run(args, run, hp, seed=args.seed, timesteps=args.timesteps, n_envs=args.n_envs, eval_freq=args.eval_freq,
+                eval_episodes=args.eval_episodes, checkpoint_freq=args.checkpoint_freq, resume=False)  # fmt: skip
+
+
+def _check_positive(args: argparse.Namespace, ap: argparse.ArgumentParser) -> None:
+    for name in ("timesteps", "n_envs", "eval_freq", "eval_episodes", "checkpoint_freq", "state_every_min"):
+        value = getattr(args, name)
+        if value is not None and not value > 0:
+            ap.error(f"--{name.replace('_', '-')} must be > 0, got {value}")
+
+
+def resume(args: argparse.Namespace, ap: argparse.ArgumentParser) -> int:
+    from hislo_env.agents import training
+
+    run = Path(args.resume)
+    try:
+        settings = training.resume_settings(run)
+    except (ValueError, FileNotFoundError) as err:
+        print(f"hislo-train: {err}", file=sys.stderr)
+        return 2
+    _check_positive(args, ap)
+    state = json.loads((training.find_state(run) / "state.json").read_text())
+    timesteps = args.timesteps or settings["timesteps"]
+    print(f"resuming {settings['hp'].algo.upper()} in {run}/ at step {state['num_timesteps']} of {timesteps}")
+    return _run(args, run, settings["hp"], seed=settings["seed"], timesteps=timesteps, n_envs=settings["n_envs"],
+                eval_freq=settings["eval_freq"], eval_episodes=settings["eval_episodes"],
+                checkpoint_freq=settings["checkpoint_freq"], resume=True)  # fmt: skip
+
+
+def _run(args: argparse.Namespace, run: Path, hp, **kwargs) -> int:
+    from hislo_env.agents import training
+
     t0 = time.perf_counter()
-    final = training.train(hp, run, seed=args.seed, timesteps=args.timesteps, n_envs=args.n_envs, eval_freq=args.eval_freq,
-                           eval_episodes=args.eval_episodes, checkpoint_freq=args.checkpoint_freq,
-                           subproc=not args.no_subproc, progress_bar=not args.no_progress, verbose=args.verbose)  # fmt: skip
+    try:
+        result = training.train(hp, run, subproc=not args.no_subproc, progress_bar=not args.no_progress, verbose=args.verbose,
+                                state_every_s=60.0 * args.state_every_min, **kwargs)  # fmt: skip
+    except KeyboardInterrupt:
+        # Before training started (envs being built) or a second Ctrl-C: nothing new saved.
+        state = training.find_state(run)
+        saved = f"the last saved state is in {state}/" if state else "no state was saved"
+        print(f"hislo-train: interrupted; {saved}", file=sys.stderr)
+        return 130
     wall = time.perf_counter() - t0
-    print(f"done in {wall / 60:.1f} min: final model {final}, best on held-out seeds {run / 'best' / 'best_model.zip'}, "
-          f"learning curves {run / 'learning_curves.png'}")  # fmt: skip
+    if result.interrupted_by is not None:
+        print(f"hislo-train: {result.interrupted_by} after {wall / 60:.1f} min: state at step {result.num_timesteps} saved "
+              f"in {run / training.STATE_DIR}/; continue with: hislo-train --resume {run}", file=sys.stderr)  # fmt: skip
+        return 130 if result.interrupted_by == "SIGINT" else 143
+    print(f"done in {wall / 60:.1f} min ({result.num_timesteps} steps): final model {result.model}, best on held-out seeds "
+          f"{run / 'best' / 'best_model.zip'}, learning curves {run / 'learning_curves.png'}")  # fmt: skip
     # The test seeds (hislo-eval's default 1000-1019) are disjoint from the model-selection
     # seeds of the EvalCallback (EVAL_SEED_OFFSET + seed + i), so the score is not biased.
     print(f"evaluate: hislo-eval --policy {run / 'best' / 'best_model.zip'} --episodes 20 --seed {TEST_SEED}")

@@ -20,10 +20,9 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
-import yaml
 from pydantic import BaseModel, TypeAdapter, ValidationError
 
-from hislo_env.config import schema
+from hislo_env.config import schema, yaml_io
 
 KINDS: dict[str, Any] = {
     "truck": schema.TruckConfig,
@@ -71,12 +70,35 @@ def load_with_sources(kind: str, name_or_path: str | Path) -> tuple[BaseModel, d
 
 
 def validate(kind: str, data: Mapping[str, Any], where: str = "<dict>") -> BaseModel:
-    """Validate a plain mapping against the schema of ``kind`` (no provenance check)."""
+    """Validate a plain mapping against the schema of ``kind`` (no provenance check).
+
+    Types are strict (``True`` is not an int, ``"2"`` not a number, ``"no"`` not a
+    bool). An env config is also checked against the files it names (see
+    `_check_env`)."""
     _check_kind(kind)
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{where}: the {kind} config must be a mapping of field names to values, got {type(data).__name__} {data!r:.80}")
     try:
-        return TypeAdapter(KINDS[kind]).validate_python(dict(data))
+        model = TypeAdapter(KINDS[kind]).validate_python(dict(data))
     except ValidationError as err:
         raise ConfigError(_format_validation_error(err, where, data)) from None
+    if kind == "env":
+        _check_env(model, where)
+    return model
+
+
+def _check_env(cfg: schema.EnvConfig, where: str) -> None:
+    """Cross-file rules of an env config: the control period is a whole number of
+    physics steps of the simulation config it names (otherwise every control step
+    would silently last round(period / dt) steps, one step for any period below dt)."""
+    sim = load("simulation", cfg.simulation)
+    dt = sim.timestep_s
+    ratio = cfg.control_period_s / dt
+    n = round(ratio)
+    if n < 1 or abs(ratio - n) > 1e-9 * ratio:
+        hint = f"e.g. {max(n, 1) * dt:g}"
+        raise ConfigError(f"{where}: control_period_s = {cfg.control_period_s!r}: must be a positive whole multiple of the "
+                          f"physics timestep {dt:g} s (simulation config {cfg.simulation!r}), {hint}")  # fmt: skip
 
 
 def source_of(sources: Mapping[str, str], path: str) -> str:
@@ -109,10 +131,9 @@ def _resolve_path(kind: str, name_or_path: str | Path) -> Path:
 
 def _read_yaml(path: Path) -> dict[str, Any]:
     try:
-        with path.open() as fh:
-            data = yaml.safe_load(fh)
-    except yaml.YAMLError as err:
-        raise ConfigError(f"{path}: not valid YAML: {err}") from None
+        data = yaml_io.load(path)
+    except yaml_io.YamlError as err:
+        raise ConfigError(str(err)) from None
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: top level must be a mapping, got {type(data).__name__}")
     return data

@@ -24,7 +24,7 @@ DampingRatio = Annotated[float, Field(gt=0.0, le=2.0, allow_inf_nan=False)]
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True, strict=False)
+    model_config = ConfigDict(extra="forbid", frozen=True, strict=True)
 
 
 # ----------------------------------------------------------------------------- truck
@@ -122,6 +122,18 @@ class TruckMasses(_Strict):
                 f"rated_payload_kg ({self.rated_payload_kg}) must be below gross_machine_mass_kg "
                 f"({self.gross_machine_mass_kg})"
             )
+        # The parts must make up the empty machine. The dissertation's parts (Table 6.4)
+        # add to 168.6 t, 1.7 % above the spec sheet's empty mass (165.7 t); a part off
+        # by orders of magnitude (seat_kg: 1e30) would otherwise surface much later as
+        # a singular matrix in the static equilibrium.
+        parts = self.chassis_kg + self.body_kg + self.cab_kg + 6 * self.wheel_assembly_kg + self.seat_kg
+        empty = self.gross_machine_mass_kg - self.rated_payload_kg
+        if abs(parts - empty) > 0.1 * empty:
+            raise ValueError(
+                f"chassis_kg + body_kg + cab_kg + 6 wheel_assembly_kg + seat_kg = {parts:.6g} kg must be within 10 % of "
+                f"the empty machine mass gross_machine_mass_kg - rated_payload_kg = {empty:.6g} kg "
+                f"(seat_kg = {self.seat_kg!r}, cab_kg = {self.cab_kg!r})"
+            )
         return self
 
 
@@ -196,7 +208,7 @@ class OperatorLink(_Strict):
 
 class OperatorSegment(_Strict):
     name: str
-    mass_kg: Positive
+    mass_kg: Annotated[float, Field(gt=0.0, le=300.0, allow_inf_nan=False)]  # a part of a seated person
     cg_height_m: Positive
     link: OperatorLink
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+from collections.abc import Mapping
 from typing import Any
 
 import gymnasium as gym
@@ -45,6 +46,35 @@ def default_config() -> dict[str, Any]:
     return loader.load("env", "gentle_dump").model_dump()
 
 
+def _check_display() -> None:
+    """render_mode='human' opens a GLFW window; without a display GLFW's failure ends
+    the whole process (nothing to catch), so refuse here with a Python exception."""
+    import os
+    import sys
+
+    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise gym.error.DependencyNotInstalled(
+            "render_mode='human' needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set); on a headless machine "
+            "use render_mode='rgb_array' with MUJOCO_GL=egl (or osmesa), e.g. hislo-video"
+        )
+
+
+def make_gentle_dump(config: dict[str, Any] | None = None, render_mode: str | None = None, record: bool = False,
+                     **kwargs: Any) -> gym.Env:  # fmt: skip
+    """The registered entry point: `GentleDumpEnv` inside a TimeLimit of the
+    configuration's own ``max_episode_steps``.
+
+    The config is the one source of the episode length: ``gym.make(id,
+    config={"max_episode_steps": 5})`` truncates after 5 steps (the registry entry
+    has no limit of its own, which would override it), and ``env.spec.max_episode_steps``
+    reports it. ``gym.make``'s own ``max_episode_steps`` argument adds a second, outer
+    TimeLimit; it can only shorten an episode."""
+    from gymnasium.wrappers import TimeLimit
+
+    env = GentleDumpEnv(config, render_mode=render_mode, record=record, **kwargs)
+    return TimeLimit(env, max_episode_steps=env.cfg.max_episode_steps)
+
+
 def _merge(base: dict, override: dict) -> dict:
     out = copy.deepcopy(base)
     for key, value in override.items():
@@ -67,8 +97,10 @@ class GentleDumpEnv(gym.Env, EzPickle):
     swing-dig-swing time (35 s); those seconds are simulated inside the step that
     emptied the dipper (the lumps still land, the truck still rings), because there is
     nothing to control. After the last pass the episode runs until the truck has
-    settled and then *terminates*. Truncation is left to the TimeLimit wrapper
-    (``max_episode_steps``, 1000 control steps by default).
+    settled and then *terminates*. Truncation is the TimeLimit wrapper's, after the
+    config's ``max_episode_steps`` (1000 control steps by default); ``gym.make`` and
+    `make_gentle_dump` apply it. ``step()`` before the first ``reset()`` raises
+    ``gymnasium.error.ResetNeeded``.
 
     **Action** ``Box(-1, 1, (2,), float32)``: (release-rate command, height command).
     Both are mapped linearly: rate in [0, 50 t/s] (the door follows at most from shut to
@@ -130,6 +162,12 @@ class GentleDumpEnv(gym.Env, EzPickle):
         EzPickle.__init__(self, config, render_mode, record, **kwargs)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
+        if render_mode == "human":
+            _check_display()
+        if config is not None and not isinstance(config, Mapping):
+            raise TypeError(f"GentleDump config must be a mapping of EnvConfig fields (e.g. {{'n_passes': 1}}), got {type(config).__name__} {config!r:.80}")
+        if not isinstance(record, bool):
+            raise TypeError(f"record must be True or False, got {record!r}")
         merged = _merge(_merge(default_config(), dict(config or {})), kwargs)
         self.cfg: EnvConfig = loader.validate("env", merged, where="GentleDump config")
         self.render_mode = render_mode
@@ -143,6 +181,7 @@ class GentleDumpEnv(gym.Env, EzPickle):
     # --------------------------------------------------------------- gymnasium
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
+        self._was_reset = True
         self.sim.reset(self.np_random)
         self._exposure = self._measure()
         self._spilled_kg = 0.0
@@ -153,9 +192,14 @@ class GentleDumpEnv(gym.Env, EzPickle):
         return obs, info
 
     def step(self, action):
-        a = np.asarray(action, dtype=np.float64)
+        if not self._needs_reset_checked():
+            raise gym.error.ResetNeeded("GentleDump: call reset() before step()")
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"action must be 2 numbers (release rate, height) in [-1, 1], got {action!r:.80}") from None
         if a.shape != (2,):
-            raise ValueError(f"action must have shape (2,) (release rate, height), got shape {a.shape}")
+            raise ValueError(f"Action dimension mismatch: the action must have shape (2,) (release rate, height), got shape {a.shape}")
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action must be finite, got {a.tolist()}")
         a = np.clip(a, -1.0, 1.0)
@@ -288,6 +332,14 @@ class GentleDumpEnv(gym.Env, EzPickle):
         )
         return info
 
+    def _needs_reset_checked(self) -> bool:
+        """True once reset() has run (the env is built with an episode in memory, but
+        Gymnasium's contract is reset first; stepping before it is a caller's bug)."""
+        return getattr(self, "_was_reset", False)
+
     @property
     def done(self) -> bool:
         return self.sim.phase is Phase.DONE
+
+
+make_gentle_dump.metadata = GentleDumpEnv.metadata  # gym.make reads the render modes from the entry point

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from hislo_env.config import loader
+from hislo_env.config import loader, yaml_io
 from hislo_env.model import dissertation as diss
 
 TARGET_SITES = ("seat", "lumbar", "cervical")
@@ -122,7 +122,7 @@ def record_in_configs(values: Sequence[float], provenance: str, params: Sequence
         lines = text.splitlines()
         n_header = next((i for i, line in enumerate(lines) if not line.startswith("#")), len(lines))
         header = "".join(line + "\n" for line in lines[:n_header])
-        raw = yaml.safe_load(text)
+        raw = yaml_io.loads(text, where=str(path))
         old = _get(raw, p.path)
         _set(raw, p.path, float(f"{v:.5g}"))
         sources = raw.setdefault("sources", {})

@@ -47,19 +47,18 @@ def usable_cores() -> int:
 
 
 def make_env(overrides: dict[str, Any] | None = None, record: bool = False) -> gym.Env:
-    """A GentleDump env for evaluation: the configuration's TimeLimit applied, as
-    `gymnasium.make` would, so an episode always ends."""
-    from gymnasium.wrappers import TimeLimit
+    """A GentleDump env for evaluation, as `gymnasium.make` builds it (the
+    configuration's TimeLimit applied), so an episode always ends."""
+    from hislo_env.envs.gentle_dump import make_gentle_dump
 
-    from hislo_env.envs import GentleDumpEnv
-
-    env = GentleDumpEnv(dict(overrides or {}), record=record)
-    return TimeLimit(env, max_episode_steps=env.cfg.max_episode_steps)
+    return make_gentle_dump(dict(overrides or {}), record=record)
 
 
 def run_episode(env: gym.Env, actor: Actor, seed: int) -> Episode:
     """Play one episode of ``actor`` on ``env`` from ``reset(seed=seed)``."""
     limits = Limits.of(env)
+    if hasattr(actor, "check_limits"):
+        actor.check_limits(limits)
     actor.reset()
     obs, info = env.reset(seed=seed)
     records, total, steps = [], 0.0, 0

@@ -201,7 +201,6 @@ def seat_exposure(
     if len({record.size for record in records}) > 1:
         raise ValueError(f"ax, ay and az must have equal lengths, got {[record.size for record in records]}")
     duration_s = records[0].size / fs
-    exposure_s = hours * 3600.0
 
     axes = []
     for name, record, weighting, k in zip(_AXES, records, SEAT_WEIGHTINGS, k_factors, strict=True):
@@ -218,6 +217,14 @@ def seat_exposure(
                 crest_factor=float(crest_factor(aw)),
             )
         )
+    return assemble_exposure(tuple(axes), fs, duration_s, hours, purpose)
+
+
+def assemble_exposure(axes: tuple[AxisExposure, ...], fs: float, duration_s: float, hours: float, purpose: str) -> SeatExposure:
+    """The whole-record readings from the three axes' results (shared by `seat_exposure`
+    and the streaming evaluation of `hislo-wbv`)."""
+    k_factors = K_FACTORS[purpose]
+    exposure_s = hours * 3600.0
     a_v = total_value([a.a_w for a in axes], k_factors)
     a_w_max, a8_axis = _dominant([a.a_w for a in axes])
     vdv_max, vdv_axis = _dominant([a.vdv for a in axes])

@@ -187,7 +187,7 @@ class StreamingSpineDose:
         samples = _chunk(az_chunk, None)
         if samples.size == 0:
             return samples.copy()
-        response, self._state = signal.sosfilt(self._sos, samples, zi=self._state)
+        response = self._respond(samples)
         peaks, starts_positive, ends_positive = positive_excursions(response)
         if self._open_peak > 0.0:
             if starts_positive:
@@ -203,6 +203,10 @@ class StreamingSpineDose:
         self.n_samples += samples.size
         return response
 
+    def _respond(self, samples: np.ndarray) -> np.ndarray:
+        response, self._state = signal.sosfilt(self._sos, samples, zi=self._state)
+        return response
+
     @property
     def n_peaks(self) -> int:
         return self._n_closed + (self._open_peak > 0.0)
@@ -211,3 +215,89 @@ class StreamingSpineDose:
     def dose_mps2(self) -> float:
         """D_z = 1.07 (sum A_i^6)^(1/6) (m/s^2) of the record so far."""
         return dose_from_sixth_powers(self._closed.value + self._open_peak**6)
+
+
+class StreamingRunningRms:
+    """Running r.m.s. (linear trailing window and exponential, both ``tau_s``) of several
+    weighted axes, fed chunk by chunk: the same values as
+    :func:`~hislo_env.iso2631.metrics.running_rms` of the whole record (the linear window
+    carries the last ``window - 1`` squares over; the exponential recursion its state), and
+    their maxima, the MTVV."""
+
+    def __init__(self, fs_hz: float, n_axes: int, tau_s: float = 1.0):
+        self.window = round(tau_s * positive_number(fs_hz, "fs_hz"))
+        if self.window < 1:
+            raise ValueError(f"tau_s={tau_s!r} is shorter than one sample at fs_hz={fs_hz!r}")
+        self._alpha = -np.expm1(-1.0 / (tau_s * fs_hz))
+        self._carry = np.zeros((n_axes, self.window - 1))
+        self._state = np.zeros((n_axes, 1))
+        self.mtvv_linear = np.zeros(n_axes)
+        self.mtvv_exponential = np.zeros(n_axes)
+
+    def process(self, weighted) -> tuple[np.ndarray, np.ndarray]:
+        """``weighted`` is ``(n_samples, n_axes)``; returns the linear and exponential running
+        r.m.s. of those samples, ``(n_axes, n_samples)`` each."""
+        from .metrics import _trailing_mean_square
+
+        x = np.asarray(weighted, dtype=float).T
+        n = x.shape[1]
+        if n == 0:
+            return np.zeros_like(x), np.zeros_like(x)
+        joined = np.concatenate([self._carry, x], axis=1)
+        linear = np.sqrt(_trailing_mean_square(joined, self.window)[:, -n:])
+        self._carry = joined[:, joined.shape[1] - (self.window - 1) :] if self.window > 1 else self._carry
+        power, self._state = signal.lfilter([self._alpha], [1.0, self._alpha - 1.0], x * x, axis=1, zi=self._state)
+        exponential = np.sqrt(power)
+        self.mtvv_linear = np.maximum(self.mtvv_linear, linear.max(axis=1))
+        self.mtvv_exponential = np.maximum(self.mtvv_exponential, exponential.max(axis=1))
+        return linear, exponential
+
+
+class StreamingFftSpineDose(StreamingSpineDose):
+    """ISO 2631-5 dose with the standard's FFT response, fed chunk by chunk.
+
+    The FFT method (:func:`~hislo_env.iso2631.spine.spine_response`) is the causal
+    response from rest, convolution with the impulse response of ``H``, which has decayed
+    by 1e12 after the padding time (about 4.2 s). This class convolves each chunk with
+    that impulse response (overlap-add, the tail carried into the next chunk), so the
+    response and the dose equal the whole-record FFT method to about 1e-12 relative,
+    with memory bounded by the chunk and the impulse response. Needs ``fs_hz >= 160``."""
+
+    def __init__(self, fs_hz: float):
+        from scipy import fft
+
+        from .spine import _PADDING_S, SPINE_BAND_HZ, spine_frequency_response
+
+        fs = positive_number(fs_hz, "fs_hz")
+        if fs < 2.0 * SPINE_BAND_HZ[1]:
+            raise ValueError(f"fs_hz={fs_hz!r} is too low for ISO 2631-5: the band up to {SPINE_BAND_HZ[1]:g} Hz "
+                             f"needs at least {2 * SPINE_BAND_HZ[1]:g} Hz")  # fmt: skip
+        self.fs_hz = fs
+        n_h = int(np.ceil(_PADDING_S * fs))
+        n_fft = fft.next_fast_len(8 * n_h, real=True)
+        self._h = fft.irfft(spine_frequency_response(fft.rfftfreq(n_fft, d=1.0 / fs)), n_fft)[:n_h]
+        self._tail = np.zeros(n_h - 1)
+        self._closed = _CompensatedSum(())
+        self._open_peak = 0.0
+        self.n_samples = 0
+        self._n_closed = 0
+
+    def reset(self) -> None:
+        self._tail = np.zeros_like(self._tail)
+        self._closed.reset()
+        self._open_peak = 0.0
+        self.n_samples = 0
+        self._n_closed = 0
+
+    def _respond(self, samples: np.ndarray) -> np.ndarray:
+        full = signal.fftconvolve(samples, self._h)
+        m = min(self._tail.size, full.size)
+        full[:m] += self._tail[:m]
+        n = samples.size
+        rest = np.zeros(self._tail.size)
+        leftover = self._tail[m:]  # the part of the old tail beyond this chunk
+        rest[: leftover.size] += leftover
+        beyond = full[n:]
+        rest[: beyond.size] += beyond
+        self._tail = rest
+        return full[:n]

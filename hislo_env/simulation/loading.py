@@ -123,6 +123,9 @@ class LoadingSim:
         self._recent_seat = deque(maxlen=max(1, int(round(1.0 / (self.n_sub * self.dt)))))
         mujoco.mj_forward(self.model, self.data)
         self._arrive()
+        # The dipper (a mocap body) was placed after the forward pass: update the
+        # kinematics so that the first rendered frame and the positions show it.
+        mujoco.mj_kinematics(self.model, self.data)
 
     def _arrive(self) -> None:
         spot = np.array([self.truck.layout.payload_cg_x_m, 0.0]) + self.shovel.spot_noise_m * self.rng.uniform(-1, 1, size=2)
