@@ -72,10 +72,19 @@ def _value(node: ast.AST, key: str, text: str) -> Any:
     if isinstance(node, ast.Tuple):
         return tuple(_value(e, key, text) for e in node.elts)
     if isinstance(node, ast.Dict) and all(k is not None for k in node.keys):
-        return {_value(k, key, text): _value(v, key, text) for k, v in zip(node.keys, node.values, strict=True)}
+        out = {}
+        for k, v in zip(node.keys, node.values, strict=True):
+            name = _value(k, key, text)
+            if not isinstance(name, (str, int, float, bool, type(None), tuple)):
+                raise ValueError(f"{key}: a dict key must be a string or a number, got {name!r} in {text!r}")
+            out[name] = _value(v, key, text)
+        return out
     if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "dict" and not node.args:
         if any(kw.arg is None for kw in node.keywords):
             raise ValueError(f"{key}: '**' is not allowed in {text!r}")
+        names = [kw.arg for kw in node.keywords]
+        if len(set(names)) != len(names):
+            raise ValueError(f"{key}: a keyword is repeated in {text!r}")
         return {kw.arg: _value(kw.value, key, text) for kw in node.keywords}
     if isinstance(node, ast.Name) and node.id in ("True", "False", "None"):
         return {"True": True, "False": False, "None": None}[node.id]
@@ -89,8 +98,9 @@ def _value(node: ast.AST, key: str, text: str) -> Any:
 
 def parse(text: str, key: str = "policy_kwargs") -> Any:
     """Parse a zoo kwargs string as data (see the module docstring)."""
+    text = text.strip()  # the same text for the parse and the error snippets
     try:
-        tree = ast.parse(text.strip(), mode="eval")
+        tree = ast.parse(text, mode="eval")
     except SyntaxError as err:
         raise ValueError(f"{key}: cannot read {text!r} ({err.msg})") from None
     return _value(tree.body, key, text)
@@ -102,12 +112,24 @@ def from_yaml(value: Any, key: str = "policy_kwargs") -> dict[str, Any]:
     if isinstance(value, str):
         parsed = parse(value, key)
     elif isinstance(value, dict):
-        parsed = {k: resolve_class(v, f"{key}.{k}") if isinstance(v, str) and v in CLASSES else v for k, v in value.items()}
+        parsed = _resolve_names(value, key)
     else:
         raise ValueError(f"{key}: expected a mapping or a zoo string like \"dict(net_arch=[64, 64])\", got {value!r}")
     if not isinstance(parsed, dict):
         raise ValueError(f"{key}: must be a mapping, got {value!r}")
     return parsed
+
+
+def _resolve_names(value: Any, key: str) -> Any:
+    """Class names written as strings in a YAML mapping, at any depth; a string that
+    looks like one (nn.X, th.X, torch.X, optim.X) but is not on the list is refused."""
+    if isinstance(value, dict):
+        return {k: _resolve_names(v, f"{key}.{k}") for k, v in value.items()}
+    if isinstance(value, list):
+        return [_resolve_names(v, key) for v in value]
+    if isinstance(value, str) and value.split(".")[0] in ("nn", "th", "torch", "optim"):
+        return resolve_class(value, key)
+    return value
 
 
 def to_data(value: Any) -> Any:

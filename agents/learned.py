@@ -34,8 +34,13 @@ def algorithm_of(path: str | Path) -> str:
     path = Path(path)
     sidecar = path.with_suffix(".json")
     if sidecar.is_file():
-        algo = json.loads(sidecar.read_text()).get("algo")
+        try:
+            algo = json.loads(sidecar.read_text()).get("algo")
+        except (json.JSONDecodeError, AttributeError) as err:
+            raise ValueError(f"{sidecar}: not a model sidecar ({err})") from None
         if algo:
+            if str(algo).upper() not in ("PPO", "SAC", "TD3"):
+                raise ValueError(f"{sidecar}: algo = {algo!r}: expected ppo, sac or td3")
             return str(algo).upper()
     try:
         with zipfile.ZipFile(path) as zf:

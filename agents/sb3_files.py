@@ -87,7 +87,10 @@ def _box_from_readable(entry: dict[str, Any], key: str, path: Path, bounded: boo
     if not (isinstance(raw_shape, list) and all(isinstance(n, int) and n >= 0 for n in raw_shape)):
         raise UnsafeModelError(f"{path}: '{key}' has no readable shape ({raw_shape!r})")
     shape = tuple(raw_shape)
-    dtype = np.dtype(str(entry.get("dtype", "float32")))
+    try:
+        dtype = np.dtype(str(entry.get("dtype", "float32")))
+    except TypeError:
+        raise UnsafeModelError(f"{path}: '{key}' has an unreadable dtype {entry.get('dtype')!r}") from None
     if not bounded:
         return gym.spaces.Box(-np.inf, np.inf, shape=shape, dtype=dtype)
     try:
@@ -193,11 +196,18 @@ def load_normalization(path: str | Path) -> dict[str, Any]:
         raise ValueError(f"{path}: not readable normalisation statistics ({err})") from None
     if not isinstance(data, dict) or data.get("format") != NORMALIZATION_FORMAT:
         raise ValueError(f"{path}: not a {NORMALIZATION_FORMAT} file")
-    for name in ("obs_rms", "ret_rms"):
-        data[name] = {k: np.asarray(v, dtype=np.float64) for k, v in data[name].items()}
-        if not all(np.all(np.isfinite(v)) for v in data[name].values()) or np.any(data[name]["var"] < 0):
-            raise ValueError(f"{path}: {name} holds non-finite values or a negative variance")
-    data["returns"] = np.asarray(data["returns"], dtype=np.float64)
+    try:
+        for name in ("obs_rms", "ret_rms"):
+            data[name] = {k: np.asarray(data[name][k], dtype=np.float64) for k in ("mean", "var", "count")}
+            if not all(np.all(np.isfinite(v)) for v in data[name].values()) or np.any(data[name]["var"] < 0):
+                raise ValueError(f"{path}: {name} holds non-finite values or a negative variance")
+        data["returns"] = np.asarray(data["returns"], dtype=np.float64)
+        for key in ("clip_obs", "clip_reward", "gamma", "epsilon"):
+            data[key] = float(data[key])
+        for key in ("norm_obs", "norm_reward"):
+            data[key] = bool(data[key])
+    except (KeyError, TypeError, ValueError) as err:
+        raise ValueError(f"{path}: malformed normalisation statistics ({type(err).__name__}: {err})") from None
     return data
 
 
@@ -240,6 +250,15 @@ def load_replay_buffer(buffer, path: str | Path) -> None:
                 target = getattr(buffer, name)
                 target[: data[key].shape[0]] = data[key]
         buffer.pos, buffer.full = int(data["pos"]), bool(data["full"])
+
+
+def cut_episodes_at_end(buffer) -> None:
+    """Mark the newest transition of every env as a time-out (unless it ended its
+    episode): after a resume the next transitions belong to new episodes."""
+    if buffer.pos == 0 and not buffer.full:
+        return
+    last = (buffer.pos - 1) % buffer.buffer_size
+    buffer.timeouts[last] = np.logical_or(buffer.timeouts[last], np.logical_not(buffer.dones[last].astype(bool)))
 
 
 def convert_pickle(pkl: str | Path, out: str | Path | None = None) -> Path:

@@ -97,7 +97,9 @@ def _algo_parameters(algo: str) -> set[str]:
 
     import stable_baselines3 as sb3
 
-    return set(inspect.signature(getattr(sb3, algo.upper()).__init__).parameters) - {"self", "policy", "env"}
+    # hislo-train sets these itself (a file that sets them would clash at construction).
+    reserved = {"self", "policy", "env", "seed", "device", "verbose", "tensorboard_log", "_init_setup_model"}
+    return set(inspect.signature(getattr(sb3, algo.upper()).__init__).parameters) - reserved
 
 
 def load_hyperparameters(path: str | Path, algo: str, env_id: str = ENV_ID) -> Hyperparameters:
@@ -159,6 +161,15 @@ def parse_hyperparameters(raw: dict[str, Any], algo: str, path: str | Path = "<h
         normalize = None
     if normalize is not None and not isinstance(normalize, dict):
         raise ValueError(f"{path}: normalize = {raw['normalize']!r}: must be true, false or a mapping of VecNormalize arguments")
+    if normalize:
+        import inspect
+
+        from stable_baselines3.common.vec_env import VecNormalize
+
+        allowed = set(inspect.signature(VecNormalize.__init__).parameters) - {"self", "venv", "training"}
+        wrong = sorted(set(normalize) - allowed)
+        if wrong:
+            raise ValueError(f"{path}: normalize: unknown VecNormalize argument(s) {wrong}; allowed: {sorted(allowed)}")
     if normalize is not None and "gamma" in raw:
         normalize = {**normalize, "gamma": raw["gamma"]}  # as the zoo does: returns discounted like the algorithm
     algo_kwargs = {k: v for k, v in raw.items() if k not in _ZOO_KEYS}
@@ -367,7 +378,7 @@ def find_state(run: str | Path) -> Path | None:
     """The run's latest complete state folder (after a kill between the renames of
     `_write_state`, the old or the new one)."""
     run = Path(run)
-    for name in (STATE_DIR, f"{STATE_DIR}.old", f"{STATE_DIR}.new"):
+    for name in (STATE_DIR, f"{STATE_DIR}.new", f"{STATE_DIR}.old"):  # newest complete first
         if (run / name / "state.json").is_file() and (run / name / "model.zip").is_file():
             return run / name
     return None
@@ -482,7 +493,15 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
         model._episode_num = int(state["episode_num"])
         if getattr(model, "replay_buffer", None) is not None and (state_dir / "replay_buffer.npz").is_file():
             sb3_files.load_replay_buffer(model.replay_buffer, state_dir / "replay_buffer.npz")
+            # The episodes in progress were cut at the save: mark their last transitions as
+            # time-outs, so that n-step returns (NStepReplayBuffer) do not run on into the
+            # episodes the resumed run writes next to them.
+            sb3_files.cut_episodes_at_end(model.replay_buffer)
+        del fresh  # its own replay buffer is not needed
         _restore_rng(state_dir, model, state)
+        # Loading re-seeded the envs with seed + i (SB3's set_random_seed): the resumed run
+        # starts new episodes, seeded past the ones already played.
+        env.seed(seed + start_steps)
     best_dir = run / "best"
     on_policy = hp.algo == "ppo"
 
@@ -514,12 +533,14 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
             self.last_state = time.monotonic()
             self.last_k = start_steps // checkpoint_freq
             self.rollout_start = start_steps
+            self.saved_steps = start_steps
 
         def save_state(self) -> None:
             # SAC: the transition of the current step is not in the buffer yet (SB3
             # stores it after the callback): the state is that of the step before.
             steps = self.rollout_start if on_policy else self.num_timesteps - (n_envs if self.num_timesteps > start_steps else 0)
             _write_state(run, self.model, env, hp.algo, steps, {"total_timesteps": total, "seed": seed})
+            self.saved_steps = steps
             self.last_state = time.monotonic()
 
         def _on_rollout_start(self) -> None:
@@ -560,11 +581,12 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
         if total > start_steps:
             model.learn(total_timesteps=total - start_steps, callback=CallbackList(callbacks), progress_bar=progress_bar,
                         tb_log_name=hp.algo, reset_num_timesteps=state is None)  # fmt: skip
-        if stop.signal is not None:
+        # A signal during the last update ends learning without another step: the run
+        # is then complete and is saved as such below.
+        if stop.signal is not None and model.num_timesteps < total:
             env.close()
             eval_env.close()
-            return TrainResult(run / STATE_DIR / "model.zip", int(saver.rollout_start if on_policy else model.num_timesteps),
-                               stop.signal)  # fmt: skip
+            return TrainResult(run / STATE_DIR / "model.zip", int(saver.saved_steps), stop.signal)
     final = run / "final" / "model.zip"
     final.parent.mkdir(exist_ok=True)
     model.save(str(final))
@@ -597,7 +619,10 @@ def resume_settings(run: str | Path) -> dict[str, Any]:
         raise FileNotFoundError(f"--resume {run}: no saved state ({run / STATE_DIR}/state.json); the run stopped before "
                                 "its first save")  # fmt: skip
     hp = parse_hyperparameters(cfg["hyperparameters"], cfg["algo"], cfg_path)
-    return {"hp": hp, "seed": int(cfg["seed"]), "n_envs": int(cfg["n_envs"]), "timesteps": int(cfg["n_timesteps"]),
+    state = json.loads((find_state(run) / "state.json").read_text())
+    # The total of the latest (re)start: a resume with --timesteps may have raised it.
+    total = int(state.get("total_timesteps", cfg["n_timesteps"]))
+    return {"hp": hp, "seed": int(cfg["seed"]), "n_envs": int(cfg["n_envs"]), "timesteps": total,
             "eval_freq": int(cfg["eval"]["freq_steps"]), "eval_episodes": int(cfg["eval"]["episodes"]),
             "checkpoint_freq": int(cfg.get("checkpoint_freq_steps", 20_000)),
             "state_every_s": float(cfg.get("state_every_s", 300.0))}  # fmt: skip

@@ -347,3 +347,65 @@ def test_no_loader_evaluates_or_unpickles_by_default():
         assert "eval(" not in src.replace("_eval(", "").replace("evaluate(", ""), path
     learned = (REPO / "agents" / "learned.py").read_text()
     assert learned.count("pickle.load(") == 1 and "if not trust_pickle" in learned
+
+
+# ------------------------------------------------------------ found in review (cheap)
+def test_resumed_replay_buffer_ends_the_cut_episodes():
+    import gymnasium as gym
+    from stable_baselines3.common.buffers import ReplayBuffer
+
+    buf = ReplayBuffer(10, gym.spaces.Box(-1, 1, (2,)), gym.spaces.Box(-1, 1, (1,)), n_envs=2)
+    for i in range(3):
+        buf.add(np.zeros((2, 2)), np.zeros((2, 2)), np.zeros((2, 1)), np.zeros(2), np.array([0.0, 1.0 if i == 2 else 0.0]),
+                [{}, {}])  # fmt: skip
+    sb3_files.cut_episodes_at_end(buf)
+    # env 0 was mid-episode: its last transition becomes a time-out; env 1 had ended.
+    assert buf.timeouts[2].tolist() == [1.0, 0.0] and buf.timeouts[:2].sum() == 0
+
+
+def test_yaml_signed_leading_dot_floats_and_junk():
+    assert yaml_io.loads("a: -.5\nb: +.5\nc: 1_000\nd: 1e") == {"a": -0.5, "b": 0.5, "c": 1000, "d": "1e"}
+    assert yaml_io.loads("a: ._") == {"a": "._"}
+
+
+def test_kwargs_errors_name_the_problem():
+    with pytest.raises(ValueError, match="repeated"):
+        kwargs_syntax.parse("dict(a=1, a=2)")
+    with pytest.raises(ValueError, match="dict key"):
+        kwargs_syntax.parse("{[1]: 2}")
+    with pytest.raises(ValueError, match="activation_fn: 'nn.Mish'"):
+        kwargs_syntax.from_yaml({"activation_fn": "nn.Mish"})
+    with pytest.raises(ValueError, match=r"'os.system\(\"x\"\)' is not allowed"):
+        kwargs_syntax.parse('   os.system("x")')
+
+
+def test_train_refuses_reserved_keys_and_deleting_a_foreign_folder(tmp_path, capsys):
+    from hislo_env.cli import train as cli
+
+    base = yaml.safe_load(training.default_config("ppo").read_text())[ENV_ID]
+    cfg = tmp_path / "seeded.yaml"
+    cfg.write_text(yaml.safe_dump({ENV_ID: {**base, "seed": 3}}))
+    assert cli.main(["--algo", "ppo", "--config", str(cfg), "--run", str(tmp_path / "r")]) == 2
+    assert "seed" in capsys.readouterr().err
+    cfg.write_text(yaml.safe_dump({ENV_ID: {**base, "normalize": "{'norm_ob': True}"}}))
+    assert cli.main(["--algo", "ppo", "--config", str(cfg), "--run", str(tmp_path / "r")]) == 2
+    assert "norm_ob" in capsys.readouterr().err
+    precious = tmp_path / "home"
+    precious.mkdir()
+    (precious / "thesis.tex").write_text("years of work")
+    assert cli.main(["--algo", "ppo", "--run", str(precious), "--overwrite"]) == 2
+    assert "not a hislo-train run folder" in capsys.readouterr().err and (precious / "thesis.tex").is_file()
+
+
+def test_wbv_one_row_chunks_lose_no_sample(tmp_path):
+    from hislo_env.iso2631 import seat_exposure
+    from hislo_env.iso2631.cli import evaluate_file
+
+    n = 600
+    t = np.arange(n) / 512.0  # exact binary steps: the first two samples give the exact rate
+    acc = np.random.default_rng(2).normal(size=(n, 3))
+    path = tmp_path / "r.csv"
+    np.savetxt(path, np.column_stack([t, acc]), delimiter=",", header="t,ax,ay,az", comments="", fmt="%.17g")
+    evaluation, samples = evaluate_file(str(path), ["ax", "ay", "az"], None, "t", ",", "health", plot=False, chunk_rows=1)
+    assert samples == n and evaluation.weighting.n_samples == n
+    assert evaluation.exposure(8.0).a_v == pytest.approx(seat_exposure(*acc.T, 512.0).a_v, rel=1e-12)

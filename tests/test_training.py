@@ -203,6 +203,7 @@ def test_sigterm_saves_the_state_and_exits_with_one_line(tmp_path):
     for name in ("model.zip", "vecnormalize.json", "replay_buffer.npz", "rng.npz", "state.json"):
         assert (run / "state" / name).is_file(), name
     state = json.loads((run / "state" / "state.json").read_text())
+    assert f"state at step {state['num_timesteps']} saved" in lines[-1]  # the message tells the saved step
     with np.load(run / "state" / "replay_buffer.npz") as buf:
         # The buffer holds exactly the transitions of the saved steps (2 envs per row).
         assert int(buf["pos"]) * 2 == state["num_timesteps"]

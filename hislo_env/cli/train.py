@@ -70,6 +70,10 @@ def main(argv: list[str] | None = None) -> int:
             print(f"hislo-train: {run} already holds a run; continue it with --resume {run}, choose another --run, "
                   "or pass --overwrite to delete it", file=sys.stderr)  # fmt: skip
             return 2
+        if not ((run / "config.yaml").is_file() or (run / training.STATE_DIR).is_dir()):
+            print(f"hislo-train: --overwrite: {run} is not a hislo-train run folder (no config.yaml): not deleting it",
+                  file=sys.stderr)  # fmt: skip
+            return 2
         shutil.rmtree(run)
     print(f"training {args.algo.upper()} on {training.ENV_ID} from {config} into {run}/ "
           f"({args.timesteps or hp.n_timesteps} steps, {args.n_envs or hp.n_envs} envs, seed {args.seed})")  # fmt: skip

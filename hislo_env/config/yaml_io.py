@@ -46,7 +46,7 @@ _ConfigLoader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.
 _FLOAT_12 = re.compile(
     r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
     |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
-    |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
+    |[-+]?\.[0-9][0-9_]*(?:[eE][-+]?[0-9]+)?
     |[-+]?\.(?:inf|Inf|INF)
     |\.(?:nan|NaN|NAN))$""",
     re.X,
@@ -66,6 +66,8 @@ def loads(text: str, where: str = "<string>") -> Any:
         raise YamlError(f"{where}: larger than {MAX_BYTES:,} bytes; hislo_env YAML files are small")
     try:
         return yaml.load(text, Loader=_ConfigLoader)  # noqa: S506 - _ConfigLoader is a SafeLoader
+    except ValueError as err:  # a scalar the float resolver matched but float() refuses
+        raise YamlError(f"{where}: not valid YAML: {err}") from None
     except yaml.YAMLError as err:
         raise YamlError(f"{where}: not valid YAML: {err}") from None
 

@@ -48,6 +48,9 @@ SHORT_RECORD_S = 60.0
 """A record shorter than this (a project choice: ISO 2631-1 asks for a measurement long
 enough to be typical of the exposure, without a number) is extrapolated to the daily
 exposure with a warning."""
+RATE_TOLERANCE = 1e-9
+"""Relative difference between the first chunk's sampling rate and the whole record's
+above which the file is read a second time at the exact rate."""
 CHUNK_ROWS = 16384  # rows per chunk: ~5 MB of parsed cells
 _PLOT_POINTS = 4000
 
@@ -302,6 +305,7 @@ def evaluate_file(path: str, axis_columns: list[str], fs_hz: float | None, time_
         evaluation = None
         times = _TimeSteps(path, time_col) if fs_hz is None else None
         n = 0
+        waiting = []  # chunks read before the rate is known (a first chunk of one row)
         for first_row, cols in stream_columns(path, names, delimiter, chunk_rows):
             for name in axis_columns:
                 _check_magnitude(path, name, cols[name], first_row)
@@ -309,21 +313,25 @@ def evaluate_file(path: str, axis_columns: list[str], fs_hz: float | None, time_
                 times.add(cols[time_col], first_row)
                 if rate is None:
                     if times.n < 2:
-                        continue  # one sample cannot give a rate; rate_hz below says so
-                    rate = (times.last - times.first) / (times.n - 1)
-                    rate = 1.0 / rate if rate > 0 else 1.0
+                        waiting.append(cols)
+                        continue
+                    rate = 1.0 / ((times.last - times.first) / (times.n - 1))
             if evaluation is None:
                 bin_size = None
                 if plot:
                     rows_estimate = os.path.getsize(path) / _bytes_per_row(path)
                     bin_size = max(1, int(rows_estimate // _PLOT_POINTS))
                 evaluation = _make_evaluation(path, rate, purpose, bin_size)
-            evaluation.process(*(cols[name] for name in axis_columns))
-            n += cols[axis_columns[0]].size
+            for part in [*waiting, cols]:
+                evaluation.process(*(part[name] for name in axis_columns))
+                n += part[axis_columns[0]].size
+            waiting = []
+        n += sum(part[axis_columns[0]].size for part in waiting)
         if times is None:
             break
         exact = times.rate_hz()
-        if evaluation is not None and abs(exact - rate) <= 1e-12 * exact:
+        # Within 1e-9 the weighted results differ by about as much: keep the first pass.
+        if evaluation is not None and abs(exact - rate) <= RATE_TOLERANCE * exact:
             break
         rate = exact  # the first chunk's rate was not the record's: evaluate again at the exact rate
     if evaluation is None:
