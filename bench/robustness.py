@@ -86,7 +86,12 @@ def main() -> None:
     t0 = time.time()
     rows = []
     if args.from_rows:
-        rows = [json.loads(line) for line in open(args.from_rows) if line.strip()]
+        by_seed = {}
+        for line in open(args.from_rows):
+            if line.strip():
+                row = json.loads(line)
+                by_seed.setdefault(row["seed"], row)  # a seed run twice (split runs overlapping) counts once
+        rows = [by_seed[k] for k in sorted(by_seed)]
     else:
         jobs = [(s, {} if args.default_config else config_of(s)) for s in seeds]
         with mp.get_context("spawn").Pool(args.workers) as pool:
