@@ -169,15 +169,15 @@ class StreamingSpineDose:
         self.fs_hz = positive_number(fs_hz, "fs_hz")
         self._sos = spine_sos(self.fs_hz)
         self._state = np.zeros((self._sos.shape[0], 2))
-        self._closed = _CompensatedSum(())
-        self._open_peak = 0.0
-        self.n_samples = 0
-        self._n_closed = 0
+        self._reset_peaks()
 
     def reset(self) -> None:
         """Return to rest: zero filter state, no peaks."""
         self._state = np.zeros_like(self._state)
-        self._closed.reset()
+        self._reset_peaks()
+
+    def _reset_peaks(self) -> None:
+        self._closed = _CompensatedSum(())
         self._open_peak = 0.0
         self.n_samples = 0
         self._n_closed = 0
@@ -260,7 +260,8 @@ class StreamingFftSpineDose(StreamingSpineDose):
     response from rest, convolution with the impulse response of ``H``, which has decayed
     by 1e12 after the padding time (about 4.2 s). This class convolves each chunk with
     that impulse response (overlap-add, the tail carried into the next chunk), so the
-    response and the dose equal the whole-record FFT method to about 1e-12 relative,
+    response equals the whole-record FFT method to about 5e-9 of its peak and the dose to
+    about 1e-9 (the two sample the band-limited H on different grids),
     with memory bounded by the chunk and the impulse response. Needs ``fs_hz >= 160``."""
 
     def __init__(self, fs_hz: float):
@@ -277,17 +278,11 @@ class StreamingFftSpineDose(StreamingSpineDose):
         n_fft = fft.next_fast_len(8 * n_h, real=True)
         self._h = fft.irfft(spine_frequency_response(fft.rfftfreq(n_fft, d=1.0 / fs)), n_fft)[:n_h]
         self._tail = np.zeros(n_h - 1)
-        self._closed = _CompensatedSum(())
-        self._open_peak = 0.0
-        self.n_samples = 0
-        self._n_closed = 0
+        self._reset_peaks()
 
     def reset(self) -> None:
         self._tail = np.zeros_like(self._tail)
-        self._closed.reset()
-        self._open_peak = 0.0
-        self.n_samples = 0
-        self._n_closed = 0
+        self._reset_peaks()
 
     def _respond(self, samples: np.ndarray) -> np.ndarray:
         full = signal.fftconvolve(samples, self._h)
