@@ -1,0 +1,181 @@
+"""Golden results: fixed-seed episodes and CLI outputs stored before a restructuring,
+compared bit for bit after it (tests/test_golden.py).
+
+    python tests/golden.py            # compare the installed code with the fixtures, print a table
+    python tests/golden.py --write    # (re)write tests/fixtures/golden/ (only on purpose: say why in the commit)
+
+The fixtures are what the code computed at the commit that wrote them, on the MuJoCo
+version they record; the test refuses to compare across MuJoCo versions (the physics is
+that version's, see pyproject.toml) instead of reporting a false difference.
+
+An episode is played through the public interface only (``gymnasium.make`` and the
+scripted policies acting on the observation, with the action scaling written out here), so
+that the fixtures do not depend on the internals being moved. Every float is stored as
+JSON, whose repr round-trips float64 exactly; the observations of every step are stored as
+a SHA-256 of their float32 bytes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+FIXTURES = Path(__file__).parent / "fixtures" / "golden"
+
+# (name, policy, policy parameters, n_passes, seed): the issue asks for impulse, a
+# constant and a feathered policy, one and two passes.
+EPISODES: tuple[tuple[str, str, dict[str, float], int, int], ...] = (
+    ("impulse_1pass_seed11", "impulse", {}, 1, 11),
+    ("constant_1pass_seed12", "constant", {"rate_fraction": 0.3, "height_m": 3.0}, 1, 12),
+    ("feathered_2pass_seed13", "feathered", {"height_m": 2.5, "start_fraction": 0.2, "end_fraction": 1.0}, 2, 13),
+    ("impulse_2pass_seed14", "impulse", {}, 2, 14),
+)
+
+# CLI outputs: argv of the console command, and how its JSON comes out.
+COMMANDS: tuple[tuple[str, list[str]], ...] = (
+    ("hislo-modes", ["hislo-modes", "--json"]),
+    # The second pass comes at 38 s; 50 s keeps both passes and their ringing and halves
+    # the run time of the default 100 s.
+    ("hislo-truck", ["hislo-truck", "--end-time-s", "50", "--json", "{out}"]),
+)
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, dict):
+        return {k: _plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_plain(v) for v in value]
+    return value
+
+
+def _action(policy, obs: np.ndarray, env) -> np.ndarray:
+    """The policy's physical command (rate kg/s, height m) as the env's normalised
+    action, written out here with the env's published ranges."""
+    from hislo_env.agents.scripted import Limits
+
+    limits = Limits.of(env)
+    return policy.act(obs, limits)
+
+
+def play(policy_name: str, params: dict[str, float], n_passes: int, seed: int) -> dict[str, Any]:
+    import gymnasium as gym
+
+    import hislo_env  # noqa: F401  (registers the env)
+    from hislo_env.agents import make_policy
+
+    env = gym.make("hislo/GentleDump-v1", config={"n_passes": n_passes})
+    policy = make_policy(policy_name, **params)
+    policy.reset()
+    obs, info = env.reset(seed=seed)
+    obs_hash = hashlib.sha256(np.asarray(obs, dtype=np.float32).tobytes())
+    rewards, terms = [], []
+    terminated = truncated = False
+    while not (terminated or truncated):
+        obs, reward, terminated, truncated, info = env.step(_action(policy, obs, env))
+        obs_hash.update(np.asarray(obs, dtype=np.float32).tobytes())
+        rewards.append(float(reward))
+        terms.append([float(info["reward_exposure"]), float(info["reward_time"]), float(info["reward_spill"])])
+    env.close()
+    return {
+        "steps": len(rewards),
+        "terminated": bool(terminated),
+        "truncated": bool(truncated),
+        "rewards": rewards,
+        "reward_terms": terms,
+        "observation_sha256": obs_hash.hexdigest(),
+        "final_observation": np.asarray(obs, dtype=np.float32).astype(float).tolist(),
+        "final_info": _plain(info),
+    }
+
+
+def run_command(argv: list[str]) -> Any:
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / "out.json"
+        to_file = "{out}" in argv
+        argv = [a.replace("{out}", str(out)) for a in argv]
+        proc = subprocess.run(argv, capture_output=True, text=True, check=True, env={**os.environ, "COLUMNS": "200"})
+        data = json.loads(out.read_text() if to_file else proc.stdout)
+    data.pop("provenance", None)
+    return data
+
+
+def mujoco_version() -> str:
+    import mujoco
+
+    return mujoco.__version__
+
+
+def compute(name: str) -> Any:
+    for case, policy, params, passes, seed in EPISODES:
+        if case == name:
+            return play(policy, params, passes, seed)
+    for case, argv in COMMANDS:
+        if case == name:
+            return run_command(argv)
+    raise KeyError(name)
+
+
+def names() -> list[str]:
+    return [e[0] for e in EPISODES] + [c[0] for c in COMMANDS]
+
+
+def load(name: str) -> dict[str, Any]:
+    return json.loads((FIXTURES / f"{name}.json").read_text())
+
+
+def differences(expected: Any, actual: Any, path: str = "") -> list[str]:
+    """Every place where two JSON values differ (floats compared exactly)."""
+    if isinstance(expected, dict) and isinstance(actual, dict):
+        out = [f"{path}/{k}: missing" for k in expected if k not in actual]
+        out += [f"{path}/{k}: unexpected" for k in actual if k not in expected]
+        for k in expected:
+            if k in actual:
+                out += differences(expected[k], actual[k], f"{path}/{k}")
+        return out
+    if isinstance(expected, list) and isinstance(actual, list):
+        if len(expected) != len(actual):
+            return [f"{path}: length {len(expected)} -> {len(actual)}"]
+        out = []
+        for i, (e, a) in enumerate(zip(expected, actual, strict=True)):
+            out += differences(e, a, f"{path}[{i}]")
+        return out
+    if expected != actual or type(expected) is not type(actual):
+        return [f"{path}: {expected!r} -> {actual!r}"]
+    return []
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--write", action="store_true", help="rewrite the fixtures from the installed code")
+    ap.add_argument("cases", nargs="*", help=f"a subset of {names()}")
+    args = ap.parse_args(argv)
+    FIXTURES.mkdir(parents=True, exist_ok=True)
+    failed = 0
+    for name in args.cases or names():
+        result = compute(name)
+        if args.write:
+            payload = {"mujoco": mujoco_version(), "result": result}
+            (FIXTURES / f"{name}.json").write_text(json.dumps(payload, indent=1) + "\n")
+            print(f"{name:28s} written")
+            continue
+        diff = differences(load(name)["result"], result)
+        failed += bool(diff)
+        print(f"{name:28s} {'identical' if not diff else f'{len(diff)} differences, first: ' + diff[0]}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
