@@ -16,9 +16,9 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
-from hislo_env.agents.scripted import Limits
 
 from hislo_env import ENV_ID
+from hislo_env.envs.contract import ActionLimits
 
 # Policy-class module inside the zip's "data" -> algorithm class.
 _ALGORITHMS = {
@@ -150,7 +150,7 @@ class LearnedPolicy:
         scaled = (obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon)
         return np.clip(scaled, -self.clip_obs, self.clip_obs).astype(np.float32)
 
-    def act(self, obs: np.ndarray, limits: Limits) -> np.ndarray:
+    def act(self, obs: np.ndarray, limits: ActionLimits) -> np.ndarray:
         action, _ = self.model.predict(self.normalize(np.asarray(obs)), deterministic=True)
         return np.clip(np.asarray(action, dtype=np.float32), -1.0, 1.0)
 

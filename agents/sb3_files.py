@@ -95,9 +95,26 @@ def _box_from_readable(entry: dict[str, Any], key: str, path: Path, bounded: boo
         return gym.spaces.Box(-np.inf, np.inf, shape=shape, dtype=dtype)
     try:
         low, high = float(entry["low_repr"]), float(entry["high_repr"])
-    except (KeyError, ValueError):
-        raise UnsafeModelError(f"{path}: '{key}' has per-element bounds that its readable part does not hold") from None
+    except (KeyError, TypeError, ValueError):
+        # Gymnasium >= 1.4 leaves low_repr / high_repr None on a space that crossed a
+        # process boundary (SubprocVecEnv); the bounds are also stored as numpy's text.
+        low, high = _bounds_from_text(entry.get("low"), shape), _bounds_from_text(entry.get("high"), shape)
+        if low is None or high is None:
+            raise UnsafeModelError(f"{path}: '{key}' has bounds that its readable part does not hold") from None
+        low, high = low.astype(dtype), high.astype(dtype)  # numpy printed them from this dtype: exact
     return gym.spaces.Box(low, high, shape=shape, dtype=dtype)
+
+
+def _bounds_from_text(text: Any, shape: tuple[int, ...]) -> np.ndarray | None:
+    """numpy's text of a bounds array ('[-1. -1.]', wrapped over lines) as an array of
+    ``shape``, or None if it is not exactly that (no '...' summaries, only numbers)."""
+    if not isinstance(text, str) or "..." in text:
+        return None
+    try:
+        values = np.array(text.replace("[", " ").replace("]", " ").split(), dtype=np.float64)
+    except ValueError:
+        return None
+    return values.reshape(shape) if values.size == int(np.prod(shape)) else None  # cast to the space's dtype by Box
 
 
 def safe_custom_objects(path: str | Path, sidecar: dict[str, Any] | None = None, fresh=None) -> dict[str, Any]:
@@ -107,8 +124,9 @@ def safe_custom_objects(path: str | Path, sidecar: dict[str, Any] | None = None,
     attributes replace the pickled ones. Otherwise they are rebuilt for acting: the
     policy class and replay buffer class from the allow-list, the spaces from their
     readable parts, constant schedules, ``policy_kwargs`` from the sidecar."""
-    from hislo_env.agents import kwargs_syntax
     from stable_baselines3.common.type_aliases import TrainFreq, TrainFrequencyUnit
+
+    from hislo_env.agents import kwargs_syntax
 
     path = Path(path)
     data = read_data(path)

@@ -1,6 +1,6 @@
 """Scripted dumping policies, one interface for evaluation, sweeps and baselines.
 
-A policy maps the observation (and the env's limits) to an action. Policies think in
+A policy maps the observation (and the env's published `ActionLimits`) to an action. Policies think in
 physical units, a release rate in kg/s and a door height above the floor in m; `Policy`
 turns them into the env's normalised action with the env's own limits, so a policy
 works unchanged for another shovel configuration. All are deterministic.
@@ -22,26 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from hislo_env.envs.gentle_dump import OBSERVATION_NAMES
+from hislo_env.envs.contract import OBSERVATION_NAMES, ActionLimits
 
 _HEIGHT = OBSERVATION_NAMES.index("dipper_height_m")
 _FILL = OBSERVATION_NAMES.index("dipper_fill")
 _PILE = OBSERVATION_NAMES.index("pile_under_door_m")
-
-
-@dataclass(frozen=True)
-class Limits:
-    """The env's command ranges (from `GentleDumpEnv.sim.dipper`)."""
-
-    max_rate_kg_per_s: float
-    min_height_m: float
-    max_height_m: float
-    pile_clearance_m: float = 0.0  # the door keeps this far above the material under it
-
-    @staticmethod
-    def of(env) -> Limits:
-        d = env.unwrapped.sim.dipper
-        return Limits(d.shovel.max_release_rate_kg_per_s, d.min_height_m, d.max_height_m, d.shovel.pile_clearance_m)
 
 
 class Policy:
@@ -52,19 +37,30 @@ class Policy:
     def reset(self) -> None:
         """Called at the start of every episode."""
 
-    def command(self, obs: np.ndarray, limits: Limits) -> tuple[float, float]:
+    def command(self, obs: np.ndarray, limits: ActionLimits) -> tuple[float, float]:
         raise NotImplementedError
 
-    def act(self, obs: np.ndarray, limits: Limits) -> np.ndarray:
+    def act(self, obs: np.ndarray, limits: ActionLimits) -> np.ndarray:
         rate, height = self.command(np.asarray(obs), limits)
-        u_rate = 2.0 * rate / limits.max_rate_kg_per_s - 1.0
-        u_height = 2.0 * (height - limits.min_height_m) / (limits.max_height_m - limits.min_height_m) - 1.0
-        return np.clip(np.array([u_rate, u_height], dtype=np.float32), -1.0, 1.0)
+        return limits.action(rate, height)
+
+    def __post_init__(self) -> None:
+        """Check the parameters by their names (dataclass subclasses): ``*_fraction``
+        in [0, 1], ``height_m`` a door height (the env's own range is checked in
+        `check_limits`), ``tolerance_m`` in [0, 1] m."""
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if f.name.endswith("_fraction"):
+                setattr(self, f.name, _check_fraction(f.name, value))
+            elif f.name == "height_m":
+                setattr(self, f.name, _check_height(value))
+            elif f.name == "tolerance_m":
+                setattr(self, f.name, _check_tolerance(value))
 
     def params(self) -> dict[str, float]:
         return {f.name: getattr(self, f.name) for f in fields(self)} if hasattr(self, "__dataclass_fields__") else {}
 
-    def check_limits(self, limits: Limits) -> None:
+    def check_limits(self, limits: ActionLimits) -> None:
         """Refuse a door height the env would clip (the policy would not do what its
         parameters, as recorded in the results, say)."""
         height = getattr(self, "height_m", None)
@@ -105,9 +101,6 @@ class Constant(Policy):
     height_m: float = 3.0
     name = "constant"
 
-    def __post_init__(self):
-        self.rate_fraction = _check_fraction("rate_fraction", self.rate_fraction)
-        self.height_m = _check_height(self.height_m)
 
     def command(self, obs, limits):
         return self.rate_fraction * limits.max_rate_kg_per_s, self.height_m
@@ -120,10 +113,6 @@ class LowerThenRelease(Policy):
     tolerance_m: float = 0.1
     name = "lower-then-release"
 
-    def __post_init__(self):
-        self.height_m = _check_height(self.height_m)
-        self.rate_fraction = _check_fraction("rate_fraction", self.rate_fraction)
-        self.tolerance_m = _check_tolerance(self.tolerance_m)
 
     def command(self, obs, limits):
         target = float(np.clip(self.height_m, limits.min_height_m, limits.max_height_m))
@@ -141,10 +130,6 @@ class Feathered(Policy):
     end_fraction: float = 1.0
     name = "feathered"
 
-    def __post_init__(self):
-        self.height_m = _check_height(self.height_m)
-        self.start_fraction = _check_fraction("start_fraction", self.start_fraction)
-        self.end_fraction = _check_fraction("end_fraction", self.end_fraction)
 
     def command(self, obs, limits):
         emptied = 1.0 - float(np.clip(obs[_FILL], 0.0, 1.0))

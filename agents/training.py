@@ -51,7 +51,7 @@ import yaml
 
 from hislo_env import ENV_ID
 from hislo_env.config import yaml_io
-from hislo_env.envs.gentle_dump import SEAT_TOTAL
+from hislo_env.envs.contract import SEAT_TOTAL
 
 EVAL_SEED_OFFSET = 1_000_000  # model-selection seeds start here (training uses seed + i; final tests use 1000-1019)
 ALGORITHMS = ("ppo", "sac")
@@ -128,9 +128,7 @@ def load_hyperparameters(path: str | Path, algo: str, env_id: str = ENV_ID) -> H
 def parse_hyperparameters(raw: dict[str, Any], algo: str, path: str | Path = "<hyperparameters>") -> Hyperparameters:
     """Check and split one env's zoo entry (see `load_hyperparameters`)."""
     from hislo_env.agents import kwargs_syntax
-
     from hislo_env.config import loader
-    from hislo_env.envs.gentle_dump import _merge, default_config
 
     algo = algo.lower()
     if algo not in ALGORITHMS:
@@ -185,7 +183,7 @@ def parse_hyperparameters(raw: dict[str, Any], algo: str, path: str | Path = "<h
     env_kwargs = raw.get("env_kwargs") or {}
     if not isinstance(env_kwargs, dict):
         raise ValueError(f"{path}: env_kwargs = {env_kwargs!r:.80}: must be a mapping of GentleDump settings")
-    loader.validate("env", _merge(default_config(), env_kwargs), where=f"{path}: env_kwargs")
+    loader.env_config(env_kwargs, where=f"{path}: env_kwargs")
     return Hyperparameters(algo, n_envs, n_timesteps, str(raw.get("policy", "MlpPolicy")), normalize,
                            dict(env_kwargs), algo_kwargs, raw)  # fmt: skip
 
@@ -204,7 +202,7 @@ class _EnvFactory:
     def __call__(self) -> gym.Env:
         from stable_baselines3.common.monitor import Monitor
 
-        from hislo_env.evaluation.episode import make_env as make_eval_env
+        from hislo_env.envs import make_gentle_dump
 
         if self.worker:
             # Ctrl-C reaches the whole process group: the trainer saves and stops the
@@ -212,7 +210,7 @@ class _EnvFactory:
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
         # As gym.make builds it: the configuration's own TimeLimit.
-        env = Monitor(make_eval_env(self.env_kwargs))
+        env = Monitor(make_gentle_dump(self.env_kwargs))
         env.reset(seed=self.seed)
         env.action_space.seed(self.seed)
         return env
@@ -282,8 +280,9 @@ def _save_companions(model_path: Path, vec_env, algo: str, meta: dict[str, Any])
     """Beside a saved model: its normalisation statistics as JSON (read without pickle)
     and as the zoo's ``vecnormalize.pkl`` (for rl-baselines3-zoo's enjoy), and the
     ``model.json`` sidecar (algorithm, env, whether normalised, policy_kwargs as data)."""
-    from hislo_env.agents import sb3_files
     from stable_baselines3.common.vec_env import VecNormalize
+
+    from hislo_env.agents import sb3_files
 
     if isinstance(vec_env, VecNormalize):
         sb3_files.save_normalization(vec_env, model_path.parent / "vecnormalize.json")
@@ -347,8 +346,9 @@ def _write_state(run: Path, model, env, algo: str, num_timesteps: int, extra: di
     """Everything a resumed run needs, written to ``run/state`` atomically (a new folder
     renamed over the old one; ``state.json``, written last, marks it complete)."""
     import torch
-    from hislo_env.agents import sb3_files
     from stable_baselines3.common.vec_env import VecNormalize
+
+    from hislo_env.agents import sb3_files
 
     new, cur, old = run / f"{STATE_DIR}.new", run / STATE_DIR, run / f"{STATE_DIR}.old"
     shutil.rmtree(new, ignore_errors=True)
@@ -427,10 +427,11 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
     collected again)."""
     import stable_baselines3 as sb3
     import torch
-    from hislo_env.agents import sb3_files
     from stable_baselines3.common.callbacks import BaseCallback, CallbackList, EvalCallback
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import VecNormalize
+
+    from hislo_env.agents import sb3_files
 
     run = Path(run_dir)
     run.mkdir(parents=True, exist_ok=True)

@@ -24,14 +24,11 @@ import sys
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
-from hislo_env.agents import make_policy  # noqa: E402
 from tqdm import tqdm  # noqa: E402
 
-from hislo_env.envs.gentle_dump import SEAT_TOTAL  # noqa: E402
-from hislo_env.evaluation.episode import (  # noqa: E402
-    make_env,
-    run_episode,
-)
+from hislo_env.agents import make_policy  # noqa: E402
+from hislo_env.envs import SEAT_TOTAL, make_gentle_dump  # noqa: E402
+from hislo_env.evaluation.episode import run_episode  # noqa: E402
 from hislo_env.evaluation.results import write_json  # noqa: E402
 
 POLICIES = {"impulse": ("impulse", {}), "slow low": ("constant", {"rate_fraction": 0.2, "height_m": 1.8})}
@@ -46,7 +43,7 @@ def one(job: tuple[str, str, int, int]) -> dict:
     name, params = POLICIES[label]
     absorb = model != "full contact"
     n_lumps = 60 if absorb else 110 * passes
-    env = make_env({"n_passes": passes, "absorb_settled": absorb, "n_lumps": n_lumps, "max_episode_steps": 2000})
+    env = make_gentle_dump({"n_passes": passes, "absorb_settled": absorb, "n_lumps": n_lumps, "max_episode_steps": 2000})
     if model == "no fast-forward":
         # Step the quiet truck between passes instead of skipping to the next arrival.
         env.unwrapped.sim._quiet = lambda vib: False

@@ -31,10 +31,10 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import gymnasium as gym  # noqa: E402
 import mujoco  # noqa: E402
-from hislo_env.agents import make_policy  # noqa: E402
 
 import hislo_env  # noqa: E402, F401
-from hislo_env.envs.gentle_dump import SEAT_TOTAL  # noqa: E402
+from hislo_env.agents import make_policy  # noqa: E402
+from hislo_env.envs.contract import SEAT_TOTAL  # noqa: E402
 from hislo_env.evaluation.episode import run_episode  # noqa: E402
 from hislo_env.evaluation.results import write_json  # noqa: E402
 from hislo_env.model.truck import TruckModel, TruckSetup  # noqa: E402

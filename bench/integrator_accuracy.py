@@ -15,9 +15,9 @@ import time
 
 from hislo_env.config import schema
 from hislo_env.evaluation.results import write_json
-from hislo_env.model import ninedof as nd
 from hislo_env.model.truck import TruckSetup
-from hislo_env.simulation import impulse_case
+from hislo_env.reference import impulse_case
+from hislo_env.reference import ninedof as nd
 
 SITES = ("seat", "lumbar", "cervical", "cab_floor")
 SETTINGS = (("RK4", 1e-3), ("RK4", 2e-3), ("implicitfast", 2e-3), ("implicitfast", 1e-3), ("implicitfast", 5e-4), ("implicitfast", 2.5e-4), ("Euler", 1e-3))

@@ -24,6 +24,7 @@ from scipy import signal
 
 from hislo_env.iso2631 import WEIGHTINGS, acceleration_dose, minimum_fs_hz
 from hislo_env.iso2631.digital import analog_response, digital_sos, gain_error
+from hislo_env.iso2631.signals import shock_record
 from hislo_env.iso2631.spine import SPINE_BAND_HZ, SPINE_SECTIONS, minimum_sos_fs_hz
 from hislo_env.iso2631.weighting import weighting_sections
 
@@ -61,20 +62,6 @@ def above_band_ratio(sections, fs_hz, band_hz):
     return float(np.max(np.abs(digital) / np.abs(analog_response(sections, f_hz))))
 
 
-def shock_record(rng, fs_hz, duration_s=60.0, n_shocks=40):
-    t_s = np.arange(int(duration_s * fs_hz)) / fs_hz
-    az = 0.3 * rng.standard_normal(t_s.size)
-    for _ in range(n_shocks):
-        start_s, length_s, height = (
-            rng.uniform(1, duration_s - 2),
-            rng.uniform(0.02, 0.15),
-            rng.uniform(-10, 15),
-        )
-        inside = (t_s >= start_s) & (t_s < start_s + length_s)
-        az[inside] += height * np.sin(np.pi * (t_s[inside] - start_s) / length_s)
-    return az
-
-
 def measure():
     results = {"weightings": {}, "spine": {}}
     for name, parameters in WEIGHTINGS.items():
@@ -96,7 +83,7 @@ def measure():
     for fs in (500.0, 1000.0, 2000.0):
         differences = []
         for _ in range(5):
-            az = shock_record(rng, fs)
+            az = shock_record(rng, fs, duration_s=60.0, n_shocks=40)
             differences.append(acceleration_dose(az, fs, "sos") / acceleration_dose(az, fs, "fft") - 1)
         results["spine"][fs] = {
             "gain_error": gain_error(SPINE_SECTIONS, fs, SPINE_BAND_HZ),

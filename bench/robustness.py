@@ -36,31 +36,31 @@ def config_of(seed: int) -> dict:
 def check_episode(seed: int, max_steps: int = 1000, n_passes: int | None = None, config: dict | None = None) -> dict:
     """One random-action episode; returns the counts of every kind of problem."""
     from hislo_env.envs import GentleDumpEnv
+    from hislo_env.evaluation.rollout import RandomActor, Step, rollout
 
     config = dict(config or {})
     if n_passes is not None:
         config["n_passes"] = n_passes
     out = {"seed": seed, "config": config, "steps": 0, "exception": None, "mujoco_warnings": 0, "non_finite": 0, "outside_space": 0, "mass_errors": 0, "pool_waits": 0, "terminated": False}
+
+    def check(step: Step) -> None:
+        obs, reward, info = step.next_obs, step.reward, step.next_info
+        out["steps"] += 1
+        numeric = [v for v in info.values() if isinstance(v, (int, float, np.ndarray))]
+        if not (np.all(np.isfinite(obs)) and np.isfinite(reward) and all(np.all(np.isfinite(np.asarray(v, dtype=float))) for v in numeric)):
+            out["non_finite"] += 1
+        if obs not in env.observation_space:
+            out["outside_space"] += 1
+        parts = info["mass_dipper_kg"] + info["mass_airborne_kg"] + info["mass_body_kg"] + info["mass_spilled_kg"]
+        if abs(parts - info["mass_dug_kg"]) > 1e-9 * info["mass_dug_kg"]:
+            out["mass_errors"] += 1
+        # Physics steps a due lump waited for a free place in the door or a pool body.
+        out["pool_waits"] += int(info["pool_waits"])
+
     try:
         env = GentleDumpEnv(config)
-        rng = np.random.default_rng(seed + 10_000)
-        obs, info = env.reset(seed=seed)
-        for _ in range(max_steps):
-            obs, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, size=2).astype(np.float32))
-            out["steps"] += 1
-            numeric = [v for v in info.values() if isinstance(v, (int, float, np.ndarray))]
-            if not (np.all(np.isfinite(obs)) and np.isfinite(reward) and all(np.all(np.isfinite(np.asarray(v, dtype=float))) for v in numeric)):
-                out["non_finite"] += 1
-            if obs not in env.observation_space:
-                out["outside_space"] += 1
-            parts = info["mass_dipper_kg"] + info["mass_airborne_kg"] + info["mass_body_kg"] + info["mass_spilled_kg"]
-            if abs(parts - info["mass_dug_kg"]) > 1e-9 * info["mass_dug_kg"]:
-                out["mass_errors"] += 1
-            # Physics steps a due lump waited for a free pool body (the pool is sized so it does not).
-            out["pool_waits"] += int(info["pool_waits"])
-            if terminated or truncated:
-                out["terminated"] = bool(terminated)
-                break
+        r = rollout(env, RandomActor(seed + 10_000), seed, on_step=check, max_steps=max_steps)
+        out["terminated"] = r.terminated
         out["mujoco_warnings"] = int(sum(w.number for w in env.unwrapped.sim.data.warning))
     except Exception:  # noqa: BLE001 - the run counts and reports every failure
         out["exception"] = traceback.format_exc(limit=3)

@@ -26,7 +26,7 @@ from mujoco import rollout  # noqa: E402
 from hislo_env.config import schema  # noqa: E402
 from hislo_env.evaluation.results import write_json  # noqa: E402
 from hislo_env.model.truck import TruckModel, TruckSetup  # noqa: E402
-from hislo_env.simulation.truck_sim import TruckSim  # noqa: E402
+from hislo_env.reference.truck_sim import TruckSim  # noqa: E402
 
 
 def _truck(integrator: str, loaded: bool) -> tuple[TruckModel, np.ndarray]:

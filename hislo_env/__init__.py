@@ -1,11 +1,12 @@
 """hislo_env: a MuJoCo/Gymnasium simulator of high-impact shovel loading (HISLO).
 
-Data flow, one subpackage per stage:
-``configs`` (YAML parameters) -> ``config`` (typed validation) -> ``model`` (MuJoCo
-truck, loading scene and the dissertation's 9-DOF reference) -> ``simulation`` (the
-truck, the material, the loading cycle) -> ``measurement`` (ISO 2631 at the operator,
-with ``iso2631`` the measures themselves) -> ``envs`` (reward, Gymnasium interface) ->
-``agents``.
+Data flow, one subpackage per stage (docs/architecture.md has the picture and the
+import rules): ``configs`` (YAML parameters) -> ``config`` (typed validation) -> ``model``
+(MuJoCo truck and loading scene) -> ``simulation`` (the loading cycle: dipper, lumps,
+pile) with ``measurement`` (ISO 2631 at the operator; ``iso2631`` the measures
+themselves) -> ``envs`` (the Gymnasium env and its contract) -> ``agents`` (policies on
+that contract) -> ``evaluation`` (one rollout loop, metrics, sweeps) -> ``cli``.
+``reference`` holds the dissertation's side (its numbers, the 9-DOF model).
 
 Importing the package registers ``hislo/GentleDump-v1`` with Gymnasium.
 """

@@ -64,9 +64,9 @@ def _plain(value: Any) -> Any:
 def _action(policy, obs: np.ndarray, env) -> np.ndarray:
     """The policy's physical command (rate kg/s, height m) as the env's normalised
     action, written out here with the env's published ranges."""
-    from hislo_env.agents.scripted import Limits
+    from hislo_env.envs.contract import ActionLimits
 
-    limits = Limits.of(env)
+    limits = ActionLimits.of(env)
     return policy.act(obs, limits)
 
 

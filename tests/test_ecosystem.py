@@ -12,9 +12,8 @@ SHORT_ENV = {"n_passes": 1, "settle_time_limit_s": 1.0, "max_episode_steps": 20}
 
 
 def test_cleanrl_upstream_call_fails_on_gymnasium_1_and_the_shipped_example_trains(tmp_path, monkeypatch, capsys):
-    from hislo_env.agents import cleanrl_ppo
-
     import hislo_env  # noqa: F401
+    from hislo_env.agents import cleanrl_ppo
 
     # CleanRL HEAD's call, which fails before it reaches the env on Gymnasium >= 1.0:
     env = gym.make("hislo/GentleDump-v1", config=SHORT_ENV)

@@ -10,12 +10,12 @@ import warnings
 import gymnasium as gym
 import numpy as np
 import pytest
-from hislo_env.agents import make_policy
-from hislo_env.agents.scripted import Limits
 
 import hislo_env  # noqa: F401  (registers the env)
+from hislo_env.agents import make_policy
 from hislo_env.config.loader import ConfigError
 from hislo_env.envs import GentleDumpEnv
+from hislo_env.envs.contract import ActionLimits
 
 ENV_ID = "hislo/GentleDump-v1"
 
@@ -111,7 +111,7 @@ def test_mass_accounting_and_reward_terms_every_step():
 def test_episode_structure_with_the_impulse_policy():
     env = gym.make(ENV_ID)
     policy = make_policy("impulse")
-    limits = Limits.of(env)
+    limits = ActionLimits.of(env)
     obs, info = env.reset(seed=1)
     returns, steps, long_steps = 0.0, 0, []
     while True:

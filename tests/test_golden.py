@@ -1,9 +1,8 @@
 """Behaviour preserved: fixed-seed episodes and CLI outputs match the stored fixtures bit
 for bit (tests/golden.py says what is stored and how to rewrite it on purpose)."""
 
-import pytest
-
 import golden
+import pytest
 
 
 @pytest.mark.parametrize("name", golden.names())

@@ -5,8 +5,8 @@ import json
 import numpy as np
 import pytest
 
+from hislo_env.cli.wbv import main
 from hislo_env.iso2631 import acceleration_dose, seat_exposure
-from hislo_env.iso2631.cli import main
 
 FS_HZ = 1000.0
 

@@ -15,22 +15,8 @@ from hislo_env.iso2631 import (
     spine_frequency_response,
     spine_response,
 )
+from hislo_env.iso2631.signals import shock_record
 from hislo_env.iso2631.spine import minimum_sos_fs_hz
-
-
-def shock_record(rng, fs_hz, duration_s=30.0, n_shocks=20):
-    """Noise plus half-sine shocks of random sign, height and duration."""
-    t_s = np.arange(int(duration_s * fs_hz)) / fs_hz
-    az = 0.3 * rng.standard_normal(t_s.size)
-    for _ in range(n_shocks):
-        start_s, length_s, height = (
-            rng.uniform(1, duration_s - 2),
-            rng.uniform(0.02, 0.15),
-            rng.uniform(-10, 15),
-        )
-        inside = (t_s >= start_s) & (t_s < start_s + length_s)
-        az[inside] += height * np.sin(np.pi * (t_s[inside] - start_s) / length_s)
-    return az
 
 
 def test_transfer_function_shape():

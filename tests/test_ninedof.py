@@ -5,11 +5,11 @@ import numpy as np
 import pytest
 
 from hislo_env.config import loader
-from hislo_env.model import dissertation as diss
-from hislo_env.model import ninedof as nd
-from hislo_env.model import ninedof_mjcf
 from hislo_env.model.linearize import linear_modes
-from hislo_env.simulation.ninedof_run import mujoco_response
+from hislo_env.reference import dissertation as diss
+from hislo_env.reference import ninedof as nd
+from hislo_env.reference import ninedof_mjcf
+from hislo_env.reference.ninedof_run import mujoco_response
 
 
 @pytest.fixture(scope="module")

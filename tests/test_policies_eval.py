@@ -5,17 +5,18 @@ import json
 
 import numpy as np
 import pytest
-from hislo_env.agents import POLICIES, make_policy
-from hislo_env.agents.scripted import Limits
 
+from hislo_env.agents import POLICIES, make_policy
 from hislo_env.cli import compare, profiles, report
 from hislo_env.cli import eval as ev
-from hislo_env.envs.gentle_dump import OBSERVATION_NAMES
+from hislo_env.envs import make_gentle_dump
+from hislo_env.envs.contract import OBSERVATION_NAMES, ActionLimits
+from hislo_env.evaluation import policy_eval
 from hislo_env.evaluation import sweep as sw
-from hislo_env.evaluation.episode import make_env, run_episode
+from hislo_env.evaluation.episode import run_episode
 
 SHORT = {"n_passes": 1, "settle_time_limit_s": 2.0}
-LIMITS = Limits(max_rate_kg_per_s=50_000.0, min_height_m=1.8, max_height_m=6.25, pile_clearance_m=1.8)  # the default shovel
+LIMITS = ActionLimits(max_rate_kg_per_s=50_000.0, min_height_m=1.8, max_height_m=6.25, pile_clearance_m=1.8)  # the default shovel
 
 
 def _obs(**values) -> np.ndarray:
@@ -28,7 +29,7 @@ def _obs(**values) -> np.ndarray:
 
 @pytest.mark.parametrize("name", sorted(POLICIES))
 def test_policies_are_deterministic_in_the_env(name):
-    env = make_env(SHORT)
+    env = make_gentle_dump(SHORT)
     a = run_episode(env, make_policy(name), seed=3)
     b = run_episode(env, make_policy(name), seed=3)
     assert a.steps == b.steps
@@ -76,7 +77,7 @@ def test_eval_json_has_the_documented_schema(tmp_path):
     assert ev.main(["--policy", "constant", "--param", "rate_fraction=0.5", "--param", "height_m=2", "--config", str(cfg),
                     "--json", str(out), "--plot", str(png), "--quiet"]) == 0  # fmt: skip
     res = json.loads(out.read_text())
-    assert res["schema_version"] == ev.SCHEMA_VERSION
+    assert res["schema_version"] == policy_eval.SCHEMA_VERSION
     assert res["policy"] == {"name": "constant", "params": {"rate_fraction": 0.5, "height_m": 2.0}}
     assert res["config"]["n_passes"] == 1
     ep = res["episodes"][0]

@@ -14,10 +14,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import yaml
-from hislo_env.agents import kwargs_syntax, sb3_files, training
-from hislo_env.agents.learned import LearnedPolicy
 
 from hislo_env import ENV_ID
+from hislo_env.agents import kwargs_syntax, sb3_files, training
+from hislo_env.agents.learned import LearnedPolicy
 from hislo_env.config import loader, yaml_io
 from hislo_env.envs import GentleDumpEnv
 from hislo_env.envs.gentle_dump import default_config
@@ -195,7 +195,6 @@ def test_an_absurd_part_mass_is_a_config_error_naming_it(tmp_path):
 # ------------------------------------------------------------------ policy parameters
 def test_policy_parameters_are_validated_and_results_are_strict_json(capsys):
     from hislo_env.agents import make_policy
-
     from hislo_env.cli import eval as ev
 
     with pytest.raises(ValueError, match="tolerance_m"):
@@ -269,7 +268,7 @@ def test_eval_rejects_bad_options_before_any_episode(monkeypatch, capsys):
 
 # ------------------------------------------------------------------------ hislo-wbv
 def _wbv(argv, capsys):
-    from hislo_env.iso2631.cli import main
+    from hislo_env.cli.wbv import main
 
     with pytest.raises(SystemExit) as stop:
         main(argv)
@@ -277,7 +276,7 @@ def _wbv(argv, capsys):
 
 
 def test_wbv_refuses_absurd_values_and_warns_on_short_records(tmp_path, capsys):
-    from hislo_env.iso2631.cli import main
+    from hislo_env.cli.wbv import main
 
     path = tmp_path / "huge.csv"
     path.write_text("t,ax,ay,az\n0,0,0,0\n0.001,1e200,0,0\n0.002,0,0,0\n")
@@ -301,7 +300,7 @@ def _record(path: Path, n: int) -> np.ndarray:
 
 
 def _peak_memory(path: Path):
-    from hislo_env.iso2631.cli import evaluate_file
+    from hislo_env.iso2631.files import evaluate_file
 
     tracemalloc.start()
     evaluation, samples = evaluate_file(str(path), ["ax", "ay", "az"], None, "t", ",", "health", plot=True, chunk_rows=4096)
@@ -399,7 +398,7 @@ def test_train_refuses_reserved_keys_and_deleting_a_foreign_folder(tmp_path, cap
 
 def test_wbv_one_row_chunks_lose_no_sample(tmp_path):
     from hislo_env.iso2631 import seat_exposure
-    from hislo_env.iso2631.cli import evaluate_file
+    from hislo_env.iso2631.files import evaluate_file
 
     n = 600
     t = np.arange(n) / 512.0  # exact binary steps: the first two samples give the exact rate
@@ -409,3 +408,21 @@ def test_wbv_one_row_chunks_lose_no_sample(tmp_path):
     evaluation, samples = evaluate_file(str(path), ["ax", "ay", "az"], None, "t", ",", "health", plot=False, chunk_rows=1)
     assert samples == n and evaluation.weighting.n_samples == n
     assert evaluation.exposure(8.0).a_v == pytest.approx(seat_exposure(*acc.T, 512.0).a_v, rel=1e-12)
+
+
+def test_box_bounds_are_read_from_numpy_text_when_gymnasium_left_no_scalar_repr(tmp_path):
+    """Gymnasium >= 1.4 leaves low_repr None on a space that crossed a process boundary;
+    the bounds then come from numpy's text (wrapped over lines), exactly."""
+    import numpy as np
+
+    from hislo_env.agents import sb3_files
+
+    high = (np.arange(1, 17, dtype=np.float32) * np.float32(1.37)).astype(np.float32)
+    entry = {":type:": "<class 'gymnasium.spaces.box.Box'>", "dtype": "float32", "_shape": [16],
+             "low": str(np.zeros(16, np.float32)), "high": str(high), "low_repr": None, "high_repr": None}  # fmt: skip
+    assert "\n" in entry["high"]
+    box = sb3_files._box_from_readable(entry, "action_space", tmp_path / "m.zip", bounded=True)
+    assert box.shape == (16,) and np.array_equal(box.high, high) and np.all(box.low == 0.0)
+    entry["high"] = "[1. ... 2.]"
+    with pytest.raises(sb3_files.UnsafeModelError, match="bounds"):
+        sb3_files._box_from_readable(entry, "action_space", tmp_path / "m.zip", bounded=True)

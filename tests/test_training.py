@@ -10,12 +10,13 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-from hislo_env.agents import training
-from hislo_env.agents.learned import LearnedPolicy, algorithm_of
 
 from hislo_env import ENV_ID
+from hislo_env.agents import training
+from hislo_env.agents.learned import LearnedPolicy, algorithm_of
 from hislo_env.cli import eval as ev
-from hislo_env.evaluation.episode import make_env, run_episode
+from hislo_env.envs import make_gentle_dump
+from hislo_env.evaluation.episode import run_episode
 
 SHORT_ENV = {"n_passes": 1, "settle_time_limit_s": 1.0, "max_episode_steps": 60}
 REPO = Path(__file__).resolve().parents[1]
@@ -79,7 +80,7 @@ def test_tiny_training_saves_a_model_that_evaluates_deterministically(tmp_path, 
     assert (run / "checkpoints" / f"{algo}_vecnormalize_100_steps.json").is_file()
     assert algorithm_of(checkpoint) == algo.upper()
     assert LearnedPolicy.load(checkpoint).obs_rms is not None
-    env = make_env(SHORT_ENV)
+    env = make_gentle_dump(SHORT_ENV)
     a = run_episode(env, policy, seed=5)
     b = run_episode(env, LearnedPolicy.load(final), seed=5)
     assert [r["release_rate_kg_s"] for r in a.step_records] == [r["release_rate_kg_s"] for r in b.step_records]
@@ -123,6 +124,7 @@ def test_rl_zoo_trains_with_the_project_file(tmp_path):
 @pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="needs the distributed extra (ray[rllib])")
 def test_rllib_ppo_trains_on_a_local_ray_with_two_env_runners(tmp_path):
     import ray
+
     from hislo_env.agents import rllib_ppo
 
     ray.init(num_cpus=3, include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)

@@ -8,7 +8,7 @@ import pytest
 from hislo_env.model import equilibrium
 from hislo_env.model.linearize import linear_modes
 from hislo_env.model.truck import TruckModel, TruckSetup
-from hislo_env.simulation.truck_sim import TruckSim
+from hislo_env.reference.truck_sim import TruckSim
 
 
 @pytest.fixture(scope="module")

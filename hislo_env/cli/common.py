@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from hislo_env.agents import POLICIES, make_policy
+from hislo_env.agents import POLICIES
+from hislo_env.agents.specs import make_actor, parse_params
 
 
 def add_policy_arguments(ap: argparse.ArgumentParser, default: str = "impulse") -> None:
@@ -22,36 +23,20 @@ def add_model_arguments(ap: argparse.ArgumentParser) -> None:
                     help="the model was trained on raw observations (no VecNormalize statistics to look for)")
 
 
-def parse_params(pairs: list[str]) -> dict[str, float]:
-    out = {}
-    for pair in pairs:
-        key, sep, value = pair.partition("=")
-        if not sep or not key:
-            raise ValueError(f"--param expects K=V, got {pair!r}")
-        try:
-            out[key] = float(value)
-        except ValueError:
-            raise ValueError(f"--param {key}: {value!r} is not a number") from None
-    return out
-
-
-def make_actor(policy: str, params: dict[str, float], trust_pickle: bool = False, no_normalize: bool = False):
-    """A scripted policy by name, or a trained model from its ``.zip``."""
-    if policy.endswith(".zip"):
-        from hislo_env.agents.learned import LearnedPolicy
-
-        if params:
-            raise ValueError("--param does not apply to a trained model")
-        return LearnedPolicy.load(policy, trust_pickle=trust_pickle, normalize=False if no_normalize else None)
-    return make_policy(policy, **params)
-
-
 def actor_from_args(args: argparse.Namespace):
     """The policy named on the command line (scripted, or a trained model)."""
     return make_actor(args.policy, parse_params(args.param), getattr(args, "trust_pickle", False), getattr(args, "no_normalize", False))
 
 
-def actor_from_spec(spec: str, trust_pickle: bool = False, no_normalize: bool = False):
-    """``NAME``, ``NAME:K=V,K=V`` or ``MODEL.zip`` (one value of a repeatable ``--policy``)."""
-    name, _, rest = spec.partition(":") if not spec.endswith(".zip") else (spec, "", "")
-    return make_actor(name, parse_params([p for p in rest.split(",") if p]), trust_pickle, no_normalize)
+def site_rms_table(title: str, comparison: str, extra: tuple[str, ...] = ()):
+    """A rich table of the operator sites' unweighted r.m.s. (model x, y, z) beside the
+    dissertation's ADAMS results (Table 6.8) and Kumar's field data (Table 6.6)."""
+    from rich.table import Table
+
+    table = Table(title=title)
+    table.add_column("site")
+    for axis in "xyz":
+        table.add_column(f"model {axis}", justify="right")
+    for column in ("ADAMS (6.8) x/y/z", "Kumar (6.6) x/y/z", comparison, *extra):
+        table.add_column(column, justify="right")
+    return table

@@ -24,88 +24,11 @@ Datasets are written to Minari's folder (``MINARI_DATASETS_PATH``, by default
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import sys
 from pathlib import Path
 
-import numpy as np
-
-
-def _numeric(info: dict) -> dict:
-    """Minari wants every step's info to have the same keys and array-like values: the
-    numeric entries as 1-D arrays (``phase`` is a string and is left out; Minari's arrow
-    storage cannot decode 0-D arrays)."""
-    return {k: np.atleast_1d(np.asarray(v, dtype=np.float64)) for k, v in info.items() if isinstance(v, (bool, int, float, np.ndarray, np.number))}
-
-
-def build_dataset(dataset_id: str, policies: list[str], episodes: int, seed: int, overrides: dict, record_infos: bool,
-                  data_format: str = "arrow", trust_pickle: bool = False, progress: bool = True, author: str = "hislo_env",
-                  author_email: str | None = None, code_permalink: str | None = None):  # fmt: skip
-    """Collect the episodes and write the dataset; returns the Minari dataset."""
-    import gymnasium as gym
-    import minari
-    from minari.data_collector.episode_buffer import EpisodeBuffer
-    from tqdm import tqdm
-
-    from hislo_env import ENV_ID
-    from hislo_env import __version__ as hislo_version
-    from hislo_env.agents.scripted import Limits
-    from hislo_env.cli.common import actor_from_spec
-    from hislo_env.evaluation.results import provenance
-
-    actors = [(spec, actor_from_spec(spec, trust_pickle)) for spec in policies]  # every policy checked before any episode
-    env = gym.make(ENV_ID, config=dict(overrides))
-    limits = Limits.of(env)
-    for _, actor in actors:
-        if hasattr(actor, "check_limits"):
-            actor.check_limits(limits)
-    # Episodes are collected into Minari's EpisodeBuffer directly: its DataCollector
-    # needs jax (minari[create], ~600 MB) only to append steps to the buffer.
-    buffers = []
-    bar = tqdm(total=episodes * len(actors), unit="episode", desc=dataset_id, disable=not progress, file=sys.stderr)
-    for _, actor in actors:
-        for k in range(episodes):
-            actor.reset()
-            obs, info = env.reset(seed=seed + k)
-            observations, actions, rewards, terminations, truncations = [obs], [], [], [], []
-            infos = {key: [value] for key, value in _numeric(info).items()} if record_infos else {}
-            done = False
-            while not done:
-                action = actor.act(obs, limits)
-                obs, reward, terminated, truncated, info = env.step(action)
-                observations.append(obs)
-                actions.append(np.asarray(action, dtype=np.float32))
-                rewards.append(float(reward))
-                terminations.append(bool(terminated))
-                truncations.append(bool(truncated))
-                for key, value in (_numeric(info).items() if record_infos else ()):
-                    infos[key].append(value)
-                done = terminated or truncated
-            buffers.append(EpisodeBuffer(id=len(buffers), seed=seed + k, observations=observations, actions=actions,
-                                         rewards=rewards, terminations=terminations, truncations=truncations,
-                                         infos=infos))  # fmt: skip
-            bar.update()
-    bar.close()
-    prov = provenance()["provenance"]
-    description = (f"GentleDump-v1 episodes (hislo_env {hislo_version}, MuJoCo {prov.get('mujoco')}): "
-                   f"{episodes} episodes each of " + ", ".join(spec for spec, _ in actors) +
-                   f", in this order, on seeds {seed}-{seed + episodes - 1}. Env config overrides: {json.dumps(overrides)}.")  # fmt: skip
-    dataset = minari.create_dataset_from_buffers(
-        dataset_id=dataset_id,
-        buffer=buffers,
-        env=env,
-        eval_env=env.spec,
-        data_format=data_format,
-        algorithm_name="; ".join(spec for spec, _ in actors),
-        author=author,
-        author_email=author_email,
-        code_permalink=code_permalink,
-        description=description,
-        requirements=[f"hislo_env=={hislo_version}", f"mujoco=={prov.get('mujoco')}"],
-    )
-    env.close()
-    return dataset
+from hislo_env.evaluation.dataset import build_dataset
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -124,8 +47,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--code-permalink", help="link to the versioned code that made the dataset (Minari recommends one)")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
-    from hislo_env.cli.eval import load_overrides
-    from hislo_env.config.loader import ConfigError
+    from hislo_env.config.loader import ConfigError, load_overrides
 
     try:
         if args.episodes < 1:

@@ -30,6 +30,7 @@ def main(argv: list[str] | None = None) -> int:
 
     from hislo_env.envs import GentleDumpEnv
     from hislo_env.iso2631 import running_rms
+    from hislo_env.model.truck_mjcf import SENSOR_SITES
 
     fig, axes = plt.subplots(2, 2, figsize=(13, 7), sharex="col")
     print(f"{'case':32s} {'dump s':>7s} {'peak force MN':>14s} {'seat VDV z':>11s} {'seat a_w z':>11s} {'spilled t':>10s}")
@@ -37,8 +38,8 @@ def main(argv: list[str] | None = None) -> int:
         env = GentleDumpEnv(n_passes=1, record=True)
         ep = run_episode(env, make_policy(name, **params), args.seed)
         h = ep.history
-        t, fs = h["t_s"], env.sim.meter.fs_hz
-        seat_z = h["acc_mps2"][:, 0, 2]
+        t, fs = h["t_s"], env.sample_rate_hz
+        seat_z = h["acc_mps2"][:, SENSOR_SITES.index("seat"), 2]
         end = min(t[-1], 20.0)
         keep = t <= end
         axes[0, col].plot(t[keep], h["bed_force_n"][keep] / 1e6, lw=0.5, color="tab:brown")

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from hislo_env.evaluation.results import write_json
-from hislo_env.model import dissertation as diss
+from hislo_env.reference import dissertation as diss
 
 SITES = ("seat", "lumbar", "cervical")
 FIELD_BAR = {"z": 0.10, "x": 0.25, "y": 0.25}  # the bar against Kumar, first pass
@@ -321,11 +321,12 @@ def bar_plot(res: dict, path: Path) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     from hislo_env.agents import make_policy
-    from hislo_env.cli import eval as ev
-    from hislo_env.cli import truck_study as ts
     from hislo_env.config import loader
-    from hislo_env.model import ninedof as nd
+    from hislo_env.config.loader import load_overrides
+    from hislo_env.evaluation import policy_eval as ev
     from hislo_env.model.truck import TruckSetup
+    from hislo_env.reference import ninedof as nd
+    from hislo_env.reference import truck_study as ts
 
     ap = argparse.ArgumentParser(prog="hislo-report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--episodes", type=int, default=5)
@@ -341,7 +342,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.episodes < 1:
         ap.error(f"--episodes must be >= 1, got {args.episodes}")
     try:
-        overrides = ev.load_overrides(args.config)
+        overrides = load_overrides(args.config)
         # Bad settings inside a readable file only surface when the env is built.
         res, history = ev.evaluate(make_policy("impulse"), "impulse", {}, overrides, args.episodes, args.seed, 8.0)
     except (FileNotFoundError, ValueError, loader.ConfigError) as err:

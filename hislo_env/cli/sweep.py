@@ -23,7 +23,7 @@ from rich.console import Console
 from rich.table import Table
 from tqdm import tqdm
 
-from hislo_env.cli.eval import load_overrides
+from hislo_env.config.loader import load_overrides
 from hislo_env.evaluation import sweep as sw
 from hislo_env.evaluation.episode import usable_cores
 from hislo_env.evaluation.results import write_json
@@ -64,9 +64,9 @@ def main(argv: list[str] | None = None) -> int:
         for p in points:  # bad names and values fail here, before any episode
             make_policy(p.policy, **p.params)
         overrides = load_overrides(args.config)
-        from hislo_env.evaluation.episode import make_env
+        from hislo_env.config import loader
 
-        make_env(overrides).close()  # bad settings fail here, with the field named, not in a worker
+        loader.env_config(overrides)  # bad settings fail here, with the field named, not in a worker
     except (ValueError, FileNotFoundError) as err:
         print(f"hislo-sweep: {err}", file=sys.stderr)
         return 2

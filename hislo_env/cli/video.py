@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 
-from hislo_env.agents.scripted import Limits
 from hislo_env.cli.common import actor_from_args, add_policy_arguments
 
 
@@ -27,19 +26,16 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     from PIL import Image
 
-    from hislo_env.envs import GentleDumpEnv
+    from hislo_env.envs import make_gentle_dump
+    from hislo_env.evaluation.rollout import rollout
 
-    env = GentleDumpEnv(render_mode="rgb_array")
-    limits = Limits.of(env)
-    actor.reset()
-    obs, _ = env.reset(seed=args.seed)
-    frames = [env.render()]
-    for _ in range(args.steps):
-        obs, _, terminated, truncated, info = env.step(actor.act(obs, limits))
-        frames.append(env.render())
-        if terminated or truncated:
-            break
-    env.close()
+    env = make_gentle_dump(render_mode="rgb_array")
+    frames = []
+    try:
+        rollout(env, actor, args.seed, on_reset=lambda obs, info: frames.append(env.render()),
+                on_step=lambda step: frames.append(env.render()), max_steps=args.steps)
+    finally:
+        env.close()
     height = int(round(frames[0].shape[0] * args.width / frames[0].shape[1]))
     images = [Image.fromarray(np.asarray(f)).resize((args.width, height)) for f in frames]
     images[0].save(args.out, save_all=True, append_images=images[1:], duration=100, loop=0, optimize=True)

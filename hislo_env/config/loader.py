@@ -69,6 +69,35 @@ def load_with_sources(kind: str, name_or_path: str | Path) -> tuple[BaseModel, d
     return validate(kind, data, where=where), sources
 
 
+def load_overrides(path: str | None) -> dict:
+    """GentleDump settings from a YAML file (a ``--config`` option): the keys of
+    configs/env/gentle_dump.yaml; ``None`` gives none. Validated by `env_config`."""
+    if path is None:
+        return {}
+    if not Path(path).is_file():
+        raise FileNotFoundError(f"--config {path}: no such file")
+    try:
+        data = yaml_io.load(path)
+    except yaml_io.YamlError as err:
+        raise ValueError(f"--config {err}") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"--config {path}: expected a mapping of GentleDump settings, got {type(data).__name__}")
+    data.pop("sources", None)
+    return data
+
+
+def env_config(*overrides: Mapping[str, Any] | None, where: str = "GentleDump config") -> BaseModel:
+    """The embedded GentleDump configuration (configs/env/gentle_dump.yaml) with
+    ``overrides`` merged in (nested mappings deeply, later ones win), validated: the
+    one way to check a set of env settings without building an env."""
+    merged = load("env", "gentle_dump").model_dump()
+    for override in overrides:
+        if override is not None and not isinstance(override, Mapping):
+            raise ConfigError(f"{where}: expected a mapping of GentleDump settings, got {type(override).__name__} {override!r:.80}")
+        merged = _deep_merge(merged, override or {})
+    return validate("env", merged, where=where)
+
+
 def validate(kind: str, data: Mapping[str, Any], where: str = "<dict>") -> BaseModel:
     """Validate a plain mapping against the schema of ``kind`` (no provenance check).
 
@@ -206,8 +235,7 @@ def _value_at(data: Any, loc: tuple[Any, ...]) -> Any:
 def _format_validation_error(err: ValidationError, where: str, data: Mapping[str, Any]) -> str:
     lines = []
     for e in err.errors():
-        # Tagged unions put the tag in the location; drop it so the path matches the file.
-        loc = tuple(part for part in e["loc"] if part not in ("half_space",))
+        loc = tuple(e["loc"])
         path = ".".join(str(p) for p in loc) or "<top level>"
         if e["type"] == "missing":
             lines.append(f"{path}: missing required field")

@@ -254,8 +254,6 @@ class HalfSpaceGround(_Strict):
     contact_radius_m: Positive
 
 
-GroundConfig = HalfSpaceGround
-
 
 # --------------------------------------------------------------- 9-DOF (as printed)
 class NineDofConfig(_Strict):
@@ -263,7 +261,7 @@ class NineDofConfig(_Strict):
 
     Used for the dissertation's own parameter set, where masses, springs and the
     geometry implied by its matrix A.3 are taken as printed. The project's 9-DOF model
-    is instead derived from the 3D truck configuration (`hislo_env.model.ninedof`).
+    is instead derived from the 3D truck configuration (`hislo_env.reference.ninedof`).
     """
 
     name: str

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import copy
 from collections.abc import Mapping
 from typing import Any
 
@@ -13,33 +12,12 @@ from gymnasium.utils import EzPickle
 
 from hislo_env.config import loader
 from hislo_env.config.schema import EnvConfig
+from hislo_env.envs import contract
+from hislo_env.envs.contract import OBSERVATION_NAMES, SEAT_TOTAL, ActionLimits
 from hislo_env.simulation.loading import LoadingSim, Phase
+from hislo_env.simulation.snapshot import Snapshot
 
-OBSERVATION_NAMES = (
-    "dipper_height_m",            # door height above the body floor
-    "dipper_fill",                # material still in the dipper / pass mass
-    "release_rate_fraction",      # door flow / maximum flow
-    "payload_fraction",           # material in the truck / rated payload
-    "airborne_fraction",          # material between door and truck / pass mass
-    "pass_fraction",              # pass index / number of passes
-    "time_in_pass_s",             # time the dipper has been over the truck this pass
-    "pile_under_door_m",          # material under the door, above the floor
-    "seat_weighted_rms_x_mps2",   # ISO-weighted seat r.m.s. over the last step (Wd)
-    "seat_weighted_rms_y_mps2",   # (Wd)
-    "seat_weighted_rms_z_mps2",   # (Wk)
-    "cab_floor_rms_z_mps2",       # unweighted cab floor z r.m.s. over the last step
-    "seat_aw_total_mps2",         # a_v since the episode start, health factors
-    "seat_vdv_total",             # VDV since the episode start, health factors, m/s^1.75
-    "bed_force_peak_mn",          # largest force of material on the body in the last step
-    "seat_stroke_fraction",       # seat suspension position / its travel
-)  # fmt: skip
-
-
-MAX_ACCELERATION_MPS2 = 100.0
-MAX_VDV = 1000.0
-SEAT_TOTAL = 3  # index of the total value (health k factors) in the x, y, z, total info vectors
-MAX_FORCE_MN = 100.0
-
+__all__ = ["OBSERVATION_NAMES", "SEAT_TOTAL", "GentleDumpEnv", "default_config", "make_gentle_dump"]
 
 def default_config() -> dict[str, Any]:
     """The embedded default configuration (configs/env/gentle_dump.yaml) as a dict."""
@@ -73,16 +51,6 @@ def make_gentle_dump(config: dict[str, Any] | None = None, render_mode: str | No
 
     env = GentleDumpEnv(config, render_mode=render_mode, record=record, **kwargs)
     return TimeLimit(env, max_episode_steps=env.cfg.max_episode_steps)
-
-
-def _merge(base: dict, override: dict) -> dict:
-    out = copy.deepcopy(base)
-    for key, value in override.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = _merge(out[key], value)
-        else:
-            out[key] = value
-    return out
 
 
 class GentleDumpEnv(gym.Env, EzPickle):
@@ -168,25 +136,40 @@ class GentleDumpEnv(gym.Env, EzPickle):
             raise TypeError(f"GentleDump config must be a mapping of EnvConfig fields (e.g. {{'n_passes': 1}}), got {type(config).__name__} {config!r:.80}")
         if not isinstance(record, bool):
             raise TypeError(f"record must be True or False, got {record!r}")
-        merged = _merge(_merge(default_config(), dict(config or {})), kwargs)
-        self.cfg: EnvConfig = loader.validate("env", merged, where="GentleDump config")
+        self.cfg: EnvConfig = loader.env_config(config, kwargs)
         self.render_mode = render_mode
         self.sim = LoadingSim(self.cfg, record=record)
+        # The contract, published for policies and evaluations (they need not know the simulator).
+        d = self.sim.dipper
+        self.action_limits = ActionLimits(
+            max_rate_kg_per_s=self.sim.shovel.max_release_rate_kg_per_s, min_height_m=d.min_height_m,
+            max_height_m=d.max_height_m, pile_clearance_m=self.sim.shovel.pile_clearance_m,
+            hoist_speed_mps=self.sim.shovel.hoist_speed_mps, door_opening_time_s=self.sim.shovel.door_opening_time_s,
+        )  # fmt: skip
+        self.pass_mass_kg = float(self.sim.shovel.pass_mass_kg)
+        self.sample_rate_hz = float(self.sim.meter.fs_hz)  # of history() and the measures
+        self.recording = bool(record)
+        self.scales = contract.Scales(
+            pass_mass_kg=self.pass_mass_kg, max_rate_kg_per_s=self.action_limits.max_rate_kg_per_s,
+            rated_payload_kg=self.sim.truck.setup.truck.masses.rated_payload_kg, n_passes=self.cfg.n_passes,
+            seat_travel_m=self.sim.truck.setup.truck.seat.travel_m, max_height_m=d.max_height_m,
+            pile_max_height_m=self.sim.scene.pile_grid.max_height_m,
+            episode_s=self.cfg.max_episode_steps * self.cfg.control_period_s,
+        )  # fmt: skip
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self.observation_space = self._observation_space()
+        low, high = contract.observation_bounds(self.scales)
+        self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
         self._renderer: mujoco.Renderer | None = None
         self._viewer = None
-        self._last: dict[str, Any] = {}
 
     # --------------------------------------------------------------- gymnasium
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         self._was_reset = True
         self.sim.reset(self.np_random)
-        self._exposure = self._measure()
-        self._spilled_kg = 0.0
-        self._last = {"seat_weighted_rms": np.zeros(3), "cab_rms": 0.0, "bed_peak": 0.0, "bed": 0.0, "seat_acc": np.zeros(3)}
-        obs, info = self._observation(), self._info(0.0, 0.0, 0.0, None)
+        snap = self.sim.snapshot()
+        self._exposure = self._measure(snap)
+        obs, info = self._observation(snap), self._info(snap, 0.0, 0.0, 0.0, None)
         if self.render_mode == "human":
             self.render()
         return obs, info
@@ -203,19 +186,18 @@ class GentleDumpEnv(gym.Env, EzPickle):
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action must be finite, got {a.tolist()}")
         a = np.clip(a, -1.0, 1.0)
-        rep = self.sim.step(float(a[0]), float(a[1]))
-        vib = rep.vibration
-        self._last = {"seat_weighted_rms": vib.seat_weighted_rms_mps2, "cab_rms": vib.cab_rms_mps2,
-                      "bed_peak": rep.bed_force_peak_n, "bed": vib.bed_force_n, "seat_acc": vib.seat_acc_mps2}  # fmt: skip
-        exposure = self._measure()
+        limits = self.action_limits
+        rep = self.sim.step(limits.rate_kg_per_s(float(a[0])), limits.height_m(float(a[1])))
+        snap = self.sim.snapshot()
+        exposure = self._measure(snap)
         r_cfg = self.cfg.reward
         r_exposure = -(exposure - self._exposure) / r_cfg.exposure_scale
         r_time = -r_cfg.time_cost_per_s * rep.over_truck_s
         r_spill = -r_cfg.spill_cost_per_t * rep.spilled_kg / 1000.0
         self._exposure = exposure
         reward = float(r_exposure + r_time + r_spill)
-        obs = self._observation()
-        info = self._info(r_exposure, r_time, r_spill, rep)
+        obs = self._observation(snap)
+        info = self._info(snap, r_exposure, r_time, r_spill, rep)
         if self.render_mode == "human":
             self.render()
         return obs, reward, bool(rep.terminated), False, info
@@ -256,77 +238,44 @@ class GentleDumpEnv(gym.Env, EzPickle):
             mujoco.mjv_initGeom(scene.geoms[scene.ngeom], mujoco.mjtGeom.mjGEOM_SPHERE, np.array([r, r, r]), p, np.eye(3).flatten(), rgba)
             scene.ngeom += 1
 
-    def _observation_space(self) -> gym.spaces.Box:
-        """Physical bounds where they exist (heights, fractions, the payload of all
-        passes, the time limit); for vibration and force, bounds no loading reaches in
-        practice (100 m/s^2, VDV 1000 m/s^1.75, 100 MN), values beyond are clipped."""
-        sim, d = self.sim, self.sim.dipper
-        all_passes = self.cfg.n_passes * sim.shovel.pass_mass_kg / sim.truck.setup.truck.masses.rated_payload_kg
-        episode_s = self.cfg.max_episode_steps * self.cfg.control_period_s
-        acc, vdv, force_mn = MAX_ACCELERATION_MPS2, MAX_VDV, MAX_FORCE_MN
-        high = [d.max_height_m, 1.0, 1.0, all_passes, 1.0, 1.0, episode_s, sim.scene.pile_grid.max_height_m,
-                acc, acc, acc, acc, acc, vdv, force_mn, 2.0]  # fmt: skip
-        low = np.zeros(len(OBSERVATION_NAMES))
-        low[-1] = -2.0
-        return gym.spaces.Box(low.astype(np.float32), np.array(high, dtype=np.float32), dtype=np.float32)
-
     def history(self) -> dict[str, np.ndarray]:
         """Per-physics-step signals of the episode so far (``record=True``)."""
         return self.sim.meter.history.arrays()
 
-    def _measure(self) -> float:
-        meter = self.sim.meter
+    def _measure(self, snap: Snapshot) -> float:
         measure = self.cfg.reward.measure
         if measure == "vdv":
-            return float(meter.seat_vdv[SEAT_TOTAL])
+            return float(snap.seat_vdv[SEAT_TOTAL])
         if measure == "aw_energy":
-            return meter.weighted_energy
-        return meter.spine_dose_mps2
+            return snap.weighted_energy
+        return snap.spine_dose_mps2
 
-    def _observation(self) -> np.ndarray:
-        sim, d = self.sim, self.sim.dipper
-        m = sim.material.masses()
-        pass_kg = sim.shovel.pass_mass_kg
-        seat_adr = sim.model.jnt_qposadr[sim.model.joint("seat_z").id]
-        over_pass = float(sim.data.time) - sim.pass_arrival_s if d.present else 0.0
-        last = self._last
-        obs = np.array(
-            [
-                d.height_m, sim.dipper_remaining_kg / pass_kg, d.rate_kg_per_s / sim.shovel.max_release_rate_kg_per_s,
-                m["mass_body_kg"] / sim.truck.setup.truck.masses.rated_payload_kg, m["mass_airborne_kg"] / pass_kg,
-                sim.pass_index / self.cfg.n_passes, over_pass, max(sim.door_floor_limit_m() - sim.shovel.pile_clearance_m, 0.0),
-                *last["seat_weighted_rms"], last["cab_rms"], float(sim.meter.seat_aw_mps2[SEAT_TOTAL]), float(sim.meter.seat_vdv[SEAT_TOTAL]),
-                last["bed_peak"] / 1e6, float(sim.data.qpos[seat_adr]) / sim.truck.setup.truck.seat.travel_m,
-            ],
-            dtype=np.float64,
-        )  # fmt: skip
-        lo, hi = self.observation_space.low, self.observation_space.high
-        return np.clip(obs, lo, hi).astype(np.float32)
+    def _observation(self, snap: Snapshot) -> np.ndarray:
+        return contract.observation(snap, self.scales, self.observation_space.low, self.observation_space.high)
 
-    def _info(self, r_exposure, r_time, r_spill, rep) -> dict[str, Any]:
+    def _info(self, snap: Snapshot, r_exposure, r_time, r_spill, rep) -> dict[str, Any]:
         """The info dict; ``rep`` is the step's StepReport (None at reset: nothing happened yet)."""
-        sim = self.sim
-        info: dict[str, Any] = dict(sim.material.masses())
+        info: dict[str, Any] = dict(snap.masses_kg)
         info.update(
-            seat_acc_mps2=np.asarray(self._last["seat_acc"], dtype=float).copy(),
-            seat_aw_mps2=sim.meter.seat_aw_mps2.copy(),
-            seat_vdv=sim.meter.seat_vdv.copy(),
-            seat_spine_dose_mps2=sim.meter.spine_dose_mps2,
-            bed_force_n=float(self._last["bed"]),
-            bed_force_peak_n=float(self._last["bed_peak"]),
-            dipper_height_m=float(sim.dipper.height_m),
-            release_rate_kg_s=float(sim.dipper.rate_kg_per_s),
-            time_s=float(sim.data.time),
-            pass_index=int(sim.pass_index),
-            cycle_time_s=sim.loading_time_s(),
-            over_truck_s=float(sim.over_truck_s),
+            seat_acc_mps2=np.asarray(snap.seat_acc_mps2, dtype=float).copy(),
+            seat_aw_mps2=snap.seat_aw_mps2.copy(),
+            seat_vdv=snap.seat_vdv.copy(),
+            seat_spine_dose_mps2=snap.spine_dose_mps2,
+            bed_force_n=float(snap.bed_force_n),
+            bed_force_peak_n=float(snap.bed_force_peak_n),
+            dipper_height_m=float(snap.dipper_height_m),
+            release_rate_kg_s=float(snap.release_rate_kg_per_s),
+            time_s=snap.time_s,
+            pass_index=snap.pass_index,
+            cycle_time_s=snap.cycle_time_s,
+            over_truck_s=snap.over_truck_s,
             reward_exposure=float(r_exposure),
             reward_time=float(r_time),
             reward_spill=float(r_spill),
-            phase=sim.phase.value,
+            phase=snap.phase,
             step_duration_s=float(rep.duration_s) if rep else 0.0,
             step_over_truck_s=float(rep.over_truck_s) if rep else 0.0,
-            fast_forward_s=float(sim.fast_forward_s),
+            fast_forward_s=snap.fast_forward_s,
             pool_waits=int(rep.pool_waits) if rep else 0,
             forced_release=bool(rep.forced_release) if rep else False,
         )

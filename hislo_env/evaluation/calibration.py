@@ -28,7 +28,7 @@ import numpy as np
 import yaml
 
 from hislo_env.config import loader, yaml_io
-from hislo_env.model import dissertation as diss
+from hislo_env.reference import dissertation as diss
 
 TARGET_SITES = ("seat", "lumbar", "cervical")
 
@@ -147,11 +147,11 @@ def _original(sources: dict[str, str], path: str, value: Any) -> str:
 def first_pass_rms(overrides: dict[str, Any], seed: int) -> dict[str, list[float]]:
     """Unweighted r.m.s. (x, y, z) at every sensor site over Kumar's first-pass window,
     for the impulse baseline on the default configuration with ``overrides``."""
-    from hislo_env.evaluation.episode import make_env
+    from hislo_env.envs import make_gentle_dump
 
     # Not run_episode: the loop stops once Kumar's window after the first impact is
     # recorded: the settling after it (up to settle_time_limit_s) is not simulated.
-    env = make_env({**overrides, "n_passes": 1}, record=True)
+    env = make_gentle_dump({**overrides, "n_passes": 1}, record=True)
     try:
         return _first_pass_rms(env, seed)
     finally:
@@ -160,26 +160,25 @@ def first_pass_rms(overrides: dict[str, Any], seed: int) -> dict[str, list[float
 
 def _first_pass_rms(env, seed: int) -> dict[str, list[float]]:
     from hislo_env.agents import make_policy
-    from hislo_env.agents.scripted import Limits
     from hislo_env.evaluation.episode import Episode
     from hislo_env.evaluation.metrics import IMPACT_FRACTION_OF_WEIGHT, pass_windows
+    from hislo_env.evaluation.rollout import Step, rollout
     from hislo_env.model.truck_mjcf import SENSOR_SITES
 
-    policy = make_policy("impulse")
-    limits = Limits.of(env)
-    obs, info = env.reset(seed=seed)
-    records = []
-    terminated = truncated = False
-    window_end = None
-    while not (terminated or truncated):
-        obs, _, terminated, truncated, info = env.step(policy.act(obs, limits))
+    pass_kg = env.unwrapped.pass_mass_kg
+    records: list[dict[str, float]] = []
+    window_end: list[float] = []
+
+    def until_window_recorded(step: Step) -> bool:
+        info = step.next_info
         records.append({"pass_index": info["pass_index"], "time_s": info["time_s"]})
-        if window_end is None and info["bed_force_peak_n"] > IMPACT_FRACTION_OF_WEIGHT * env.unwrapped.sim.shovel.pass_mass_kg * 9.81:
-            window_end = info["time_s"] + diss.KUMAR_FIRST_PASS_WINDOW_S
-        if window_end is not None and info["time_s"] > window_end:
-            break
-    episode = Episode(seed, len(records), terminated, truncated, 0.0, info, 0.0, records, env.unwrapped.history())
-    window = pass_windows(episode, env.unwrapped.sim.shovel.pass_mass_kg)[0]
+        if not window_end and info["bed_force_peak_n"] > IMPACT_FRACTION_OF_WEIGHT * pass_kg * 9.81:
+            window_end.append(info["time_s"] + diss.KUMAR_FIRST_PASS_WINDOW_S)
+        return bool(window_end) and info["time_s"] > window_end[0]
+
+    r = rollout(env, make_policy("impulse"), seed, on_step=until_window_recorded)
+    episode = Episode(seed, len(records), r.terminated, r.truncated, 0.0, r.final_info, 0.0, records, r.history)
+    window = pass_windows(episode, pass_kg)[0]
     if window is None:
         raise RuntimeError(f"seed {seed}: the first pass never hit the body")
     h = episode.history

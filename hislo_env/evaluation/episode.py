@@ -3,19 +3,15 @@
 from __future__ import annotations
 
 import os
-import time
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from hislo_env.agents.scripted import Limits
+from hislo_env.evaluation.rollout import Actor, Step, rollout
 
-
-class Actor(Protocol):
-    def reset(self) -> None: ...
-    def act(self, obs: np.ndarray, limits: Limits) -> np.ndarray: ...
+__all__ = ["Actor", "Episode", "run_episode", "usable_cores"]
 
 
 @dataclass
@@ -37,8 +33,8 @@ class Episode:
         return {k: float(sum(r[k] for r in self.step_records)) for k in ("reward_exposure", "reward_time", "reward_spill")}
 
 
-_RECORDED = ("time_s", "pass_index", "dipper_height_m", "release_rate_kg_s", "bed_force_peak_n", "mass_body_kg",
-             "mass_spilled_kg", "reward_exposure", "reward_time", "reward_spill", "step_duration_s")  # fmt: skip
+RECORDED = ("time_s", "pass_index", "dipper_height_m", "release_rate_kg_s", "bed_force_peak_n", "mass_body_kg",
+            "mass_spilled_kg", "reward_exposure", "reward_time", "reward_spill", "step_duration_s")  # fmt: skip
 
 
 def usable_cores() -> int:
@@ -46,30 +42,13 @@ def usable_cores() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 
-def make_env(overrides: dict[str, Any] | None = None, record: bool = False) -> gym.Env:
-    """A GentleDump env for evaluation, as `gymnasium.make` builds it (the
-    configuration's TimeLimit applied), so an episode always ends."""
-    from hislo_env.envs.gentle_dump import make_gentle_dump
-
-    return make_gentle_dump(dict(overrides or {}), record=record)
-
-
 def run_episode(env: gym.Env, actor: Actor, seed: int) -> Episode:
-    """Play one episode of ``actor`` on ``env`` from ``reset(seed=seed)``."""
-    limits = Limits.of(env)
-    if hasattr(actor, "check_limits"):
-        actor.check_limits(limits)
-    actor.reset()
-    obs, info = env.reset(seed=seed)
-    records, total, steps = [], 0.0, 0
-    terminated = truncated = False
-    t0 = time.perf_counter()
-    while not (terminated or truncated):
-        obs, reward, terminated, truncated, info = env.step(actor.act(obs, limits))
-        total += float(reward)
-        steps += 1
-        records.append({k: float(info[k]) for k in _RECORDED})
-    wall = time.perf_counter() - t0
-    unwrapped = env.unwrapped
-    history = unwrapped.history() if unwrapped.sim.meter.record else None
-    return Episode(seed, steps, terminated, truncated, total, info, wall, records, history)
+    """Play one episode of ``actor`` on ``env`` from ``reset(seed=seed)``, keeping the
+    `RECORDED` info entries of every step."""
+    records: list[dict[str, float]] = []
+
+    def record(step: Step) -> None:
+        records.append({k: float(step.next_info[k]) for k in RECORDED})
+
+    r = rollout(env, actor, seed, on_step=record)
+    return Episode(seed, r.steps, r.terminated, r.truncated, r.total_reward, r.final_info, r.wall_s, records, r.history)

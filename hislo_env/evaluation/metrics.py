@@ -20,15 +20,15 @@ from __future__ import annotations
 import numpy as np
 
 from hislo_env import iso2631
-from hislo_env.envs.gentle_dump import SEAT_TOTAL
+from hislo_env.envs.contract import SEAT_TOTAL
 from hislo_env.evaluation.episode import Episode
-from hislo_env.model import dissertation as diss
+from hislo_env.iso2631.exposure import K_FACTORS
 from hislo_env.model.truck_mjcf import SENSOR_SITES
+from hislo_env.reference import dissertation as diss
 
 WINDOW_S = diss.KUMAR_FIRST_PASS_WINDOW_S
 PRE_IMPACT_S = 0.1
 IMPACT_FRACTION_OF_WEIGHT = 0.05
-HEALTH_K = (1.4, 1.4, 1.0)
 
 
 def pass_windows(episode: Episode, pass_mass_kg: float) -> list[tuple[float, float] | None]:
@@ -72,7 +72,7 @@ def pass_metrics(episode: Episode, fs_hz: float, pass_mass_kg: float) -> list[di
         rms = {site: np.sqrt(np.mean(acc[:, i] ** 2, axis=0)).tolist() for i, site in enumerate(SENSOR_SITES)}
         aw = seat_weighted[sel]
         aw_axes = [iso2631.rms(aw[:, i]) for i in range(3)]
-        a_v = iso2631.total_value(aw_axes, HEALTH_K)
+        a_v = iso2631.total_value(aw_axes, K_FACTORS["health"])
         out.append({
             "pass": k + 1,
             "window_s": list(window),

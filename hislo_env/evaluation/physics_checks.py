@@ -164,7 +164,7 @@ def rebound(sim: LoadingSim | None = None, drop_m: float = 2.0, diameter_m: floa
 
 
 # ------------------------------------------------------------ pass momentum
-def pass_momentum(seed: int = 3, pass_mass_kg: float = 30e3, rate_u: float = 0.0, height_u: float = -1.0) -> CheckResult:
+def pass_momentum(seed: int = 3, pass_mass_kg: float = 30e3, rate_fraction: float = 0.5) -> CheckResult:
     """Impulse of one pass on the body, from the bed-force signal, against the material's momentum.
 
     Full contact (no absorption), one pass of ``pass_mass_kg`` (30 t: some 40 lumps,
@@ -192,7 +192,7 @@ def pass_momentum(seed: int = 3, pass_mass_kg: float = 30e3, rate_u: float = 0.0
 
     sim.material.emit = counted_emit
     for _ in range(5000):
-        if sim.step(rate_u, height_u).terminated:
+        if sim.step(rate_fraction * sim.shovel.max_release_rate_kg_per_s, sim.dipper.min_height_m).terminated:
             break
     else:
         raise RuntimeError("pass momentum check: the pass did not end within 500 s")

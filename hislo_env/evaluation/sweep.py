@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from hislo_env.envs.gentle_dump import SEAT_TOTAL
+from hislo_env.envs.contract import SEAT_TOTAL
 
 # A default grid over every scripted family (47 points): heights are door heights above
 # the body floor in m (the env clips to its 1.8-6.25 m range), rates fractions of the
@@ -78,9 +78,9 @@ _WORKER: dict[str, Any] = {}  # the env of a ProcessPool worker process (built o
 
 
 def _init_worker(overrides: dict[str, Any]) -> None:
-    from hislo_env.evaluation.episode import make_env
+    from hislo_env.envs import make_gentle_dump
 
-    _WORKER["env"] = make_env(overrides)
+    _WORKER["env"] = make_gentle_dump(overrides)
 
 
 def run_point(env: Any, point: Point, seed: int) -> Outcome:
@@ -101,12 +101,12 @@ def _job(args: tuple[Point, int]) -> Outcome:
 
 def run_local(points: Sequence[Point], seeds: Sequence[int], overrides: dict[str, Any], workers: int,
               progress: Callable[[Outcome], None] | None = None) -> list[Outcome]:  # fmt: skip
-    from hislo_env.evaluation.episode import make_env
+    from hislo_env.envs import make_gentle_dump
 
     jobs = [(p, s) for p in points for s in seeds]
     out = []
     if workers <= 1:
-        env = make_env(overrides)
+        env = make_gentle_dump(overrides)
         try:
             for job in jobs:
                 out.append(run_point(env, *job))
@@ -132,10 +132,10 @@ def run_ray(points: Sequence[Point], seeds: Sequence[int], overrides: dict[str, 
     ray.init(address=address, ignore_reinit_error=True, include_dashboard=False, log_to_driver=False)
 
     def trainable(config: dict[str, Any]) -> dict[str, Any]:
-        from hislo_env.evaluation.episode import make_env
+        from hislo_env.envs import make_gentle_dump
 
         point = Point(config["policy"], dict(config["params"]))
-        env = make_env(overrides)  # one model compile per trial, shared by its seeds
+        env = make_gentle_dump(overrides)  # one model compile per trial, shared by its seeds
         try:
             results = [asdict(run_point(env, point, s)) for s in seeds]
         finally:

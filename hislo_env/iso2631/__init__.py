@@ -9,7 +9,7 @@
   :func:`daily_dose`, :func:`risk_factor`;
 - chunk-by-chunk evaluation for environments: :class:`StreamingWeighting`,
   :class:`StreamingSpineDose`;
-- the ``hislo-wbv`` command (:mod:`hislo_env.iso2631.cli`).
+- `files.evaluate_file`: a CSV record in bounded memory, the ``hislo-wbv`` command (`hislo_env.cli.wbv`).
 
 Example::
 

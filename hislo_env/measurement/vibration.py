@@ -21,21 +21,28 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hislo_env.iso2631 import StreamingSpineDose, StreamingWeighting
+from hislo_env.iso2631.exposure import K_FACTORS
 from hislo_env.model.scene import LoadingScene
 from hislo_env.model.truck_mjcf import SENSOR_SITES
 
 SEAT = SENSOR_SITES.index("seat")
 CAB = SENSOR_SITES.index("cab_floor")
-HEALTH_K = (1.4, 1.4, 1.0)
+HEALTH_K = K_FACTORS["health"]  # the seat total and the reward use the health factors
+
+
+def remove_gravity(acc_raw: np.ndarray, z_axis_in_site: np.ndarray, g_mps2: float) -> np.ndarray:
+    """Vibration acceleration from accelerometer readings (..., 3), which measure the
+    proper acceleration a - g: a = reading + R^T g = reading - g_mps2 (world z in the site
+    frame) for gravity of magnitude ``g_mps2`` along -z."""
+    return acc_raw - g_mps2 * z_axis_in_site
 
 
 def gravity_free(acc_raw: np.ndarray, quat: np.ndarray, g_mps2: float) -> np.ndarray:
-    """Vibration acceleration from accelerometer readings (..., 3) and the site
-    orientations (..., 4, w x y z); ``g_mps2`` is the magnitude of gravity along -z."""
+    """`remove_gravity` with the site orientations as quaternions (..., 4, w x y z)."""
     w, x, y, z = (quat[..., i] for i in range(4))
     # Third row of the site rotation matrix: the world z axis seen in the site frame.
     zrow = np.stack((2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)), axis=-1)
-    return acc_raw - g_mps2 * zrow
+    return remove_gravity(acc_raw, zrow, g_mps2)
 
 
 @dataclass

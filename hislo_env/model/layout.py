@@ -20,8 +20,6 @@ import numpy as np
 
 from hislo_env.config.schema import OperatorConfig, TruckConfig
 
-GRAVITY_MPS2 = 9.81
-
 
 @dataclass(frozen=True)
 class Box:

@@ -134,10 +134,6 @@ class TruckModel:
             site_drop_m={s: drop(s) for s in (*truck_mjcf.SENSOR_SITES, "body_floor_center")},
         )
 
-    def spring_free_qpos(self) -> np.ndarray:
-        """The design pose (tires and soil undeflected), reference for absolute sag."""
-        return self.design_qpos.copy()
-
     # ------------------------------------------------------------------- export
     def to_xml(self, path: str | Path | None = None) -> str:
         """MJCF of the empty truck, preloads included, with the static pose as the

@@ -89,14 +89,6 @@ class Dipper:
         self.released_kg = 0.0
         self.pending = None
 
-    def command_to_rate(self, u: float) -> float:
-        """Action in [-1, 1] -> commanded release rate, kg/s (linear, -1 = shut)."""
-        return 0.5 * (u + 1.0) * self.shovel.max_release_rate_kg_per_s
-
-    def command_to_height(self, u: float) -> float:
-        """Action in [-1, 1] -> commanded door height above the floor, m (linear)."""
-        return self.min_height_m + 0.5 * (u + 1.0) * (self.max_height_m - self.min_height_m)
-
     def plan(self, rate_cmd: float, height_cmd: float, floor_limit_m: float, remaining_kg: float, n: int, dt: float) -> DoorPlan:
         """Door flow and height over the next ``n`` substeps of ``dt`` s, and advance
         the dipper's state to the end of them. ``floor_limit_m`` is the lowest door

@@ -31,6 +31,7 @@ from hislo_env.model.truck import TruckModel, TruckSetup
 from hislo_env.simulation.dipper import Dipper, DoorPlan
 from hislo_env.simulation.material import FlyingLump, LumpSizer, MaterialModel
 from hislo_env.simulation.pile import LUMP_GAP_M, Pile
+from hislo_env.simulation.snapshot import Snapshot
 
 # Free fall hands over to the physics this far above the material under a lump ...
 INSERT_HEIGHT_M = 1.0
@@ -93,6 +94,7 @@ class LoadingSim:
         self.floor_z_m = self._design_floor_z()
         self.dipper = Dipper(self.shovel, self.material_cfg, self.floor_z_m)
         self._rows = np.zeros((self.n_sub, self.model.nsensordata))
+        self._seat_qadr = int(self.model.jnt_qposadr[self.model.joint("seat_z").id])
         self.rng = np.random.default_rng(0)
         self.reset(self.rng)
 
@@ -121,6 +123,9 @@ class LoadingSim:
         self.loading_done_s: float | None = None
         self.pass_over_truck_s: list[float] = []
         self._recent_seat = deque(maxlen=max(1, int(round(1.0 / (self.n_sub * self.dt)))))
+        # What the last step measured, for the snapshot (nothing yet at reset).
+        self._last_vibration = StepVibration(np.zeros(3), np.zeros(3), np.zeros(3), 0.0, 0.0, 0.0)
+        self._last_peak_n = 0.0
         mujoco.mj_forward(self.model, self.data)
         self._arrive()
         # The dipper (a mocap body) was placed after the forward pass: update the
@@ -159,8 +164,9 @@ class LoadingSim:
                 loose = float(np.max(pos[under, 2] + radii[under]) - self.floor_z_m)
         return max(pile, loose) + self.shovel.pile_clearance_m
 
-    def step(self, rate_u: float, height_u: float) -> StepReport:
-        """One control step with the action (rate, height) in [-1, 1]^2."""
+    def step(self, rate_kg_per_s: float, height_m: float) -> StepReport:
+        """One control step with the commanded release rate (kg/s) and door height
+        above the floor (m)."""
         if self.phase is Phase.DONE:
             raise RuntimeError("the episode is over: call reset()")
         spilled_before = self.material.ledger.spilled_kg
@@ -168,11 +174,8 @@ class LoadingSim:
         # the command (the height stays the agent's).
         forced = float(self.data.time) - self.pass_arrival_s >= self.cfg.pass_time_limit_s
         if forced:
-            rate_u = 1.0
-        plan = self.dipper.plan(
-            self.dipper.command_to_rate(rate_u), self.dipper.command_to_height(height_u),
-            self.door_floor_limit_m(), self.dipper_remaining_kg, self.n_sub, self.dt,
-        )  # fmt: skip
+            rate_kg_per_s = self.shovel.max_release_rate_kg_per_s
+        plan = self.dipper.plan(rate_kg_per_s, height_m, self.door_floor_limit_m(), self.dipper_remaining_kg, self.n_sub, self.dt)
         start = float(self.data.time)
         vib, waits = self._advance(plan)
         over = self.n_sub * self.dt
@@ -199,11 +202,42 @@ class LoadingSim:
                 peak = max(peak, p)
                 self.phase = Phase.DONE
                 terminated = True
+        self._last_vibration, self._last_peak_n = vib, peak
         return StepReport(
             duration_s=float(self.data.time) - start, over_truck_s=over, vibration=vib, bed_force_peak_n=peak,
             spilled_kg=self.material.ledger.spilled_kg - spilled_before, terminated=terminated, pool_waits=waits,
             forced_release=forced,
         )  # fmt: skip
+
+    def snapshot(self) -> Snapshot:
+        """The state after the last step (or the reset), as the env reads it."""
+        d, meter, vib = self.dipper, self.meter, self._last_vibration
+        t = float(self.data.time)
+        return Snapshot(
+            time_s=t,
+            pass_index=int(self.pass_index),
+            phase=self.phase.value,
+            dipper_present=bool(d.present),
+            dipper_height_m=d.height_m,
+            dipper_remaining_kg=self.dipper_remaining_kg,
+            release_rate_kg_per_s=d.rate_kg_per_s,
+            time_in_pass_s=t - self.pass_arrival_s if d.present else 0.0,
+            pile_under_door_m=max(self.door_floor_limit_m() - self.shovel.pile_clearance_m, 0.0),
+            masses_kg=self.material.masses(),
+            seat_stroke_m=float(self.data.qpos[self._seat_qadr]),
+            seat_weighted_rms_mps2=vib.seat_weighted_rms_mps2,
+            cab_rms_mps2=vib.cab_rms_mps2,
+            seat_acc_mps2=vib.seat_acc_mps2,
+            bed_force_n=vib.bed_force_n,
+            bed_force_peak_n=self._last_peak_n,
+            seat_aw_mps2=meter.seat_aw_mps2.copy(),
+            seat_vdv=meter.seat_vdv.copy(),
+            spine_dose_mps2=meter.spine_dose_mps2,
+            weighted_energy=meter.weighted_energy,
+            cycle_time_s=self.loading_time_s(),
+            over_truck_s=float(self.over_truck_s),
+            fast_forward_s=float(self.fast_forward_s),
+        )
 
     def loading_time_s(self) -> float:
         """From the first pass's arrival until the last pass left the dipper (or now)."""

@@ -31,6 +31,7 @@ import mujoco
 import numpy as np
 
 from hislo_env.config.schema import MaterialConfig
+from hislo_env.model.impulse import velocity_jump
 from hislo_env.model.layout import RigidPart
 from hislo_env.model.runtime import sphere_inertia_kg_m2
 from hislo_env.model.scene import LoadingScene
@@ -308,14 +309,7 @@ class MaterialModel:
         self.truck.write_payload(self.scene.runtime, self.payload)
         # Hand the lumps' remaining momentum relative to the body to the body.
         mujoco.mj_forward(self.model, self.data)
-        jacp = np.zeros((3, self.model.nv))
-        total = np.zeros(self.model.nv)
-        for impulse, point in impulses:
-            mujoco.mj_jac(self.model, self.data, jacp, None, point, self.scene.body_id)
-            total += jacp.T @ impulse
-        dv = np.zeros(self.model.nv)
-        mujoco.mj_solveM(self.model, self.data, dv.reshape(1, -1), total.reshape(1, -1))
-        self.data.qvel[:] += dv
+        self.data.qvel[:] += velocity_jump(self.model, self.data, self.scene.body_id, impulses)
 
     def _park(self, slot: int) -> None:
         d, sc = self.data, self.scene

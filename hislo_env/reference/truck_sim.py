@@ -17,7 +17,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from hislo_env.model.layout import RigidPart
+from hislo_env.measurement.vibration import remove_gravity
+from hislo_env.model.impulse import velocity_jump
 from hislo_env.model.truck import TruckModel
 from hislo_env.model.truck_mjcf import SENSOR_SITES
 
@@ -47,7 +48,9 @@ class TruckSim:
         self.data = mujoco.MjData(self.model)
         self._site_ids = np.array([self.model.site(s).id for s in SENSOR_SITES])
         self._sensor_adr = np.array([self.model.sensor_adr[self.model.sensor(f"{s}_acc").id] for s in SENSOR_SITES])
-        self._gravity = np.array(self.model.opt.gravity)
+        if np.any(self.model.opt.gravity[:2] != 0.0):
+            raise ValueError(f"gravity must point along -z, got {self.model.opt.gravity.tolist()}")
+        self._g_mps2 = float(-self.model.opt.gravity[2])
         self.reset()
 
     def reset(self, qpos: np.ndarray | None = None) -> None:
@@ -64,8 +67,8 @@ class TruckSim:
         each in its site frame; the current `mj_forward` results are used."""
         raw = np.stack([self.data.sensordata[a : a + 3] for a in self._sensor_adr])
         rot = self.data.site_xmat[self._site_ids].reshape(-1, 3, 3)
-        # proper acceleration = a - g; a = proper + g, rotated into each site frame
-        return raw + np.einsum("nji,j->ni", rot, self._gravity)
+        # The third row of each site rotation is the world z axis in the site frame.
+        return remove_gravity(raw, rot[:, 2, :], self._g_mps2)
 
     def apply_impulse(self, impulse_ns: np.ndarray, point_m: np.ndarray, body: str = "dump_body") -> None:
         """An instantaneous impulse at a point of a body: qvel += M^-1 J^T impulse.
@@ -73,11 +76,7 @@ class TruckSim:
         The mass matrix is refreshed first, so a payload change made just before (the
         material that brings the impulse) is part of the impact."""
         mujoco.mj_forward(self.model, self.data)
-        jacp = np.zeros((3, self.model.nv))
-        mujoco.mj_jac(self.model, self.data, jacp, None, np.asarray(point_m, dtype=float), self.model.body(body).id)
-        dv = np.zeros(self.model.nv)
-        mujoco.mj_solveM(self.model, self.data, dv.reshape(1, -1), (jacp.T @ np.asarray(impulse_ns, dtype=float)).reshape(1, -1))
-        self.data.qvel[:] += dv
+        self.data.qvel[:] += velocity_jump(self.model, self.data, self.model.body(body).id, [(impulse_ns, point_m)])
         mujoco.mj_forward(self.model, self.data)
 
     def body_point(self, point_truck_m: np.ndarray) -> np.ndarray:
@@ -86,12 +85,6 @@ class TruckSim:
         b = self.truck.body_id
         local = np.asarray(point_truck_m, dtype=float) - self.truck.layout.body_pivot_m
         return self.data.xpos[b] + self.data.xmat[b].reshape(3, 3) @ local
-
-    def add_to_payload(self, part: RigidPart) -> None:
-        """Material that comes to rest in the body joins its rigid payload."""
-        current = self.truck.payload
-        self.truck.set_payload(part if current is None else RigidPart.combine([current, part]))
-        mujoco.mj_forward(self.model, self.data)
 
     def run(self, duration_s: float, before_step: Callable[[TruckSim], None] | None = None) -> Recording:
         """Step for ``duration_s``, recording every step; ``before_step`` may set

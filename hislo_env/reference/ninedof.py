@@ -30,6 +30,7 @@ import scipy.optimize
 from hislo_env.config.schema import HalfSpaceGround, NineDofConfig, OperatorConfig, TruckConfig
 from hislo_env.model.ground import patch_soil
 from hislo_env.model.layout import TruckLayout
+from hislo_env.reference import dissertation as diss
 
 COORDINATES = ("z1_body", "z2_chassis", "z3_rear_unsprung", "z4_front_unsprung", "z5_cab", "z6_seat", "z0r_ground", "z0f_ground", "theta2_pitch")
 BODY, CHASSIS, REAR, FRONT, CAB, SEAT, GROUND_R, GROUND_F, PITCH = range(9)
@@ -266,7 +267,7 @@ def dissertation_case(pass_mass_kg: float = 1.0e5, drop_height_m: float = 5.0, r
     J = m sqrt(2 g h); with ``retained_weight`` the pass weight then stays on the body.
     """
     speed = impact_speed_mps(drop_height_m)
-    return ImpulseCase(tuple(Pass(t, pass_mass_kg, speed, retained_weight) for t in (0.1, 38.0)), 100.0)
+    return ImpulseCase(tuple(Pass(t, pass_mass_kg, speed, retained_weight) for t in diss.PASS_TIMES_S), diss.SIMULATION_END_S)
 
 
 def spread(case: ImpulseCase, duration_s: float, timestep_s: float) -> ImpulseCase:
@@ -292,8 +293,6 @@ class Response:
     velocity_mps: np.ndarray
     acceleration_mps2: np.ndarray
 
-    def coordinate(self, name: str) -> np.ndarray:
-        return self.displacement_m[:, COORDINATES.index(name)]
 
 
 def _accelerations(M, C, K, case: ImpulseCase, t, z, v) -> np.ndarray:

@@ -7,7 +7,7 @@ length is the spring's elongation (a linear combination of joint coordinates, le
 arms included), with the spring's stiffness and damping; the ground springs are joint
 stiffness. Gravity is off because the coordinates are measured from static equilibrium.
 
-Cross-validating this model against `hislo_env.model.ninedof` checks the parameter
+Cross-validating this model against `hislo_env.reference.ninedof` checks the parameter
 mapping and the assembly of M, C, K against MuJoCo's own assembly and integrator.
 """
 
@@ -16,9 +16,9 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from hislo_env.model import ninedof as nd
 from hislo_env.model.spec_tools import integrator as integrator_enum
 from hislo_env.model.spec_tools import linear, set_inertial
+from hislo_env.reference import ninedof as nd
 
 # x positions along the truck (relative to the chassis centre of mass) used only for
 # drawing; the dynamics do not depend on them.

@@ -14,10 +14,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hislo_env.model import dissertation as diss
-from hislo_env.model import ninedof as nd
 from hislo_env.model.truck import TruckModel, TruckSetup
-from hislo_env.simulation.truck_sim import Recording, TruckSim
+from hislo_env.reference import dissertation as diss
+from hislo_env.reference import ninedof as nd
+from hislo_env.reference.truck_sim import Recording, TruckSim
 
 
 @dataclass(frozen=True)

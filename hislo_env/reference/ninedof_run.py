@@ -5,8 +5,8 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from hislo_env.model import ninedof as nd
-from hislo_env.model import ninedof_mjcf
+from hislo_env.reference import ninedof as nd
+from hislo_env.reference import ninedof_mjcf
 
 
 def mujoco_response(p: nd.NineDofParams, case: nd.ImpulseCase, timestep_s: float = 1e-3, integrator: str = "implicitfast") -> nd.Response:

@@ -1,0 +1,116 @@
+"""Evaluate a policy on GentleDump: episodes, their metrics, the summary over seeds and
+the dissertation's reference values beside them (what ``hislo-eval`` prints and writes,
+and what ``hislo-sweep``, ``hislo-report`` and the benches reuse)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from hislo_env.reference import dissertation as diss
+
+SITES = ("seat", "lumbar", "cervical")
+Z_SITES = ("cab_floor", "chassis", "body")
+SCHEMA_VERSION = 1
+
+
+def evaluate(actor, policy_label: str, params: dict, overrides: dict, episodes: int, seed: int, shift_hours: float, progress: bool = True) -> dict:
+    from tqdm import tqdm
+
+    from hislo_env.envs import make_gentle_dump
+    from hislo_env.evaluation.episode import run_episode
+    from hislo_env.evaluation.metrics import episode_metrics
+
+    env = make_gentle_dump(overrides, record=True)
+    fs = env.unwrapped.sample_rate_hz
+    pass_kg = env.unwrapped.pass_mass_kg
+    results, first_history = [], None
+    for k in tqdm(range(episodes), desc=f"{policy_label}", unit="episode", disable=not progress, file=sys.stderr):
+        ep = run_episode(env, actor, seed + k)
+        results.append(episode_metrics(ep, fs, pass_kg, shift_hours))
+        if first_history is None:
+            first_history = ep.history
+    env.close()
+    return {
+        "schema_version": SCHEMA_VERSION,
+        "policy": {"name": policy_label, "params": params},
+        "config": env.unwrapped.cfg.model_dump(),
+        "episodes": results,
+        "summary": summarise(results),
+        "reference": {
+            "adams_table_6_8_rms_mps2": {s: [list(v) for v in diss.ADAMS_RMS_MPS2[s]] for s in SITES},
+            "kumar_table_6_6_rms_mps2": {s: [list(v) for v in diss.KUMAR_RMS_MPS2[s]] for s in SITES},
+            "adams_first_pass_z_rms_mps2": dict(diss.ADAMS_FIRST_PASS_Z_RMS_MPS2),
+            "window_s": diss.KUMAR_FIRST_PASS_WINDOW_S,
+        },
+    }, first_history
+
+
+def _mean_std(values: list[float]) -> dict:
+    arr = np.asarray(values, dtype=float)
+    return {"mean": float(arr.mean()), "std": float(arr.std(ddof=1)) if arr.size > 1 else 0.0, "n": int(arr.size)}
+
+
+def summarise(results: list[dict]) -> dict:
+    out = {key: _mean_std([r[key] for r in results]) for key in
+           ("total_reward", "seat_vdv_total", "seat_aw_total_mps2", "spine_dose_mps2", "cycle_time_s", "over_truck_s", "spilled_kg", "bed_force_peak_n")}  # fmt: skip
+    out["a8_mps2"] = _mean_std([r["seat_exposure"]["a8"] for r in results])
+    out["vdv_daily"] = _mean_std([r["seat_exposure"]["vdv_daily"] for r in results])
+    n_pass = max(len(r["passes"]) for r in results)
+    passes = []
+    for k in range(n_pass):
+        got = [r["passes"][k] for r in results if k < len(r["passes"]) and r["passes"][k].get("window_s")]
+        if not got:
+            passes.append({"pass": k + 1, "episodes": 0})
+            continue
+        entry = {"pass": k + 1, "episodes": len(got), "rms_mps2": {}}
+        for site in (*SITES, *Z_SITES):
+            entry["rms_mps2"][site] = [_mean_std([g["rms_mps2"][site][ax] for g in got]) for ax in range(3)]
+        sw = {key: [_mean_std([g["seat_weighted"][key][ax] for g in got]) for ax in range(3)] for key in ("aw_mps2", "vdv", "mtvv_mps2", "crest_factor")}
+        sw["a_v_mps2"] = _mean_std([g["seat_weighted"]["a_v_mps2"] for g in got])
+        entry["seat_weighted"] = sw
+        entry["bed_force_peak_n"] = _mean_std([g["bed_force_peak_n"] for g in got])
+        passes.append(entry)
+    out["passes"] = passes
+    return out
+
+
+def plot(history: dict, res: dict, path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from hislo_env.iso2631 import running_rms
+    from hislo_env.iso2631.exposure import COMFORT_BANDS
+    from hislo_env.model.truck_mjcf import SENSOR_SITES
+
+    t = history["t_s"]
+    fs = 1.0 / float(t[1] - t[0])
+    seat_z = history["acc_mps2"][:, SENSOR_SITES.index("seat"), 2]
+    fig, axes = plt.subplots(3, 1, figsize=(12, 9), sharex=True)
+    axes[0].plot(t, seat_z, lw=0.4, color="tab:blue")
+    axes[0].set_ylabel("seat z, m/s$^2$")
+    axes[0].set_title(f"{res['policy']['name']}: seat vertical acceleration (unweighted, gravity removed), first episode")
+    rr = running_rms(seat_z, fs, 1.0, method="linear")
+    rw = running_rms(history["seat_weighted_mps2"][:, 2], fs, 1.0, method="linear")
+    bands = [(lo, hi, name if name in ("not uncomfortable", "uncomfortable") else name.removesuffix(" uncomfortable")) for name, lo, hi in COMFORT_BANDS]
+    colors = plt.cm.RdYlGn_r(np.linspace(0.05, 0.95, len(bands)))
+    top = max(3.0, float(np.nanmax(rr)) * 1.1)
+    for (lo, hi, name), col in zip(bands, colors, strict=True):
+        axes[1].axhspan(lo, min(hi, top), color=col, alpha=0.18, lw=0)
+        axes[1].text(t[-1], min((lo + min(hi, top)) / 2, top * 0.97), f" {name}", va="center", fontsize=7, color="0.3")
+    axes[1].plot(t, rr, lw=1.2, label="unweighted z, 1 s running r.m.s.")
+    axes[1].plot(t, rw, lw=1.2, label="Wk-weighted z, 1 s running r.m.s.")
+    axes[1].set_ylim(0, top)
+    axes[1].set_ylabel("running r.m.s., m/s$^2$")
+    axes[1].legend(loc="upper right", fontsize=8)
+    axes[1].set_title("against the ISO 2631-1 Annex C comfort bands (overlapping)")
+    axes[2].plot(t, history["bed_force_n"] / 1e6, lw=0.4, color="tab:brown")
+    axes[2].set_ylabel("impact force on body, MN")
+    axes[2].set_xlabel("time, s")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
