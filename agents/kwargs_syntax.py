@@ -22,20 +22,41 @@ from typing import Any
 
 # Names a zoo file may use for a class, resolved lazily (torch is imported on use).
 _CLASS_NAMES = {
-    "ReLU": "torch.nn.ReLU", "Tanh": "torch.nn.Tanh", "ELU": "torch.nn.ELU", "LeakyReLU": "torch.nn.LeakyReLU",
-    "GELU": "torch.nn.GELU", "SiLU": "torch.nn.SiLU", "Sigmoid": "torch.nn.Sigmoid", "Softplus": "torch.nn.Softplus",
-    "Adam": "torch.optim.Adam", "AdamW": "torch.optim.AdamW", "RMSprop": "torch.optim.RMSprop", "SGD": "torch.optim.SGD",
-}  # fmt: skip
+    "ReLU": "torch.nn.ReLU",
+    "Tanh": "torch.nn.Tanh",
+    "ELU": "torch.nn.ELU",
+    "LeakyReLU": "torch.nn.LeakyReLU",
+    "GELU": "torch.nn.GELU",
+    "SiLU": "torch.nn.SiLU",
+    "Sigmoid": "torch.nn.Sigmoid",
+    "Softplus": "torch.nn.Softplus",
+    "Adam": "torch.optim.Adam",
+    "AdamW": "torch.optim.AdamW",
+    "RMSprop": "torch.optim.RMSprop",
+    "SGD": "torch.optim.SGD",
+}
 _PREFIXES = {
-    "ReLU": ("nn", "th.nn", "torch.nn"), "Tanh": ("nn", "th.nn", "torch.nn"), "ELU": ("nn", "th.nn", "torch.nn"),
-    "LeakyReLU": ("nn", "th.nn", "torch.nn"), "GELU": ("nn", "th.nn", "torch.nn"), "SiLU": ("nn", "th.nn", "torch.nn"),
-    "Sigmoid": ("nn", "th.nn", "torch.nn"), "Softplus": ("nn", "th.nn", "torch.nn"),
-    "Adam": ("optim", "th.optim", "torch.optim"), "AdamW": ("optim", "th.optim", "torch.optim"),
-    "RMSprop": ("optim", "th.optim", "torch.optim"), "SGD": ("optim", "th.optim", "torch.optim"),
-}  # fmt: skip
+    "ReLU": ("nn", "th.nn", "torch.nn"),
+    "Tanh": ("nn", "th.nn", "torch.nn"),
+    "ELU": ("nn", "th.nn", "torch.nn"),
+    "LeakyReLU": ("nn", "th.nn", "torch.nn"),
+    "GELU": ("nn", "th.nn", "torch.nn"),
+    "SiLU": ("nn", "th.nn", "torch.nn"),
+    "Sigmoid": ("nn", "th.nn", "torch.nn"),
+    "Softplus": ("nn", "th.nn", "torch.nn"),
+    "Adam": ("optim", "th.optim", "torch.optim"),
+    "AdamW": ("optim", "th.optim", "torch.optim"),
+    "RMSprop": ("optim", "th.optim", "torch.optim"),
+    "SGD": ("optim", "th.optim", "torch.optim"),
+}
 CLASSES = sorted(f"{prefix}.{name}" for name, prefixes in _PREFIXES.items() for prefix in prefixes)
-_ALLOWED = ("nn.{" + ",".join(n for n, p in _PREFIXES.items() if p[0] == "nn") + "}, optim.{"
-            + ",".join(n for n, p in _PREFIXES.items() if p[0] == "optim") + "} (also as th.nn., torch.nn., ...)")  # fmt: skip
+_ALLOWED = (
+    "nn.{"
+    + ",".join(n for n, p in _PREFIXES.items() if p[0] == "nn")
+    + "}, optim.{"
+    + ",".join(n for n, p in _PREFIXES.items() if p[0] == "optim")
+    + "} (also as th.nn., torch.nn., ...)"
+)
 
 
 def resolve_class(name: str, key: str = "policy_kwargs") -> type:
@@ -79,7 +100,12 @@ def _value(node: ast.AST, key: str, text: str) -> Any:
                 raise ValueError(f"{key}: a dict key must be a string or a number, got {name!r} in {text!r}")
             out[name] = _value(v, key, text)
         return out
-    if isinstance(node, ast.Call) and isinstance(node.func, ast.Name) and node.func.id == "dict" and not node.args:
+    if (
+        isinstance(node, ast.Call)
+        and isinstance(node.func, ast.Name)
+        and node.func.id == "dict"
+        and not node.args
+    ):
         if any(kw.arg is None for kw in node.keywords):
             raise ValueError(f"{key}: '**' is not allowed in {text!r}")
         names = [kw.arg for kw in node.keywords]
@@ -92,8 +118,10 @@ def _value(node: ast.AST, key: str, text: str) -> Any:
     if dotted is not None and dotted in CLASSES:
         return resolve_class(dotted, key)
     snippet = ast.get_source_segment(text, node) or type(node).__name__
-    raise ValueError(f"{key}: {snippet!r} is not allowed in {text!r}: only literals, dict(...) and the class names "
-                     f"{_ALLOWED} are (the text is read as data, not run)")  # fmt: skip
+    raise ValueError(
+        f"{key}: {snippet!r} is not allowed in {text!r}: only literals, dict(...) and the class names "
+        f"{_ALLOWED} are (the text is read as data, not run)"
+    )
 
 
 def parse(text: str, key: str = "policy_kwargs") -> Any:
@@ -114,7 +142,9 @@ def from_yaml(value: Any, key: str = "policy_kwargs") -> dict[str, Any]:
     elif isinstance(value, dict):
         parsed = _resolve_names(value, key)
     else:
-        raise ValueError(f"{key}: expected a mapping or a zoo string like \"dict(net_arch=[64, 64])\", got {value!r}")
+        raise ValueError(
+            f'{key}: expected a mapping or a zoo string like "dict(net_arch=[64, 64])", got {value!r}'
+        )
     if not isinstance(parsed, dict):
         raise ValueError(f"{key}: must be a mapping, got {value!r}")
     return parsed

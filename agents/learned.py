@@ -56,7 +56,9 @@ def algorithm_of(path: str | Path) -> str:
         return "SAC"
     if "n_steps" in data:
         return "PPO"
-    raise ValueError(f"{path}: cannot tell which algorithm saved it (policy module {module!r}); write a {sidecar.name} with 'algo'")
+    raise ValueError(
+        f"{path}: cannot tell which algorithm saved it (policy module {module!r}); write a {sidecar.name} with 'algo'"
+    )
 
 
 def find_vecnormalize(path: str | Path) -> Path | None:
@@ -80,7 +82,9 @@ def find_vecnormalize(path: str | Path) -> Path | None:
 class LearnedPolicy:
     """Deterministic actions of a saved SB3 model, with its saved observation scaling."""
 
-    def __init__(self, model, obs_rms=None, clip_obs: float = 10.0, epsilon: float = 1e-8, name: str = "learned"):
+    def __init__(
+        self, model, obs_rms=None, clip_obs: float = 10.0, epsilon: float = 1e-8, name: str = "learned"
+    ):
         self.model = model
         self.obs_rms = obs_rms
         self.clip_obs = clip_obs
@@ -88,7 +92,9 @@ class LearnedPolicy:
         self.name = name
 
     @classmethod
-    def load(cls, path: str | Path, device: str = "cpu", trust_pickle: bool = False, normalize: bool | None = None) -> LearnedPolicy:
+    def load(
+        cls, path: str | Path, device: str = "cpu", trust_pickle: bool = False, normalize: bool | None = None
+    ) -> LearnedPolicy:
         """Load a model and its observation normalisation, without unpickling anything
         unless ``trust_pickle`` (see `hislo_env.agents.sb3_files`).
 
@@ -107,28 +113,42 @@ class LearnedPolicy:
             sidecar_path = path.with_name("checkpoints.json")  # hislo-train's checkpoints share one
         sidecar = json.loads(sidecar_path.read_text()) if sidecar_path.is_file() else None
         try:
-            model = sb3_files.load_model(path, algo, device=device, sidecar=sidecar, trust_pickle=trust_pickle)
+            model = sb3_files.load_model(
+                path, algo, device=device, sidecar=sidecar, trust_pickle=trust_pickle
+            )
         except sb3_files.UnsafeModelError as err:
-            raise sb3_files.UnsafeModelError(f"{err}; SB3 model files can run code when unpickled: pass --trust-pickle "
-                                             "(trust_pickle=True) only for a file from a trusted source") from None  # fmt: skip
+            raise sb3_files.UnsafeModelError(
+                f"{err}; SB3 model files can run code when unpickled: pass --trust-pickle "
+                "(trust_pickle=True) only for a file from a trusted source"
+            ) from None
         expects = bool(sidecar.get("normalize", False)) if sidecar is not None else None
         if normalize is False:
             return cls(model, name=str(path))
         norm_path = find_vecnormalize(path)
         if norm_path is None:
             if expects or normalize:
-                raise FileNotFoundError(f"{path} was trained with VecNormalize but its statistics "
-                                        f"(vecnormalize.json) are missing beside it: refusing to run it unnormalised")  # fmt: skip
+                raise FileNotFoundError(
+                    f"{path} was trained with VecNormalize but its statistics "
+                    f"(vecnormalize.json) are missing beside it: refusing to run it unnormalised"
+                )
             if expects is None:
-                raise ValueError(f"{path}: no {sidecar_path.name} and no vecnormalize.json beside it, so nothing says "
-                                 "whether it was trained on normalised observations; pass --no-normalize "
-                                 "(normalize=False) if it was not")  # fmt: skip
+                raise ValueError(
+                    f"{path}: no {sidecar_path.name} and no vecnormalize.json beside it, so nothing says "
+                    "whether it was trained on normalised observations; pass --no-normalize "
+                    "(normalize=False) if it was not"
+                )
             return cls(model, name=str(path))
         if norm_path.suffix == ".json":
             stats = sb3_files.load_normalization(norm_path)
             if not stats["norm_obs"]:
                 return cls(model, name=str(path))
-            return cls(model, SimpleNamespace(**stats["obs_rms"]), stats["clip_obs"], stats["epsilon"], name=str(path))
+            return cls(
+                model,
+                SimpleNamespace(**stats["obs_rms"]),
+                stats["clip_obs"],
+                stats["epsilon"],
+                name=str(path),
+            )
         if not trust_pickle:
             raise sb3_files.UnsafeModelError(
                 f"{norm_path}: the normalisation statistics are a pickle, which can run code when loaded; pass "

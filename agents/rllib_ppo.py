@@ -23,8 +23,16 @@ def env_creator(env_config: dict[str, Any] | None = None):
     return make_gentle_dump(dict(env_config or {}))
 
 
-def build_config(env_config: dict[str, Any] | None = None, env_runners: int = 2, train_batch: int = 2000,
-                 minibatch: int = 250, epochs: int = 10, lr: float = 3e-4, gamma: float = 0.99, seed: int = 0):  # fmt: skip
+def build_config(
+    env_config: dict[str, Any] | None = None,
+    env_runners: int = 2,
+    train_batch: int = 2000,
+    minibatch: int = 250,
+    epochs: int = 10,
+    lr: float = 3e-4,
+    gamma: float = 0.99,
+    seed: int = 0,
+):
     """The PPO configuration (RLlib's new API stack)."""
     from ray.rllib.algorithms.ppo import PPOConfig
     from ray.tune.registry import register_env
@@ -34,11 +42,24 @@ def build_config(env_config: dict[str, Any] | None = None, env_runners: int = 2,
         PPOConfig()
         .environment(ENV_NAME, env_config=dict(env_config or {}))
         .framework("torch")
-        .env_runners(num_env_runners=env_runners, num_envs_per_env_runner=1, num_cpus_per_env_runner=1,
-                     rollout_fragment_length="auto", sample_timeout_s=600.0)  # fmt: skip
+        .env_runners(
+            num_env_runners=env_runners,
+            num_envs_per_env_runner=1,
+            num_cpus_per_env_runner=1,
+            rollout_fragment_length="auto",
+            sample_timeout_s=600.0,
+        )
         .learners(num_learners=0)
-        .training(train_batch_size_per_learner=train_batch, minibatch_size=minibatch, num_epochs=epochs, lr=lr, gamma=gamma,
-                  lambda_=0.95, clip_param=0.2, vf_clip_param=100.0)  # fmt: skip
+        .training(
+            train_batch_size_per_learner=train_batch,
+            minibatch_size=minibatch,
+            num_epochs=epochs,
+            lr=lr,
+            gamma=gamma,
+            lambda_=0.95,
+            clip_param=0.2,
+            vf_clip_param=100.0,
+        )
         .rl_module(model_config={"fcnet_hiddens": [64, 64], "fcnet_activation": "tanh"})
         .debugging(seed=seed)
     )

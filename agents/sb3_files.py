@@ -34,12 +34,22 @@ NORMALIZATION_FORMAT = "hislo-vecnormalize/1"
 
 # Classes a model's data may name, by module: only these modules are imported and only
 # subclasses of the expected base are accepted.
-_POLICY_MODULES = ("stable_baselines3.common.policies", "stable_baselines3.sac.policies", "stable_baselines3.td3.policies",
-                   "stable_baselines3.ppo.policies")  # fmt: skip
+_POLICY_MODULES = (
+    "stable_baselines3.common.policies",
+    "stable_baselines3.sac.policies",
+    "stable_baselines3.td3.policies",
+    "stable_baselines3.ppo.policies",
+)
 _BUFFER_MODULES = ("stable_baselines3.common.buffers",)
 # Pickled entries a policy does not need to act (training state): replaced by None.
-_TRAINING_STATE = ("_last_obs", "_last_episode_starts", "_last_original_obs", "ep_info_buffer", "ep_success_buffer",
-                   "action_noise")  # fmt: skip
+_TRAINING_STATE = (
+    "_last_obs",
+    "_last_episode_starts",
+    "_last_original_obs",
+    "ep_info_buffer",
+    "ep_success_buffer",
+    "action_noise",
+)
 
 
 class UnsafeModelError(ValueError):
@@ -60,14 +70,18 @@ def _is_pickled(value: Any) -> bool:
     return isinstance(value, dict) and ":serialized:" in value
 
 
-def _class_from_readable(entry: dict[str, Any], modules: tuple[str, ...], base_name: str, key: str, path: Path) -> type:
+def _class_from_readable(
+    entry: dict[str, Any], modules: tuple[str, ...], base_name: str, key: str, path: Path
+) -> type:
     """The class a pickled class entry names: its module (``__module__``) and its name
     (from the readable ``<function Name.__init__ ...>``), both on the allow-list."""
     module = str(entry.get("__module__", ""))
     match = re.match(r"<function (\w+)\.__init__", str(entry.get("__init__", "")))
     if module not in modules or match is None:
-        raise UnsafeModelError(f"{path}: '{key}' is a pickled class from module {module!r}, not on the allow-list "
-                               f"{list(modules)}")  # fmt: skip
+        raise UnsafeModelError(
+            f"{path}: '{key}' is a pickled class from module {module!r}, not on the allow-list "
+            f"{list(modules)}"
+        )
     cls = getattr(importlib.import_module(module), match.group(1), None)
     base = getattr(importlib.import_module(modules[0]), base_name)
     if not (isinstance(cls, type) and issubclass(cls, base)):
@@ -82,7 +96,9 @@ def _box_from_readable(entry: dict[str, Any], key: str, path: Path, bounded: boo
     import gymnasium as gym
 
     if "Box" not in str(entry.get(":type:", "")):
-        raise UnsafeModelError(f"{path}: '{key}' is a pickled {entry.get(':type:')}, only Box spaces are read safely")
+        raise UnsafeModelError(
+            f"{path}: '{key}' is a pickled {entry.get(':type:')}, only Box spaces are read safely"
+        )
     raw_shape = entry.get("_shape")
     if not (isinstance(raw_shape, list) and all(isinstance(n, int) and n >= 0 for n in raw_shape)):
         raise UnsafeModelError(f"{path}: '{key}' has no readable shape ({raw_shape!r})")
@@ -100,7 +116,9 @@ def _box_from_readable(entry: dict[str, Any], key: str, path: Path, bounded: boo
         # process boundary (SubprocVecEnv); the bounds are also stored as numpy's text.
         low, high = _bounds_from_text(entry.get("low"), shape), _bounds_from_text(entry.get("high"), shape)
         if low is None or high is None:
-            raise UnsafeModelError(f"{path}: '{key}' has bounds that its readable part does not hold") from None
+            raise UnsafeModelError(
+                f"{path}: '{key}' has bounds that its readable part does not hold"
+            ) from None
         low, high = low.astype(dtype), high.astype(dtype)  # numpy printed them from this dtype: exact
     return gym.spaces.Box(low, high, shape=shape, dtype=dtype)
 
@@ -114,10 +132,14 @@ def _bounds_from_text(text: Any, shape: tuple[int, ...]) -> np.ndarray | None:
         values = np.array(text.replace("[", " ").replace("]", " ").split(), dtype=np.float64)
     except ValueError:
         return None
-    return values.reshape(shape) if values.size == int(np.prod(shape)) else None  # cast to the space's dtype by Box
+    return (
+        values.reshape(shape) if values.size == int(np.prod(shape)) else None
+    )  # cast to the space's dtype by Box
 
 
-def safe_custom_objects(path: str | Path, sidecar: dict[str, Any] | None = None, fresh=None) -> dict[str, Any]:
+def safe_custom_objects(
+    path: str | Path, sidecar: dict[str, Any] | None = None, fresh=None
+) -> dict[str, Any]:
     """A replacement for every pickled entry of ``path``'s data (see the module docstring).
 
     ``fresh``: a model built from the same hyperparameters (resuming a run): its own
@@ -149,10 +171,14 @@ def safe_custom_objects(path: str | Path, sidecar: dict[str, Any] | None = None,
         elif key == "train_freq":
             objects[key] = TrainFreq(1, TrainFrequencyUnit.STEP)
         elif key == "policy_kwargs" and sidecar and "policy_kwargs" in sidecar:
-            objects[key] = kwargs_syntax.from_yaml(sidecar["policy_kwargs"], f"{path.with_suffix('.json')}: policy_kwargs")
+            objects[key] = kwargs_syntax.from_yaml(
+                sidecar["policy_kwargs"], f"{path.with_suffix('.json')}: policy_kwargs"
+            )
         else:
-            raise UnsafeModelError(f"{path}: data entry '{key}' is a pickled {value.get(':type:', 'object')} that cannot be "
-                                   "replaced without running it")  # fmt: skip
+            raise UnsafeModelError(
+                f"{path}: data entry '{key}' is a pickled {value.get(':type:', 'object')} that cannot be "
+                "replaced without running it"
+            )
     if fresh is None and "buffer_size" in data:
         objects["buffer_size"] = 1  # acting needs no replay buffer: do not allocate one
     return objects
@@ -164,8 +190,15 @@ def _constant(value: float) -> Callable[[float], float]:
     return ConstantSchedule(value)
 
 
-def load_model(path: str | Path, algo: str, env=None, device: str = "cpu", sidecar: dict[str, Any] | None = None,
-               fresh=None, trust_pickle: bool = False):  # fmt: skip
+def load_model(
+    path: str | Path,
+    algo: str,
+    env=None,
+    device: str = "cpu",
+    sidecar: dict[str, Any] | None = None,
+    fresh=None,
+    trust_pickle: bool = False,
+):
     """An SB3 model from ``path``, without unpickling unless ``trust_pickle``."""
     import warnings
 
@@ -182,21 +215,30 @@ def load_model(path: str | Path, algo: str, env=None, device: str = "cpu", sidec
 
 # ---------------------------------------------------------------- normalisation
 def _rms(rms) -> dict[str, Any]:
-    return {"mean": np.asarray(rms.mean, dtype=float).tolist(), "var": np.asarray(rms.var, dtype=float).tolist(),
-            "count": float(rms.count)}  # fmt: skip
+    return {
+        "mean": np.asarray(rms.mean, dtype=float).tolist(),
+        "var": np.asarray(rms.var, dtype=float).tolist(),
+        "count": float(rms.count),
+    }
 
 
 def normalization_data(vec_norm) -> dict[str, Any]:
     """A VecNormalize's statistics and settings as JSON-safe data (exact: JSON floats
     round-trip)."""
     return {
-        "format": NORMALIZATION_FORMAT, "norm_obs": bool(vec_norm.norm_obs), "norm_reward": bool(vec_norm.norm_reward),
-        "clip_obs": float(vec_norm.clip_obs), "clip_reward": float(vec_norm.clip_reward), "gamma": float(vec_norm.gamma),
-        "epsilon": float(vec_norm.epsilon), "obs_rms": _rms(vec_norm.obs_rms), "ret_rms": _rms(vec_norm.ret_rms),
+        "format": NORMALIZATION_FORMAT,
+        "norm_obs": bool(vec_norm.norm_obs),
+        "norm_reward": bool(vec_norm.norm_reward),
+        "clip_obs": float(vec_norm.clip_obs),
+        "clip_reward": float(vec_norm.clip_reward),
+        "gamma": float(vec_norm.gamma),
+        "epsilon": float(vec_norm.epsilon),
+        "obs_rms": _rms(vec_norm.obs_rms),
+        "ret_rms": _rms(vec_norm.ret_rms),
         # An unpickled VecNormalize has no venv, and attribute lookups then recurse: read
         # its own __dict__ (returns is absent from older files).
         "returns": np.asarray(vars(vec_norm).get("returns", []), dtype=float).tolist(),
-    }  # fmt: skip
+    }
 
 
 def save_normalization(vec_norm, path: str | Path) -> Path:
@@ -225,7 +267,9 @@ def load_normalization(path: str | Path) -> dict[str, Any]:
         for key in ("norm_obs", "norm_reward"):
             data[key] = bool(data[key])
     except (KeyError, TypeError, ValueError) as err:
-        raise ValueError(f"{path}: malformed normalisation statistics ({type(err).__name__}: {err})") from None
+        raise ValueError(
+            f"{path}: malformed normalisation statistics ({type(err).__name__}: {err})"
+        ) from None
     return data
 
 
@@ -234,8 +278,14 @@ def apply_normalization(vec_norm, data: dict[str, Any]) -> None:
     for name in ("obs_rms", "ret_rms"):
         rms = getattr(vec_norm, name)
         if np.shape(rms.mean) != np.shape(data[name]["mean"]):
-            raise ValueError(f"{name}: shape {np.shape(data[name]['mean'])} does not match the env's {np.shape(rms.mean)}")
-        rms.mean, rms.var, rms.count = data[name]["mean"].copy(), data[name]["var"].copy(), float(data[name]["count"])
+            raise ValueError(
+                f"{name}: shape {np.shape(data[name]['mean'])} does not match the env's {np.shape(rms.mean)}"
+            )
+        rms.mean, rms.var, rms.count = (
+            data[name]["mean"].copy(),
+            data[name]["var"].copy(),
+            float(data[name]["count"]),
+        )
     for key in ("clip_obs", "clip_reward", "gamma", "epsilon", "norm_obs", "norm_reward"):
         setattr(vec_norm, key, data[key])
     if data["returns"].shape == np.shape(vars(vec_norm).get("returns")):
@@ -247,9 +297,15 @@ def save_replay_buffer(buffer, path: str | Path) -> Path:
     """The filled part of a replay buffer's arrays, its position and ``full`` flag."""
     arrays = {k: v for k, v in vars(buffer).items() if isinstance(v, np.ndarray)}
     rows = buffer.buffer_size if buffer.full else buffer.pos
-    out = {f"array_{k}": v[:rows] for k, v in arrays.items() if v.ndim >= 1 and v.shape[0] == buffer.buffer_size}
-    out.update(pos=np.int64(buffer.pos), full=np.bool_(buffer.full), buffer_size=np.int64(buffer.buffer_size),
-               n_envs=np.int64(buffer.n_envs))  # fmt: skip
+    out = {
+        f"array_{k}": v[:rows] for k, v in arrays.items() if v.ndim >= 1 and v.shape[0] == buffer.buffer_size
+    }
+    out.update(
+        pos=np.int64(buffer.pos),
+        full=np.bool_(buffer.full),
+        buffer_size=np.int64(buffer.buffer_size),
+        n_envs=np.int64(buffer.n_envs),
+    )
     path = Path(path)
     with open(path, "wb") as fh:
         np.savez(fh, **out)
@@ -260,8 +316,10 @@ def load_replay_buffer(buffer, path: str | Path) -> None:
     """Fill a freshly built replay buffer of the same size from `save_replay_buffer`."""
     with np.load(path, allow_pickle=False) as data:
         if int(data["buffer_size"]) != buffer.buffer_size or int(data["n_envs"]) != buffer.n_envs:
-            raise ValueError(f"{path}: a buffer of {int(data['buffer_size'])} x {int(data['n_envs'])} envs, "
-                             f"not {buffer.buffer_size} x {buffer.n_envs}")  # fmt: skip
+            raise ValueError(
+                f"{path}: a buffer of {int(data['buffer_size'])} x {int(data['n_envs'])} envs, "
+                f"not {buffer.buffer_size} x {buffer.n_envs}"
+            )
         for key in data.files:
             if key.startswith("array_"):
                 name = key.removeprefix("array_")
@@ -276,7 +334,9 @@ def cut_episodes_at_end(buffer) -> None:
     if buffer.pos == 0 and not buffer.full:
         return
     last = (buffer.pos - 1) % buffer.buffer_size
-    buffer.timeouts[last] = np.logical_or(buffer.timeouts[last], np.logical_not(buffer.dones[last].astype(bool)))
+    buffer.timeouts[last] = np.logical_or(
+        buffer.timeouts[last], np.logical_not(buffer.dones[last].astype(bool))
+    )
 
 
 def convert_pickle(pkl: str | Path, out: str | Path | None = None) -> Path:
@@ -293,5 +353,7 @@ if __name__ == "__main__":
     import sys
 
     if len(sys.argv) != 2 or not sys.argv[1].endswith(".pkl"):
-        sys.exit("usage: python -m hislo_env.agents.sb3_files TRUSTED_VECNORMALIZE.pkl  (writes the .json beside it)")
+        sys.exit(
+            "usage: python -m hislo_env.agents.sb3_files TRUSTED_VECNORMALIZE.pkl  (writes the .json beside it)"
+        )
     print(f"wrote {convert_pickle(sys.argv[1])}")

@@ -58,15 +58,21 @@ class Policy:
                 setattr(self, f.name, _check_tolerance(value))
 
     def params(self) -> dict[str, float]:
-        return {f.name: getattr(self, f.name) for f in fields(self)} if hasattr(self, "__dataclass_fields__") else {}
+        return (
+            {f.name: getattr(self, f.name) for f in fields(self)}
+            if hasattr(self, "__dataclass_fields__")
+            else {}
+        )
 
     def check_limits(self, limits: ActionLimits) -> None:
         """Refuse a door height the env would clip (the policy would not do what its
         parameters, as recorded in the results, say)."""
         height = getattr(self, "height_m", None)
         if height is not None and not limits.min_height_m <= height <= limits.max_height_m:
-            raise ValueError(f"{self.name}: height_m = {height!r} m is outside this shovel's door-height range "
-                             f"[{limits.min_height_m:g}, {limits.max_height_m:g}] m above the body floor")  # fmt: skip
+            raise ValueError(
+                f"{self.name}: height_m = {height!r} m is outside this shovel's door-height range "
+                f"[{limits.min_height_m:g}, {limits.max_height_m:g}] m above the body floor"
+            )
 
 
 def _check_fraction(name: str, value: float) -> float:
@@ -101,7 +107,6 @@ class Constant(Policy):
     height_m: float = 3.0
     name = "constant"
 
-
     def command(self, obs, limits):
         return self.rate_fraction * limits.max_rate_kg_per_s, self.height_m
 
@@ -112,7 +117,6 @@ class LowerThenRelease(Policy):
     rate_fraction: float = 1.0
     tolerance_m: float = 0.1
     name = "lower-then-release"
-
 
     def command(self, obs, limits):
         target = float(np.clip(self.height_m, limits.min_height_m, limits.max_height_m))
@@ -130,7 +134,6 @@ class Feathered(Policy):
     end_fraction: float = 1.0
     name = "feathered"
 
-
     def command(self, obs, limits):
         emptied = 1.0 - float(np.clip(obs[_FILL], 0.0, 1.0))
         fraction = self.start_fraction + (self.end_fraction - self.start_fraction) * emptied
@@ -143,10 +146,14 @@ POLICIES: dict[str, type[Policy]] = {p.name: p for p in (Impulse, Constant, Lowe
 def make_policy(name: str, **params: Any) -> Policy:
     """A scripted policy by name with its parameters (``make_policy("constant", rate_fraction=0.3)``)."""
     if name not in POLICIES:
-        raise ValueError(f"unknown policy {name!r}; choose from {sorted(POLICIES)} or a path to a trained model (.zip)")
+        raise ValueError(
+            f"unknown policy {name!r}; choose from {sorted(POLICIES)} or a path to a trained model (.zip)"
+        )
     cls = POLICIES[name]
     known = {f.name for f in fields(cls)}
     unknown = set(params) - known
     if unknown:
-        raise ValueError(f"policy {name!r} has no parameter(s) {sorted(unknown)}; its parameters: {sorted(known)}")
+        raise ValueError(
+            f"policy {name!r} has no parameter(s) {sorted(unknown)}; its parameters: {sorted(known)}"
+        )
     return cls(**{k: float(v) for k, v in params.items()})

@@ -26,7 +26,9 @@ def make_actor(policy: str, params: dict[str, float], trust_pickle: bool = False
 
         if params:
             raise ValueError("--param does not apply to a trained model")
-        return LearnedPolicy.load(policy, trust_pickle=trust_pickle, normalize=False if no_normalize else None)
+        return LearnedPolicy.load(
+            policy, trust_pickle=trust_pickle, normalize=False if no_normalize else None
+        )
     return make_policy(policy, **params)
 
 

@@ -53,12 +53,24 @@ from hislo_env import ENV_ID
 from hislo_env.config import yaml_io
 from hislo_env.envs.contract import SEAT_TOTAL
 
-EVAL_SEED_OFFSET = 1_000_000  # model-selection seeds start here (training uses seed + i; final tests use 1000-1019)
+EVAL_SEED_OFFSET = (
+    1_000_000  # model-selection seeds start here (training uses seed + i; final tests use 1000-1019)
+)
 ALGORITHMS = ("ppo", "sac")
 # Zoo keys that hislo-train understands; everything else goes to the algorithm itself.
 _ZOO_KEYS = {"n_envs", "n_timesteps", "policy", "normalize", "env_kwargs", "policy_kwargs"}
-_UNSUPPORTED_ZOO_KEYS = {"frame_stack", "env_wrapper", "callback", "vec_env_wrapper", "normalize_kwargs", "monitor_kwargs",
-                         "noise_type", "noise_std", "replay_buffer_class", "replay_buffer_kwargs"}
+_UNSUPPORTED_ZOO_KEYS = {
+    "frame_stack",
+    "env_wrapper",
+    "callback",
+    "vec_env_wrapper",
+    "normalize_kwargs",
+    "monitor_kwargs",
+    "noise_type",
+    "noise_std",
+    "replay_buffer_class",
+    "replay_buffer_kwargs",
+}
 
 
 @dataclass
@@ -86,7 +98,11 @@ def linear_schedule(initial: float) -> Callable[[float], float]:
 
 def _number(raw: dict[str, Any], key: str, where: Path, integer: bool = False) -> Any:
     value = raw[key]
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or (integer and isinstance(value, float) and not value.is_integer()):
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, (int, float))
+        or (integer and isinstance(value, float) and not value.is_integer())
+    ):
         kind = "a whole number" if integer else "a number"
         raise ValueError(f"{where}: {key} = {value!r}: must be {kind}")
     return int(value) if integer else float(value)
@@ -117,7 +133,9 @@ def load_hyperparameters(path: str | Path, algo: str, env_id: str = ENV_ID) -> H
         raise FileNotFoundError(f"--config {path}: no such file")
     data = yaml_io.load(path) or {}
     if not isinstance(data, dict):
-        raise ValueError(f"{path}: expected a mapping of env ids to hyperparameters, got {type(data).__name__}")
+        raise ValueError(
+            f"{path}: expected a mapping of env ids to hyperparameters, got {type(data).__name__}"
+        )
     if env_id not in data:
         raise ValueError(f"{path}: no entry for {env_id!r}; entries: {sorted(data)}")
     if not isinstance(data[env_id], dict):
@@ -125,7 +143,9 @@ def load_hyperparameters(path: str | Path, algo: str, env_id: str = ENV_ID) -> H
     return parse_hyperparameters(dict(data[env_id]), algo, path)
 
 
-def parse_hyperparameters(raw: dict[str, Any], algo: str, path: str | Path = "<hyperparameters>") -> Hyperparameters:
+def parse_hyperparameters(
+    raw: dict[str, Any], algo: str, path: str | Path = "<hyperparameters>"
+) -> Hyperparameters:
     """Check and split one env's zoo entry (see `load_hyperparameters`)."""
     from hislo_env.agents import kwargs_syntax
     from hislo_env.config import loader
@@ -139,8 +159,10 @@ def parse_hyperparameters(raw: dict[str, Any], algo: str, path: str | Path = "<h
         raise ValueError(f"{path}: zoo key(s) {bad} are not supported by hislo-train")
     unknown = sorted(set(raw) - _ZOO_KEYS - _algo_parameters(algo))
     if unknown:
-        raise ValueError(f"{path}: unknown key(s) {unknown} for {algo.upper()} (neither zoo keys {sorted(_ZOO_KEYS)} "
-                         f"nor parameters of stable_baselines3.{algo.upper()})")  # fmt: skip
+        raise ValueError(
+            f"{path}: unknown key(s) {unknown} for {algo.upper()} (neither zoo keys {sorted(_ZOO_KEYS)} "
+            f"nor parameters of stable_baselines3.{algo.upper()})"
+        )
     raw.setdefault("n_envs", 1)
     n_envs = _number(raw, "n_envs", path, integer=True)
     if "n_timesteps" not in raw:
@@ -158,7 +180,9 @@ def parse_hyperparameters(raw: dict[str, Any], algo: str, path: str | Path = "<h
     if normalize is False:
         normalize = None
     if normalize is not None and not isinstance(normalize, dict):
-        raise ValueError(f"{path}: normalize = {raw['normalize']!r}: must be true, false or a mapping of VecNormalize arguments")
+        raise ValueError(
+            f"{path}: normalize = {raw['normalize']!r}: must be true, false or a mapping of VecNormalize arguments"
+        )
     if normalize:
         import inspect
 
@@ -167,9 +191,14 @@ def parse_hyperparameters(raw: dict[str, Any], algo: str, path: str | Path = "<h
         allowed = set(inspect.signature(VecNormalize.__init__).parameters) - {"self", "venv", "training"}
         wrong = sorted(set(normalize) - allowed)
         if wrong:
-            raise ValueError(f"{path}: normalize: unknown VecNormalize argument(s) {wrong}; allowed: {sorted(allowed)}")
+            raise ValueError(
+                f"{path}: normalize: unknown VecNormalize argument(s) {wrong}; allowed: {sorted(allowed)}"
+            )
     if normalize is not None and "gamma" in raw:
-        normalize = {**normalize, "gamma": raw["gamma"]}  # as the zoo does: returns discounted like the algorithm
+        normalize = {
+            **normalize,
+            "gamma": raw["gamma"],
+        }  # as the zoo does: returns discounted like the algorithm
     algo_kwargs = {k: v for k, v in raw.items() if k not in _ZOO_KEYS}
     if "policy_kwargs" in raw:
         algo_kwargs["policy_kwargs"] = kwargs_syntax.from_yaml(raw["policy_kwargs"], f"{path}: policy_kwargs")
@@ -177,15 +206,25 @@ def parse_hyperparameters(raw: dict[str, Any], algo: str, path: str | Path = "<h
         value = algo_kwargs.get(key)
         if isinstance(value, str):
             try:
-                algo_kwargs[key] = linear_schedule(float(value[4:])) if value.startswith("lin_") else float(value)
+                algo_kwargs[key] = (
+                    linear_schedule(float(value[4:])) if value.startswith("lin_") else float(value)
+                )
             except ValueError:
                 raise ValueError(f"{path}: {key} = {value!r}: must be a number or lin_<number>") from None
     env_kwargs = raw.get("env_kwargs") or {}
     if not isinstance(env_kwargs, dict):
         raise ValueError(f"{path}: env_kwargs = {env_kwargs!r:.80}: must be a mapping of GentleDump settings")
     loader.env_config(env_kwargs, where=f"{path}: env_kwargs")
-    return Hyperparameters(algo, n_envs, n_timesteps, str(raw.get("policy", "MlpPolicy")), normalize,
-                           dict(env_kwargs), algo_kwargs, raw)  # fmt: skip
+    return Hyperparameters(
+        algo,
+        n_envs,
+        n_timesteps,
+        str(raw.get("policy", "MlpPolicy")),
+        normalize,
+        dict(env_kwargs),
+        algo_kwargs,
+        raw,
+    )
 
 
 def make_env(env_kwargs: dict[str, Any], seed: int) -> Callable[[], gym.Env]:
@@ -220,12 +259,22 @@ def _vec_env(env_kwargs: dict[str, Any], n_envs: int, seed: int, subproc: bool):
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     if subproc and n_envs > 1:
-        return SubprocVecEnv([_EnvFactory(dict(env_kwargs), seed + i, worker=True) for i in range(n_envs)],
-                             start_method="forkserver")  # fmt: skip
+        return SubprocVecEnv(
+            [_EnvFactory(dict(env_kwargs), seed + i, worker=True) for i in range(n_envs)],
+            start_method="forkserver",
+        )
     return DummyVecEnv([make_env(env_kwargs, seed + i) for i in range(n_envs)])
 
 
-_EPISODE_COLUMNS = ["timestep", "episode_return", "episode_steps", "seat_vdv_total", "cycle_time_s", "spilled_kg", "over_truck_s"]
+_EPISODE_COLUMNS = [
+    "timestep",
+    "episode_return",
+    "episode_steps",
+    "seat_vdv_total",
+    "cycle_time_s",
+    "spilled_kg",
+    "over_truck_s",
+]
 
 
 def _truncate_episodes(path: Path, up_to_step: int) -> None:
@@ -235,7 +284,11 @@ def _truncate_episodes(path: Path, up_to_step: int) -> None:
         return
     with open(path, newline="") as fh:
         rows = list(csv.reader(fh))
-    kept = [rows[0]] + [r for r in rows[1:] if r and int(float(r[0])) <= up_to_step] if rows else [_EPISODE_COLUMNS]
+    kept = (
+        [rows[0]] + [r for r in rows[1:] if r and int(float(r[0])) <= up_to_step]
+        if rows
+        else [_EPISODE_COLUMNS]
+    )
     with open(path, "w", newline="") as fh:
         csv.writer(fh).writerows(kept)
 
@@ -261,8 +314,17 @@ def _episode_logger(path: Path, append: bool = False):
                     continue
                 wrote = True
                 vdv = float(info["seat_vdv"][SEAT_TOTAL])
-                self._csv.writerow([self.num_timesteps, float(ep["r"]), int(ep["l"]), vdv, float(info["cycle_time_s"]),
-                                    float(info["mass_spilled_kg"]), float(info["over_truck_s"])])  # fmt: skip
+                self._csv.writerow(
+                    [
+                        self.num_timesteps,
+                        float(ep["r"]),
+                        int(ep["l"]),
+                        vdv,
+                        float(info["cycle_time_s"]),
+                        float(info["mass_spilled_kg"]),
+                        float(info["over_truck_s"]),
+                    ]
+                )
                 self.logger.record_mean("hislo/seat_vdv_total", vdv)
                 self.logger.record_mean("hislo/cycle_time_s", float(info["cycle_time_s"]))
                 self.logger.record_mean("hislo/spilled_t", float(info["mass_spilled_kg"]) / 1000.0)
@@ -359,12 +421,21 @@ def _write_state(run: Path, model, env, algo: str, num_timesteps: int, extra: di
     if getattr(model, "replay_buffer", None) is not None:
         sb3_files.save_replay_buffer(model.replay_buffer, new / "replay_buffer.npz")
     np_state = np.random.get_state()  # noqa: NPY002 - SB3 seeds and draws from the legacy global RNG
-    np.savez(new / "rng.npz", torch=torch.get_rng_state().numpy(), np_keys=np_state[1],
-             np_meta=np.array([np_state[2], np_state[3], np_state[4]], dtype=np.float64))  # fmt: skip
-    state = {"algo": algo, "num_timesteps": int(num_timesteps), "n_updates": int(getattr(model, "_n_updates", 0)),
-             "episode_num": int(getattr(model, "_episode_num", 0)),
-             "action_space_rng": model.action_space.np_random.bit_generator.state,
-             "saved": datetime.datetime.now().isoformat(timespec="seconds"), **extra}  # fmt: skip
+    np.savez(
+        new / "rng.npz",
+        torch=torch.get_rng_state().numpy(),
+        np_keys=np_state[1],
+        np_meta=np.array([np_state[2], np_state[3], np_state[4]], dtype=np.float64),
+    )
+    state = {
+        "algo": algo,
+        "num_timesteps": int(num_timesteps),
+        "n_updates": int(getattr(model, "_n_updates", 0)),
+        "episode_num": int(getattr(model, "_episode_num", 0)),
+        "action_space_rng": model.action_space.np_random.bit_generator.state,
+        "saved": datetime.datetime.now().isoformat(timespec="seconds"),
+        **extra,
+    }
     (new / "state.json").write_text(json.dumps(state, indent=1))
     shutil.rmtree(old, ignore_errors=True)
     if cur.exists():
@@ -409,10 +480,22 @@ def _restore_evaluations(callback, run: Path, up_to_step: int) -> None:
         callback.best_mean_reward = float(max(np.mean(r) for r in callback.evaluations_results))
 
 
-def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: int | None = None, n_envs: int | None = None,
-          eval_freq: int = 10_000, eval_episodes: int = 3, checkpoint_freq: int = 20_000, subproc: bool = True,
-          progress_bar: bool = True, device: str = "cpu", verbose: int = 0, state_every_s: float = 300.0,
-          resume: bool = False) -> TrainResult:  # fmt: skip
+def train(
+    hp: Hyperparameters,
+    run_dir: str | Path,
+    seed: int = 0,
+    timesteps: int | None = None,
+    n_envs: int | None = None,
+    eval_freq: int = 10_000,
+    eval_episodes: int = 3,
+    checkpoint_freq: int = 20_000,
+    subproc: bool = True,
+    progress_bar: bool = True,
+    device: str = "cpu",
+    verbose: int = 0,
+    state_every_s: float = 300.0,
+    resume: bool = False,
+) -> TrainResult:
     """Train and save everything in ``run_dir``; returns what was saved last.
 
     The run's state (model, VecNormalize statistics, replay buffer, RNG, counters) is
@@ -452,8 +535,12 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
     eval_env = _vec_env(hp.env_kwargs, eval_episodes, EVAL_SEED_OFFSET + seed, subproc=False)
     if hp.normalize is not None:
         env = VecNormalize(env, **hp.normalize)
-        eval_env = VecNormalize(eval_env, training=False, norm_reward=False,
-                                **{k: v for k, v in hp.normalize.items() if k not in ("norm_reward", "training")})  # fmt: skip
+        eval_env = VecNormalize(
+            eval_env,
+            training=False,
+            norm_reward=False,
+            **{k: v for k, v in hp.normalize.items() if k not in ("norm_reward", "training")},
+        )
         if state_dir is not None:
             sb3_files.apply_normalization(env, sb3_files.load_normalization(state_dir / "vecnormalize.json"))
 
@@ -463,28 +550,45 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
         tb_dir: str | None = str(run / "tb")
     except ImportError:
         tb_dir = None
-        print("tensorboard is not installed (pip install -e '.[train]'): no TensorBoard logs", file=sys.stderr)
+        print(
+            "tensorboard is not installed (pip install -e '.[train]'): no TensorBoard logs", file=sys.stderr
+        )
 
     resolved = {
-        "algo": hp.algo, "env_id": ENV_ID, "seed": seed, "n_envs": n_envs, "n_timesteps": total,
+        "algo": hp.algo,
+        "env_id": ENV_ID,
+        "seed": seed,
+        "n_envs": n_envs,
+        "n_timesteps": total,
         "eval": {"freq_steps": eval_freq, "episodes": eval_episodes, "seed_offset": EVAL_SEED_OFFSET + seed},
-        "checkpoint_freq_steps": checkpoint_freq, "state_every_s": state_every_s,
+        "checkpoint_freq_steps": checkpoint_freq,
+        "state_every_s": state_every_s,
         "hyperparameters": hp.raw,
         "env_config": env.get_attr("cfg")[0].model_dump(),
         "versions": _versions(),
         "command": " ".join(sys.argv),
         "started": datetime.datetime.now().isoformat(timespec="seconds"),
-    }  # fmt: skip
+    }
     if state is None:
         (run / "config.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False))
     else:
         with open(run / "resumes.log", "a") as fh:  # config.yaml stays the run's first record
-            fh.write(f"{resolved['started']} resumed at step {start_steps} of {total}: {resolved['command']}\n")
+            fh.write(
+                f"{resolved['started']} resumed at step {start_steps} of {total}: {resolved['command']}\n"
+            )
         _truncate_episodes(run / "episodes.csv", start_steps)
 
     algo_cls = getattr(sb3, hp.algo.upper())
     # A copy: SB3 adds its own keys to the policy_kwargs it is given.
-    model = algo_cls(hp.policy, env, seed=seed, device=device, tensorboard_log=tb_dir, verbose=verbose, **copy.deepcopy(hp.algo_kwargs))
+    model = algo_cls(
+        hp.policy,
+        env,
+        seed=seed,
+        device=device,
+        tensorboard_log=tb_dir,
+        verbose=verbose,
+        **copy.deepcopy(hp.algo_kwargs),
+    )
     if state_dir is not None:
         fresh = model
         model = sb3_files.load_model(state_dir / "model.zip", hp.algo, env=env, device=device, fresh=fresh)
@@ -508,8 +612,12 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
 
     class SaveNormalizationWithBest(BaseCallback):
         def _on_step(self) -> bool:
-            _save_companions(best_dir / "best_model.zip", env, hp.algo,
-                             {"timestep": self.num_timesteps, "seed": seed, "policy_kwargs": _kwargs_data(hp)})  # fmt: skip
+            _save_companions(
+                best_dir / "best_model.zip",
+                env,
+                hp.algo,
+                {"timestep": self.num_timesteps, "seed": seed, "policy_kwargs": _kwargs_data(hp)},
+            )
             return True
 
     class HeldOutEval(EvalCallback):
@@ -539,7 +647,11 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
         def save_state(self) -> None:
             # SAC: the transition of the current step is not in the buffer yet (SB3
             # stores it after the callback): the state is that of the step before.
-            steps = self.rollout_start if on_policy else self.num_timesteps - (n_envs if self.num_timesteps > start_steps else 0)
+            steps = (
+                self.rollout_start
+                if on_policy
+                else self.num_timesteps - (n_envs if self.num_timesteps > start_steps else 0)
+            )
             _write_state(run, self.model, env, hp.algo, steps, {"total_timesteps": total, "seed": seed})
             self.saved_steps = steps
             self.last_state = time.monotonic()
@@ -560,19 +672,36 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
                 ckpt.parent.mkdir(exist_ok=True)
                 self.model.save(str(ckpt))
                 if isinstance(env, VecNormalize):
-                    sb3_files.save_normalization(env, ckpt.parent / f"{hp.algo}_vecnormalize_{k * checkpoint_freq}_steps.json")
-                ckpt.with_name("checkpoints.json").write_text(json.dumps(
-                    {"algo": hp.algo, "env_id": ENV_ID, "normalize": isinstance(env, VecNormalize),
-                     "policy_kwargs": _kwargs_data(hp)}, indent=1))  # fmt: skip
+                    sb3_files.save_normalization(
+                        env, ckpt.parent / f"{hp.algo}_vecnormalize_{k * checkpoint_freq}_steps.json"
+                    )
+                ckpt.with_name("checkpoints.json").write_text(
+                    json.dumps(
+                        {
+                            "algo": hp.algo,
+                            "env_id": ENV_ID,
+                            "normalize": isinstance(env, VecNormalize),
+                            "policy_kwargs": _kwargs_data(hp),
+                        },
+                        indent=1,
+                    )
+                )
                 if not on_policy:
                     self.save_state()
             if not on_policy and time.monotonic() - self.last_state >= state_every_s:
                 self.save_state()
             return True
 
-    evaluator = HeldOutEval(eval_env, n_eval_episodes=eval_episodes, eval_freq=1, best_model_save_path=str(best_dir),
-                            log_path=str(run / "eval"), deterministic=True, callback_on_new_best=SaveNormalizationWithBest(),
-                            verbose=0)  # fmt: skip
+    evaluator = HeldOutEval(
+        eval_env,
+        n_eval_episodes=eval_episodes,
+        eval_freq=1,
+        best_model_save_path=str(best_dir),
+        log_path=str(run / "eval"),
+        deterministic=True,
+        callback_on_new_best=SaveNormalizationWithBest(),
+        verbose=0,
+    )
     evaluator._last_k = start_steps // eval_freq
     if state is not None:
         _restore_evaluations(evaluator, run, start_steps)
@@ -580,8 +709,13 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
         saver = Saver(stop)
         callbacks = [_episode_logger(run / "episodes.csv", append=state is not None), evaluator, saver]
         if total > start_steps:
-            model.learn(total_timesteps=total - start_steps, callback=CallbackList(callbacks), progress_bar=progress_bar,
-                        tb_log_name=hp.algo, reset_num_timesteps=state is None)  # fmt: skip
+            model.learn(
+                total_timesteps=total - start_steps,
+                callback=CallbackList(callbacks),
+                progress_bar=progress_bar,
+                tb_log_name=hp.algo,
+                reset_num_timesteps=state is None,
+            )
         # A signal during the last update ends learning without another step: the run
         # is then complete and is saved as such below.
         if stop.signal is not None and model.num_timesteps < total:
@@ -591,8 +725,20 @@ def train(hp: Hyperparameters, run_dir: str | Path, seed: int = 0, timesteps: in
     final = run / "final" / "model.zip"
     final.parent.mkdir(exist_ok=True)
     model.save(str(final))
-    _save_companions(final, env, hp.algo, {"timestep": model.num_timesteps, "seed": seed, "policy_kwargs": _kwargs_data(hp)})
-    _write_state(run, model, env, hp.algo, model.num_timesteps, {"total_timesteps": total, "seed": seed, "finished": True})
+    _save_companions(
+        final,
+        env,
+        hp.algo,
+        {"timestep": model.num_timesteps, "seed": seed, "policy_kwargs": _kwargs_data(hp)},
+    )
+    _write_state(
+        run,
+        model,
+        env,
+        hp.algo,
+        model.num_timesteps,
+        {"total_timesteps": total, "seed": seed, "finished": True},
+    )
     env.close()
     eval_env.close()
     try:
@@ -617,16 +763,24 @@ def resume_settings(run: str | Path) -> dict[str, Any]:
         raise FileNotFoundError(f"--resume {run}: not a hislo-train run folder (no config.yaml)")
     cfg = yaml_io.load(cfg_path)
     if find_state(run) is None:
-        raise FileNotFoundError(f"--resume {run}: no saved state ({run / STATE_DIR}/state.json); the run stopped before "
-                                "its first save")  # fmt: skip
+        raise FileNotFoundError(
+            f"--resume {run}: no saved state ({run / STATE_DIR}/state.json); the run stopped before "
+            "its first save"
+        )
     hp = parse_hyperparameters(cfg["hyperparameters"], cfg["algo"], cfg_path)
     state = json.loads((find_state(run) / "state.json").read_text())
     # The total of the latest (re)start: a resume with --timesteps may have raised it.
     total = int(state.get("total_timesteps", cfg["n_timesteps"]))
-    return {"hp": hp, "seed": int(cfg["seed"]), "n_envs": int(cfg["n_envs"]), "timesteps": total,
-            "eval_freq": int(cfg["eval"]["freq_steps"]), "eval_episodes": int(cfg["eval"]["episodes"]),
-            "checkpoint_freq": int(cfg.get("checkpoint_freq_steps", 20_000)),
-            "state_every_s": float(cfg.get("state_every_s", 300.0))}  # fmt: skip
+    return {
+        "hp": hp,
+        "seed": int(cfg["seed"]),
+        "n_envs": int(cfg["n_envs"]),
+        "timesteps": total,
+        "eval_freq": int(cfg["eval"]["freq_steps"]),
+        "eval_episodes": int(cfg["eval"]["episodes"]),
+        "checkpoint_freq": int(cfg.get("checkpoint_freq_steps", 20_000)),
+        "state_every_s": float(cfg.get("state_every_s", 300.0)),
+    }
 
 
 def read_episodes(run: Path) -> dict[str, np.ndarray]:
@@ -645,7 +799,9 @@ def _smooth(y: np.ndarray, n: int) -> np.ndarray:
     return np.convolve(y, kernel, mode="valid")
 
 
-def plot_learning_curves(run: str | Path, out: str | Path, baselines: dict[str, dict[str, float]] | None = None) -> Path:
+def plot_learning_curves(
+    run: str | Path, out: str | Path, baselines: dict[str, dict[str, float]] | None = None
+) -> Path:
     """Reward, seat VDV and cycle time over training (episodes and held-out evaluation),
     with optional horizontal lines for baselines ``{"impulse": {"seat_vdv_total": ...}}``."""
     import matplotlib
@@ -657,8 +813,11 @@ def plot_learning_curves(run: str | Path, out: str | Path, baselines: dict[str, 
     ep = read_episodes(run)
     n = max(1, min(25, ep["timestep"].size // 10))
     fig, axes = plt.subplots(3, 1, figsize=(8, 9), sharex=True)
-    series = (("episode_return", "episode return"), ("seat_vdv_total", "seat VDV (health k), m/s$^{1.75}$"),
-              ("cycle_time_s", "loading time, s"))  # fmt: skip
+    series = (
+        ("episode_return", "episode return"),
+        ("seat_vdv_total", "seat VDV (health k), m/s$^{1.75}$"),
+        ("cycle_time_s", "loading time, s"),
+    )
     for ax, (key, label) in zip(axes, series, strict=True):
         ax.plot(ep["timestep"], ep[key], ".", color="0.75", ms=3, label="training episodes")
         if ep[key].size >= n:
@@ -671,8 +830,15 @@ def plot_learning_curves(run: str | Path, out: str | Path, baselines: dict[str, 
     evals = run / "eval" / "evaluations.npz"
     if evals.is_file():
         data = np.load(evals)
-        axes[0].errorbar(data["timesteps"], data["results"].mean(axis=1), yerr=data["results"].std(axis=1), fmt="o-",
-                         color="C1", ms=4, label="held-out evaluation (deterministic)")  # fmt: skip
+        axes[0].errorbar(
+            data["timesteps"],
+            data["results"].mean(axis=1),
+            yerr=data["results"].std(axis=1),
+            fmt="o-",
+            color="C1",
+            ms=4,
+            label="held-out evaluation (deterministic)",
+        )
     axes[0].legend(loc="lower right", fontsize=8)
     axes[1].legend(loc="upper right", fontsize=8)
     axes[-1].set_xlabel("environment steps")
@@ -688,5 +854,3 @@ def default_config(algo: str) -> Path:
     import importlib.resources
 
     return Path(str(importlib.resources.files("hislo_env.configs") / "train" / f"{algo.lower()}.yaml"))
-
-

@@ -32,7 +32,15 @@ from hislo_env.evaluation.episode import run_episode  # noqa: E402
 from hislo_env.evaluation.results import write_json  # noqa: E402
 
 POLICIES = {"impulse": ("impulse", {}), "slow low": ("constant", {"rate_fraction": 0.2, "height_m": 1.8})}
-METRICS = ("seat_aw_z", "seat_aw_total", "seat_vdv_z", "seat_vdv_total", "spine_dose", "bed_force_peak_mn", "wall_s")
+METRICS = (
+    "seat_aw_z",
+    "seat_aw_total",
+    "seat_vdv_z",
+    "seat_vdv_total",
+    "spine_dose",
+    "bed_force_peak_mn",
+    "wall_s",
+)
 
 
 MODELS = ("absorbing", "full contact", "no fast-forward")
@@ -43,7 +51,9 @@ def one(job: tuple[str, str, int, int]) -> dict:
     name, params = POLICIES[label]
     absorb = model != "full contact"
     n_lumps = 60 if absorb else 110 * passes
-    env = make_gentle_dump({"n_passes": passes, "absorb_settled": absorb, "n_lumps": n_lumps, "max_episode_steps": 2000})
+    env = make_gentle_dump(
+        {"n_passes": passes, "absorb_settled": absorb, "n_lumps": n_lumps, "max_episode_steps": 2000}
+    )
     if model == "no fast-forward":
         # Step the quiet truck between passes instead of skipping to the next arrival.
         env.unwrapped.sim._quiet = lambda vib: False
@@ -51,12 +61,18 @@ def one(job: tuple[str, str, int, int]) -> dict:
     info = ep.final_info
     peak = max(r["bed_force_peak_n"] for r in ep.step_records) / 1e6
     return {
-        "policy": label, "model": model, "seed": seed,
-        "seat_aw_z": float(info["seat_aw_mps2"][2]), "seat_aw_total": float(info["seat_aw_mps2"][SEAT_TOTAL]),
-        "seat_vdv_z": float(info["seat_vdv"][2]), "seat_vdv_total": float(info["seat_vdv"][SEAT_TOTAL]),
-        "spine_dose": float(info["seat_spine_dose_mps2"]), "bed_force_peak_mn": peak, "wall_s": ep.wall_s,
+        "policy": label,
+        "model": model,
+        "seed": seed,
+        "seat_aw_z": float(info["seat_aw_mps2"][2]),
+        "seat_aw_total": float(info["seat_aw_mps2"][SEAT_TOTAL]),
+        "seat_vdv_z": float(info["seat_vdv"][2]),
+        "seat_vdv_total": float(info["seat_vdv"][SEAT_TOTAL]),
+        "spine_dose": float(info["seat_spine_dose_mps2"]),
+        "bed_force_peak_mn": peak,
+        "wall_s": ep.wall_s,
         "spilled_t": info["mass_spilled_kg"] / 1e3,
-    }  # fmt: skip
+    }
 
 
 def main() -> None:
@@ -71,7 +87,12 @@ def main() -> None:
     ap.add_argument("--policies", nargs="+", default=list(POLICIES), choices=list(POLICIES), metavar="POLICY")
     ap.add_argument("--models", nargs="+", default=list(MODELS), choices=list(MODELS), metavar="MODEL")
     args = ap.parse_args()
-    jobs = [(label, model, seed, args.passes) for label in args.policies for model in args.models for seed in range(args.first_seed, args.first_seed + args.seeds)]
+    jobs = [
+        (label, model, seed, args.passes)
+        for label in args.policies
+        for model in args.models
+        for seed in range(args.first_seed, args.first_seed + args.seeds)
+    ]
     rows = []
     if args.from_rows:
         rows = [json.loads(line) for line in open(args.from_rows) if line.strip()]
@@ -79,11 +100,16 @@ def main() -> None:
     with mp.get_context("spawn").Pool(args.workers) as pool:
         # Episodes as they finish (a full-contact two-pass episode takes minutes).
         for row in tqdm(pool.imap_unordered(one, jobs), total=len(jobs), unit="episode", file=sys.stderr):
-            tqdm.write(f"{row['policy']:10s} {row['model']:16s} seed {row['seed']}: seat VDV {row['seat_vdv_total']:.3f}, a_w {row['seat_aw_total']:.3f}, "
-                       f"peak {row['bed_force_peak_mn']:.2f} MN, {row['wall_s']:.0f} s", file=sys.stderr)  # fmt: skip
+            tqdm.write(
+                f"{row['policy']:10s} {row['model']:16s} seed {row['seed']}: seat VDV {row['seat_vdv_total']:.3f}, a_w {row['seat_aw_total']:.3f}, "
+                f"peak {row['bed_force_peak_mn']:.2f} MN, {row['wall_s']:.0f} s",
+                file=sys.stderr,
+            )
             rows.append(row)
             if args.rows:
-                with open(args.rows, "a") as fh:  # each episode as it ends: an interrupted run keeps what it did
+                with open(
+                    args.rows, "a"
+                ) as fh:  # each episode as it ends: an interrupted run keeps what it did
                     fh.write(json.dumps(row) + "\n")
     rows.sort(key=lambda r: (list(POLICIES).index(r["policy"]), MODELS.index(r["model"]), r["seed"]))
     summary, paired = [], []
@@ -91,9 +117,18 @@ def main() -> None:
     for label in args.policies:
         for model in args.models:
             sel = [r for r in rows if r["policy"] == label and r["model"] == model]
-            stats = {m: (float(np.mean([r[m] for r in sel])), float(np.std([r[m] for r in sel], ddof=1)) if len(sel) > 1 else 0.0) for m in METRICS}
+            stats = {
+                m: (
+                    float(np.mean([r[m] for r in sel])),
+                    float(np.std([r[m] for r in sel], ddof=1)) if len(sel) > 1 else 0.0,
+                )
+                for m in METRICS
+            }
             summary.append({"policy": label, "model": model, "mean_std": stats})
-            print(f"{label:10s} {model:16s} " + " ".join(f"{stats[m][0]:9.3f} ±{stats[m][1]:6.3f}" for m in METRICS))
+            print(
+                f"{label:10s} {model:16s} "
+                + " ".join(f"{stats[m][0]:9.3f} ±{stats[m][1]:6.3f}" for m in METRICS)
+            )
         if "full contact" not in args.models:
             continue
         full = {r["seed"]: r for r in rows if r["policy"] == label and r["model"] == "full contact"}
@@ -102,20 +137,42 @@ def main() -> None:
             # Seed by seed (the same seeds, so the same passes and spots): the bias of the shortcut.
             both = sorted(set(mine) & set(full))
             ratios = {m: [mine[k][m] / full[k][m] - 1 for k in both] for m in METRICS}
-            paired.append({"policy": label, "model": model, "vs": "full contact", "per_seed_relative": ratios})
-            print(f"{label:10s} {model[:9] + '/full':16s} " + " ".join(f"{100 * np.mean(ratios[m]):+16.1f}%" for m in METRICS))
-            print(f"{'':10s} {'  per-seed range':16s} " + " ".join(f"{f'[{100 * min(ratios[m]):+.0f}, {100 * max(ratios[m]):+.0f}] %':>17s}" for m in METRICS))
+            paired.append(
+                {"policy": label, "model": model, "vs": "full contact", "per_seed_relative": ratios}
+            )
+            print(
+                f"{label:10s} {model[:9] + '/full':16s} "
+                + " ".join(f"{100 * np.mean(ratios[m]):+16.1f}%" for m in METRICS)
+            )
+            print(
+                f"{'':10s} {'  per-seed range':16s} "
+                + " ".join(
+                    f"{f'[{100 * min(ratios[m]):+.0f}, {100 * max(ratios[m]):+.0f}] %':>17s}" for m in METRICS
+                )
+            )
             # The standard error of the mean bias: the episodes are chaotic, so this is what the seeds can resolve.
-            sem = {m: float(np.std(ratios[m], ddof=1) / np.sqrt(len(ratios[m]))) if len(ratios[m]) > 1 else float("nan") for m in METRICS}
+            sem = {
+                m: float(np.std(ratios[m], ddof=1) / np.sqrt(len(ratios[m])))
+                if len(ratios[m]) > 1
+                else float("nan")
+                for m in METRICS
+            }
             paired[-1]["standard_error"] = sem
-            print(f"{'':10s} {'  standard error':16s} " + " ".join(f"{f'±{100 * sem[m]:.1f} %':>17s}" for m in METRICS))
+            print(
+                f"{'':10s} {'  standard error':16s} "
+                + " ".join(f"{f'±{100 * sem[m]:.1f} %':>17s}" for m in METRICS)
+            )
     if {"absorbing", "no fast-forward"} <= set(args.models):
         for label in args.policies:
             # Fast-forward is exact by construction: same seeds, the episodes should agree.
             ff = [r for r in rows if r["policy"] == label and r["model"] == "absorbing"]
             nf = [r for r in rows if r["policy"] == label and r["model"] == "no fast-forward"]
-            worst = max(abs(a["seat_vdv_total"] / b["seat_vdv_total"] - 1) for a, b in zip(ff, nf, strict=True))
-            print(f"{label:10s} fast-forward vs stepping, same seeds: largest seat VDV difference {100 * worst:.2e} %")
+            worst = max(
+                abs(a["seat_vdv_total"] / b["seat_vdv_total"] - 1) for a, b in zip(ff, nf, strict=True)
+            )
+            print(
+                f"{label:10s} fast-forward vs stepping, same seeds: largest seat VDV difference {100 * worst:.2e} %"
+            )
     if args.json:
         write_json(args.json, {"episodes": rows, "summary": summary, "paired": paired})
 

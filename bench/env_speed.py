@@ -40,7 +40,10 @@ from hislo_env.evaluation.results import write_json  # noqa: E402
 from hislo_env.model.truck import TruckModel, TruckSetup  # noqa: E402
 from hislo_env.simulation import loading  # noqa: E402
 
-POLICIES = {"impulse (full rate, top)": ("impulse", {}), "slow low (20 %, 1.8 m)": ("constant", {"rate_fraction": 0.2, "height_m": 1.8})}
+POLICIES = {
+    "impulse (full rate, top)": ("impulse", {}),
+    "slow low (20 %, 1.8 m)": ("constant", {"rate_fraction": 0.2, "height_m": 1.8}),
+}
 
 
 class _TimedMujoco:
@@ -86,16 +89,26 @@ def measure(label: str, name: str, params: dict, seed: int, profile: bool) -> di
         if t.number:
             timers[e.name.replace("mjTIMER_", "").lower()] = 1e6 * t.duration / max(timed.calls, 1)
     out = {
-        "case": label, "policy": name, "params": params, "seed": seed,
-        "simulated_s": sim_s, "stepped_s": stepped_s, "fast_forward_s": ep.final_info["fast_forward_s"],
-        "wall_s": ep.wall_s, "real_time_factor": sim_s / ep.wall_s, "stepped_real_time_factor": stepped_s / ep.wall_s,
-        "env_steps": ep.steps, "env_steps_per_s": ep.steps / ep.wall_s,
-        "physics_steps": timed.calls, "mj_step_wall_s": timed.seconds,
+        "case": label,
+        "policy": name,
+        "params": params,
+        "seed": seed,
+        "simulated_s": sim_s,
+        "stepped_s": stepped_s,
+        "fast_forward_s": ep.final_info["fast_forward_s"],
+        "wall_s": ep.wall_s,
+        "real_time_factor": sim_s / ep.wall_s,
+        "stepped_real_time_factor": stepped_s / ep.wall_s,
+        "env_steps": ep.steps,
+        "env_steps_per_s": ep.steps / ep.wall_s,
+        "physics_steps": timed.calls,
+        "mj_step_wall_s": timed.seconds,
         "env_overhead": (ep.wall_s - timed.seconds) / timed.seconds,
         "mj_step_us": 1e6 * timed.seconds / max(timed.calls, 1),
         "mujoco_stage_us_per_step": timers,
-        "seat_vdv_total": float(ep.final_info["seat_vdv"][SEAT_TOTAL]), "spilled_t": ep.final_info["mass_spilled_kg"] / 1e3,
-    }  # fmt: skip
+        "seat_vdv_total": float(ep.final_info["seat_vdv"][SEAT_TOTAL]),
+        "spilled_t": ep.final_info["mass_spilled_kg"] / 1e3,
+    }
     if prof:
         s = io.StringIO()
         pstats.Stats(prof, stream=s).sort_stats("tottime").print_stats(12)
@@ -109,7 +122,9 @@ def truck_alone_us_per_step(env_cfg: dict, n_steps: int) -> float:
     truck, ground, operator and simulation configs (same integrator and timestep), after
     an impact-like start, measured in the same run as the env: the reference its cost
     is expressed against, robust to how fast the machine is today."""
-    setup = TruckSetup.default(env_cfg["truck"], env_cfg["ground"], env_cfg["operator"], env_cfg["simulation"])
+    setup = TruckSetup.default(
+        env_cfg["truck"], env_cfg["ground"], env_cfg["operator"], env_cfg["simulation"]
+    )
     truck = TruckModel(setup)
     d = mujoco.MjData(truck.model)
     d.qpos[:] = truck.empty_qpos
@@ -126,19 +141,41 @@ def main() -> None:
     ap.add_argument("--json", help="write the results to this file")
     ap.add_argument("--profile", action="store_true", help="also print the top Python functions")
     args = ap.parse_args()
-    rows = [measure(label, name, params, args.seed, args.profile) for label, (name, params) in POLICIES.items()]
+    rows = [
+        measure(label, name, params, args.seed, args.profile) for label, (name, params) in POLICIES.items()
+    ]
     env_cfg = gym.make(hislo_env.ENV_ID).unwrapped.cfg.model_dump()
     for r in rows:
         # The truck alone over the same number of physics steps the env stepped.
         r["truck_alone_us_per_step"] = truck_alone_us_per_step(env_cfg, r["physics_steps"])
         r["cost_vs_truck_alone"] = (1e6 * r["wall_s"] / r["physics_steps"]) / r["truck_alone_us_per_step"]
-    print(f"{'case':26s} {'sim s':>6s} {'wall s':>7s} {'RTF':>6s} {'RTF stepped':>11s} {'steps/s':>8s} {'mj_step us':>10s} {'overhead':>9s} {'truck us':>9s} {'x truck':>8s}")
+    print(
+        f"{'case':26s} {'sim s':>6s} {'wall s':>7s} {'RTF':>6s} {'RTF stepped':>11s} {'steps/s':>8s} {'mj_step us':>10s} {'overhead':>9s} {'truck us':>9s} {'x truck':>8s}"
+    )
     for r in rows:
-        print(f"{r['case']:26s} {r['simulated_s']:6.1f} {r['wall_s']:7.2f} {r['real_time_factor']:6.1f} {r['stepped_real_time_factor']:11.1f} "
-              f"{r['env_steps_per_s']:8.1f} {r['mj_step_us']:10.1f} {100 * r['env_overhead']:8.1f}% {r['truck_alone_us_per_step']:9.1f} {r['cost_vs_truck_alone']:8.2f}")  # fmt: skip
-    print("x truck: env wall time per stepped physics step / the truck alone's bare mj_step (same integrator and timestep, same run)")
+        print(
+            f"{r['case']:26s} {r['simulated_s']:6.1f} {r['wall_s']:7.2f} {r['real_time_factor']:6.1f} {r['stepped_real_time_factor']:11.1f} "
+            f"{r['env_steps_per_s']:8.1f} {r['mj_step_us']:10.1f} {100 * r['env_overhead']:8.1f}% {r['truck_alone_us_per_step']:9.1f} {r['cost_vs_truck_alone']:8.2f}"
+        )
+    print(
+        "x truck: env wall time per stepped physics step / the truck alone's bare mj_step (same integrator and timestep, same run)"
+    )
     for r in rows:
-        stages = ", ".join(f"{k} {v:.1f}" for k, v in r["mujoco_stage_us_per_step"].items() if k in ("step", "forward", "position", "constraint", "pos_collision", "col_broad", "col_narrow", "pos_kinematics"))
+        stages = ", ".join(
+            f"{k} {v:.1f}"
+            for k, v in r["mujoco_stage_us_per_step"].items()
+            if k
+            in (
+                "step",
+                "forward",
+                "position",
+                "constraint",
+                "pos_collision",
+                "col_broad",
+                "col_narrow",
+                "pos_kinematics",
+            )
+        )
         print(f"\n{r['case']}: MuJoCo stages, us per physics step: {stages}")
         if "python_profile" in r:
             print(r["python_profile"])

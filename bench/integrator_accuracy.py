@@ -20,12 +20,25 @@ from hislo_env.reference import impulse_case
 from hislo_env.reference import ninedof as nd
 
 SITES = ("seat", "lumbar", "cervical", "cab_floor")
-SETTINGS = (("RK4", 1e-3), ("RK4", 2e-3), ("implicitfast", 2e-3), ("implicitfast", 1e-3), ("implicitfast", 5e-4), ("implicitfast", 2.5e-4), ("Euler", 1e-3))
+SETTINGS = (
+    ("RK4", 1e-3),
+    ("RK4", 2e-3),
+    ("implicitfast", 2e-3),
+    ("implicitfast", 1e-3),
+    ("implicitfast", 5e-4),
+    ("implicitfast", 2.5e-4),
+    ("Euler", 1e-3),
+)
 
 
 def run(integrator: str, timestep_s: float, streamed: bool) -> tuple[dict, float]:
     base = TruckSetup.default()
-    setup = TruckSetup(base.truck, base.ground, base.operator, schema.SimulationConfig(timestep_s=timestep_s, integrator=integrator))
+    setup = TruckSetup(
+        base.truck,
+        base.ground,
+        base.operator,
+        schema.SimulationConfig(timestep_s=timestep_s, integrator=integrator),
+    )
     case = nd.ImpulseCase(nd.dissertation_case().passes[:1], 6.0)
     if streamed:
         case = nd.spread(case, 0.5, timestep_s)
@@ -45,12 +58,20 @@ def main() -> None:
         ref, _ = run("RK4", 1e-4, streamed)
         load = "streamed over 0.5 s" if streamed else "Dirac impulse"
         print(f"\n{load}: reference RK4 0.1 ms, seat z r.m.s. {ref['seat'][2]:.2f} m/s^2")
-        print(f"{'integrator':>13} {'dt ms':>6} {'wall s':>7}  " + "  ".join(f"{s + ' x/y/z %':>24}" for s in SITES))
+        print(
+            f"{'integrator':>13} {'dt ms':>6} {'wall s':>7}  "
+            + "  ".join(f"{s + ' x/y/z %':>24}" for s in SITES)
+        )
         for integ, dt in SETTINGS:
             res, wall = run(integ, dt, streamed)
             err = {s: (100 * (res[s] / ref[s] - 1)).tolist() for s in SITES}
-            print(f"{integ:>13} {1e3 * dt:6.2f} {wall:7.2f}  " + "  ".join(f"{'/'.join(f'{v:+.1f}' for v in err[s]):>24}" for s in SITES))
-            out.append({"load": load, "integrator": integ, "timestep_s": dt, "wall_s": wall, "error_percent": err})
+            print(
+                f"{integ:>13} {1e3 * dt:6.2f} {wall:7.2f}  "
+                + "  ".join(f"{'/'.join(f'{v:+.1f}' for v in err[s]):>24}" for s in SITES)
+            )
+            out.append(
+                {"load": load, "integrator": integ, "timestep_s": dt, "wall_s": wall, "error_percent": err}
+            )
     if args.json:
         write_json(args.json, out)
 

@@ -20,7 +20,9 @@ from hislo_env.evaluation.results import write_json
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__.split("\n\n")[0], formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--json", type=Path, help="write the results to this file")
     args = ap.parse_args(argv)
     start = time.perf_counter()
@@ -31,9 +33,14 @@ def main(argv: list[str] | None = None) -> int:
         table.add_column(col, overflow="fold")
     for r in results:
         table.add_row(
-            r.name, r.quantity, f"{r.measured:.6g}", f"{r.expected:.6g}",
-            f"{r.error:.1e}" + ("" if r.relative else " abs"), f"{r.tolerance:g}", "[green]pass" if r.passed else "[red]FAIL",
-        )  # fmt: skip
+            r.name,
+            r.quantity,
+            f"{r.measured:.6g}",
+            f"{r.expected:.6g}",
+            f"{r.error:.1e}" + ("" if r.relative else " abs"),
+            f"{r.tolerance:g}",
+            "[green]pass" if r.passed else "[red]FAIL",
+        )
     Console(width=200).print(table)
     failed = [r for r in results if not r.passed]
     print(f"{len(results) - len(failed)} passed, {len(failed)} failed")

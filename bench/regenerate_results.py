@@ -66,33 +66,175 @@ def steps() -> dict[str, list[tuple[list[str], Path | None]]]:
     """step -> [(command, file its standard output goes to)]."""
     py = "python"
     out = {
-        "physics": [([py, "bench/physics_checks.py", "--json", str(RESULTS / "physics_checks.json")], RESULTS / "physics_checks.txt")],
+        "physics": [
+            (
+                [py, "bench/physics_checks.py", "--json", str(RESULTS / "physics_checks.json")],
+                RESULTS / "physics_checks.txt",
+            )
+        ],
         # Two passes: the shipped model on seeds 0-3, full contact seed by seed (18-58 min
         # of one core each; separate commands run side by side on two cores), then the summary.
-        "absorption": [([py, "bench/absorption_validation.py", "--seeds", "4", "--passes", "2", "--policies", "impulse",
-                         "--models", "absorbing", "--rows", str(RESULTS / "absorption_rows.jsonl")], None)]
-        + [([py, "bench/absorption_validation.py", "--first-seed", str(s), "--seeds", "1", "--passes", "2", "--policies", "impulse",
-             "--models", "full contact", "--rows", str(RESULTS / "absorption_rows.jsonl")], None) for s in range(4)]
-        + [([py, "bench/absorption_validation.py", "--from-rows", str(RESULTS / "absorption_rows.jsonl"), "--policies", "impulse",
-             "--models", "absorbing", "full contact", "--json", str(RESULTS / "absorption.json")], RESULTS / "absorption.txt")],
+        "absorption": [
+            (
+                [
+                    py,
+                    "bench/absorption_validation.py",
+                    "--seeds",
+                    "4",
+                    "--passes",
+                    "2",
+                    "--policies",
+                    "impulse",
+                    "--models",
+                    "absorbing",
+                    "--rows",
+                    str(RESULTS / "absorption_rows.jsonl"),
+                ],
+                None,
+            )
+        ]
+        + [
+            (
+                [
+                    py,
+                    "bench/absorption_validation.py",
+                    "--first-seed",
+                    str(s),
+                    "--seeds",
+                    "1",
+                    "--passes",
+                    "2",
+                    "--policies",
+                    "impulse",
+                    "--models",
+                    "full contact",
+                    "--rows",
+                    str(RESULTS / "absorption_rows.jsonl"),
+                ],
+                None,
+            )
+            for s in range(4)
+        ]
+        + [
+            (
+                [
+                    py,
+                    "bench/absorption_validation.py",
+                    "--from-rows",
+                    str(RESULTS / "absorption_rows.jsonl"),
+                    "--policies",
+                    "impulse",
+                    "--models",
+                    "absorbing",
+                    "full contact",
+                    "--json",
+                    str(RESULTS / "absorption.json"),
+                ],
+                RESULTS / "absorption.txt",
+            )
+        ],
         "absorption_1pass": [
-            ([py, "bench/absorption_validation.py", "--first-seed", str(first), "--seeds", str(n), "--passes", "1", "--policies", "impulse",
-              "--models", "absorbing", "full contact", "--rows", str(RESULTS / "absorption_1pass_rows.jsonl")], None)
+            (
+                [
+                    py,
+                    "bench/absorption_validation.py",
+                    "--first-seed",
+                    str(first),
+                    "--seeds",
+                    str(n),
+                    "--passes",
+                    "1",
+                    "--policies",
+                    "impulse",
+                    "--models",
+                    "absorbing",
+                    "full contact",
+                    "--rows",
+                    str(RESULTS / "absorption_1pass_rows.jsonl"),
+                ],
+                None,
+            )
             for first, n in ((0, 4), (4, 12))
-        ] + [([py, "bench/absorption_validation.py", "--from-rows", str(RESULTS / "absorption_1pass_rows.jsonl"), "--policies", "impulse",
-               "--models", "absorbing", "full contact", "--json", str(RESULTS / "absorption_1pass.json")], RESULTS / "absorption_1pass.txt")],
+        ]
+        + [
+            (
+                [
+                    py,
+                    "bench/absorption_validation.py",
+                    "--from-rows",
+                    str(RESULTS / "absorption_1pass_rows.jsonl"),
+                    "--policies",
+                    "impulse",
+                    "--models",
+                    "absorbing",
+                    "full contact",
+                    "--json",
+                    str(RESULTS / "absorption_1pass.json"),
+                ],
+                RESULTS / "absorption_1pass.txt",
+            )
+        ],
         "report": [(["hislo-report", "--episodes", "20", "--seed", "1000"], None)],
-        "sweep": [(["hislo-sweep", "--seeds", "2", "--json", str(RESULTS / "sweep.json"), "--plot", str(FIGURES / "sweep_pareto.png"), "--markdown", str(RESULTS / "sweep.md")], None)],
-        "evals": [(_eval_command("impulse", "impulse", {}) + ["--plot", str(FIGURES / "impulse_episode.png")], RESULTS / "impulse.txt")],
+        "sweep": [
+            (
+                [
+                    "hislo-sweep",
+                    "--seeds",
+                    "2",
+                    "--json",
+                    str(RESULTS / "sweep.json"),
+                    "--plot",
+                    str(FIGURES / "sweep_pareto.png"),
+                    "--markdown",
+                    str(RESULTS / "sweep.md"),
+                ],
+                None,
+            )
+        ],
+        "evals": [
+            (
+                _eval_command("impulse", "impulse", {}) + ["--plot", str(FIGURES / "impulse_episode.png")],
+                RESULTS / "impulse.txt",
+            )
+        ],
         "compare": [],
         "figures": [
-            (["hislo-dump-physics", "--out", str(FIGURES / "dump_physics.png")], RESULTS / "dump_physics.txt"),
+            (
+                ["hislo-dump-physics", "--out", str(FIGURES / "dump_physics.png")],
+                RESULTS / "dump_physics.txt",
+            ),
         ],
-        "speed": [([py, "bench/env_speed.py", "--json", str(RESULTS / "env_speed.json")], RESULTS / "env_speed.txt")],
+        "speed": [
+            ([py, "bench/env_speed.py", "--json", str(RESULTS / "env_speed.json")], RESULTS / "env_speed.txt")
+        ],
         # 1,000 random-action episodes over the grounds and 1-3 passes (~3 h on 2 cores);
         # --rows keeps each finished episode, so a run may be split (--first-seed) and summarised.
-        "robustness": [([py, "bench/robustness.py", "--episodes", "1000", "--workers", "2", "--rows", str(RESULTS / "robustness_rows.jsonl")], None),
-                       ([py, "bench/robustness.py", "--from-rows", str(RESULTS / "robustness_rows.jsonl"), "--json", str(RESULTS / "robustness.json")], RESULTS / "robustness.txt")],
+        "robustness": [
+            (
+                [
+                    py,
+                    "bench/robustness.py",
+                    "--episodes",
+                    "1000",
+                    "--workers",
+                    "2",
+                    "--rows",
+                    str(RESULTS / "robustness_rows.jsonl"),
+                ],
+                None,
+            ),
+            (
+                [
+                    py,
+                    "bench/robustness.py",
+                    "--from-rows",
+                    str(RESULTS / "robustness_rows.jsonl"),
+                    "--json",
+                    str(RESULTS / "robustness.json"),
+                ],
+                RESULTS / "robustness.txt",
+            ),
+        ],
     }
     compared = ["impulse"]
     if (ROOT / RESULTS / "sweep.json").exists():
@@ -101,17 +243,46 @@ def steps() -> dict[str, list[tuple[list[str], Path | None]]]:
             out["evals"].append((_eval_command(name, policy, params), RESULTS / f"{name}.txt"))
             compared.append(name)
     if (ROOT / SAC_MODEL).exists():
-        out["evals"].append((_eval_command("sac", str(SAC_MODEL), {}) + ["--plot", str(FIGURES / "sac_episode.png")], RESULTS / "sac.txt"))
+        out["evals"].append(
+            (
+                _eval_command("sac", str(SAC_MODEL), {}) + ["--plot", str(FIGURES / "sac_episode.png")],
+                RESULTS / "sac.txt",
+            )
+        )
         compared.insert(1, "sac")
-        out["figures"].append((
-            ["hislo-profiles", "--policy", "impulse", "--policy", "lower-then-release:height_m=2.5,rate_fraction=0.5", "--policy", str(SAC_MODEL),
-             "--seeds", "1000,1001", "--out", str(FIGURES / "profiles.png"), "--json", str(RESULTS / "profiles.json")],
-            RESULTS / "profiles.txt",
-        ))  # fmt: skip
-    out["compare"].append((
-        ["hislo-compare", *[str(RESULTS / f"{n}.json") for n in compared], "--markdown", str(RESULTS / "comparison.md"), "--json", str(RESULTS / "comparison.json")],
-        None,
-    ))  # fmt: skip
+        out["figures"].append(
+            (
+                [
+                    "hislo-profiles",
+                    "--policy",
+                    "impulse",
+                    "--policy",
+                    "lower-then-release:height_m=2.5,rate_fraction=0.5",
+                    "--policy",
+                    str(SAC_MODEL),
+                    "--seeds",
+                    "1000,1001",
+                    "--out",
+                    str(FIGURES / "profiles.png"),
+                    "--json",
+                    str(RESULTS / "profiles.json"),
+                ],
+                RESULTS / "profiles.txt",
+            )
+        )
+    out["compare"].append(
+        (
+            [
+                "hislo-compare",
+                *[str(RESULTS / f"{n}.json") for n in compared],
+                "--markdown",
+                str(RESULTS / "comparison.md"),
+                "--json",
+                str(RESULTS / "comparison.json"),
+            ],
+            None,
+        )
+    )
     return out
 
 

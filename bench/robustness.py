@@ -33,7 +33,9 @@ def config_of(seed: int) -> dict:
     return {"ground": GROUNDS[seed % 3], "n_passes": 1 + (seed // 3) % 3}
 
 
-def check_episode(seed: int, max_steps: int = 1000, n_passes: int | None = None, config: dict | None = None) -> dict:
+def check_episode(
+    seed: int, max_steps: int = 1000, n_passes: int | None = None, config: dict | None = None
+) -> dict:
     """One random-action episode; returns the counts of every kind of problem."""
     from hislo_env.envs import GentleDumpEnv
     from hislo_env.evaluation.rollout import RandomActor, Step, rollout
@@ -41,17 +43,34 @@ def check_episode(seed: int, max_steps: int = 1000, n_passes: int | None = None,
     config = dict(config or {})
     if n_passes is not None:
         config["n_passes"] = n_passes
-    out = {"seed": seed, "config": config, "steps": 0, "exception": None, "mujoco_warnings": 0, "non_finite": 0, "outside_space": 0, "mass_errors": 0, "pool_waits": 0, "terminated": False}
+    out = {
+        "seed": seed,
+        "config": config,
+        "steps": 0,
+        "exception": None,
+        "mujoco_warnings": 0,
+        "non_finite": 0,
+        "outside_space": 0,
+        "mass_errors": 0,
+        "pool_waits": 0,
+        "terminated": False,
+    }
 
     def check(step: Step) -> None:
         obs, reward, info = step.next_obs, step.reward, step.next_info
         out["steps"] += 1
         numeric = [v for v in info.values() if isinstance(v, (int, float, np.ndarray))]
-        if not (np.all(np.isfinite(obs)) and np.isfinite(reward) and all(np.all(np.isfinite(np.asarray(v, dtype=float))) for v in numeric)):
+        if not (
+            np.all(np.isfinite(obs))
+            and np.isfinite(reward)
+            and all(np.all(np.isfinite(np.asarray(v, dtype=float))) for v in numeric)
+        ):
             out["non_finite"] += 1
         if obs not in env.observation_space:
             out["outside_space"] += 1
-        parts = info["mass_dipper_kg"] + info["mass_airborne_kg"] + info["mass_body_kg"] + info["mass_spilled_kg"]
+        parts = (
+            info["mass_dipper_kg"] + info["mass_airborne_kg"] + info["mass_body_kg"] + info["mass_spilled_kg"]
+        )
         if abs(parts - info["mass_dug_kg"]) > 1e-9 * info["mass_dug_kg"]:
             out["mass_errors"] += 1
         # Physics steps a due lump waited for a free place in the door or a pool body.
@@ -78,8 +97,14 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--first-seed", type=int, default=0)
     ap.add_argument("--json", help="write per-episode results to this file")
-    ap.add_argument("--default-config", action="store_true", help="every episode on the default config (else spread, config_of)")
-    ap.add_argument("--rows", help="append each finished episode to this JSON-lines file (an interrupted run keeps them)")
+    ap.add_argument(
+        "--default-config",
+        action="store_true",
+        help="every episode on the default config (else spread, config_of)",
+    )
+    ap.add_argument(
+        "--rows", help="append each finished episode to this JSON-lines file (an interrupted run keeps them)"
+    )
     ap.add_argument("--from-rows", help="summarise a --rows file instead of running")
     args = ap.parse_args()
     seeds = list(range(args.first_seed, args.first_seed + args.episodes))
@@ -102,7 +127,10 @@ def main() -> None:
                         fh.write(json.dumps(row) + "\n")
                 if i % 25 == 0 or i == len(seeds):
                     print(f"{i}/{len(seeds)} episodes, {time.time() - t0:.0f} s", flush=True)
-    totals = {k: sum(r[k] for r in rows) for k in ("steps", "mujoco_warnings", "non_finite", "outside_space", "mass_errors", "pool_waits")}
+    totals = {
+        k: sum(r[k] for r in rows)
+        for k in ("steps", "mujoco_warnings", "non_finite", "outside_space", "mass_errors", "pool_waits")
+    }
     totals["episodes"] = len(rows)
     totals["exceptions"] = sum(r["exception"] is not None for r in rows)
     totals["terminated"] = sum(r["terminated"] for r in rows)

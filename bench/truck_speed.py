@@ -91,8 +91,12 @@ def main() -> None:
     ap.add_argument("--seconds", type=float, default=20.0, help="simulated seconds per measurement")
     ap.add_argument("--json", help="write the results to this file")
     args = ap.parse_args()
-    rows = [measure(integ, loaded, args.seconds) for integ in ("RK4", "implicitfast") for loaded in (False, True)]
-    print(f"{'integrator':>13} {'payload t':>9} {'dt ms':>6} {'nv':>3} {'steps/s raw':>12} {'RTF raw':>8} {'RTF recorded':>13} {'RTF rollout':>12}")
+    rows = [
+        measure(integ, loaded, args.seconds) for integ in ("RK4", "implicitfast") for loaded in (False, True)
+    ]
+    print(
+        f"{'integrator':>13} {'payload t':>9} {'dt ms':>6} {'nv':>3} {'steps/s raw':>12} {'RTF raw':>8} {'RTF recorded':>13} {'RTF rollout':>12}"
+    )
     for r in rows:
         print(
             f"{r['integrator']:>13} {r['payload_t']:9.0f} {1e3 * r['timestep_s']:6.2f} {r['nv']:3d} {r['raw_steps_per_s']:12.0f} "

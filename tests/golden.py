@@ -36,7 +36,13 @@ FIXTURES = Path(__file__).parent / "fixtures" / "golden"
 EPISODES: tuple[tuple[str, str, dict[str, float], int, int], ...] = (
     ("impulse_1pass_seed11", "impulse", {}, 1, 11),
     ("constant_1pass_seed12", "constant", {"rate_fraction": 0.3, "height_m": 3.0}, 1, 12),
-    ("feathered_2pass_seed13", "feathered", {"height_m": 2.5, "start_fraction": 0.2, "end_fraction": 1.0}, 2, 13),
+    (
+        "feathered_2pass_seed13",
+        "feathered",
+        {"height_m": 2.5, "start_fraction": 0.2, "end_fraction": 1.0},
+        2,
+        13,
+    ),
     ("impulse_2pass_seed14", "impulse", {}, 2, 14),
 )
 
@@ -87,7 +93,9 @@ def play(policy_name: str, params: dict[str, float], n_passes: int, seed: int) -
         obs, reward, terminated, truncated, info = env.step(_action(policy, obs, env))
         obs_hash.update(np.asarray(obs, dtype=np.float32).tobytes())
         rewards.append(float(reward))
-        terms.append([float(info["reward_exposure"]), float(info["reward_time"]), float(info["reward_spill"])])
+        terms.append(
+            [float(info["reward_exposure"]), float(info["reward_time"]), float(info["reward_spill"])]
+        )
     env.close()
     return {
         "steps": len(rewards),
@@ -106,7 +114,9 @@ def run_command(argv: list[str]) -> Any:
         out = Path(tmp) / "out.json"
         to_file = "{out}" in argv
         argv = [a.replace("{out}", str(out)) for a in argv]
-        proc = subprocess.run(argv, capture_output=True, text=True, check=True, env={**os.environ, "COLUMNS": "200"})
+        proc = subprocess.run(
+            argv, capture_output=True, text=True, check=True, env={**os.environ, "COLUMNS": "200"}
+        )
         data = json.loads(out.read_text() if to_file else proc.stdout)
     data.pop("provenance", None)
     return data

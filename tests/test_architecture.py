@@ -19,7 +19,17 @@ ALLOWED = {
     "agents": {"config", "envs"},
     "reference": {"config", "iso2631", "model", "measurement"},
     "evaluation": {"config", "iso2631", "model", "measurement", "simulation", "envs", "agents", "reference"},
-    "cli": {"config", "iso2631", "model", "measurement", "simulation", "envs", "agents", "reference", "evaluation"},
+    "cli": {
+        "config",
+        "iso2631",
+        "model",
+        "measurement",
+        "simulation",
+        "envs",
+        "agents",
+        "reference",
+        "evaluation",
+    },
 }
 
 
@@ -45,10 +55,14 @@ def _imports(path: Path):
 
 def test_every_subpackage_is_in_the_table():
     found = {pkg for pkg, _ in _modules()}
-    assert found - {"configs"} <= set(ALLOWED), f"add {sorted(found - set(ALLOWED))} to ALLOWED and docs/architecture.md"
+    assert found - {"configs"} <= set(ALLOWED), (
+        f"add {sorted(found - set(ALLOWED))} to ALLOWED and docs/architecture.md"
+    )
 
 
-@pytest.mark.parametrize("pkg, path", list(_modules()), ids=lambda v: str(v).rsplit("/", 2)[-1] if isinstance(v, Path) else v)
+@pytest.mark.parametrize(
+    "pkg, path", list(_modules()), ids=lambda v: str(v).rsplit("/", 2)[-1] if isinstance(v, Path) else v
+)
 def test_imports_follow_the_layers(pkg, path):
     bad = []
     for module in _imports(path):
@@ -60,4 +74,6 @@ def test_imports_follow_the_layers(pkg, path):
             continue
         if target != pkg and target not in ALLOWED.get(pkg, set()):
             bad.append(module)
-    assert not bad, f"{path.relative_to(ROOT)} ({pkg}) imports {bad}; allowed: {sorted(ALLOWED.get(pkg, set()))}"
+    assert not bad, (
+        f"{path.relative_to(ROOT)} ({pkg}) imports {bad}; allowed: {sorted(ALLOWED.get(pkg, set()))}"
+    )

@@ -8,7 +8,15 @@ from hislo_env.cli import modes, truck_study
 def test_hislo_modes_json(capsys):
     assert modes.main(["--json"]) == 0
     res = json.loads(capsys.readouterr().out)
-    for key in ("dissertation_A6_hz", "A5_roots_hz", "A3_eigen_hz", "ninedof_dissertation_parameters", "ninedof_project_parameters", "mujoco_3d_empty", "mujoco_3d_loaded"):
+    for key in (
+        "dissertation_A6_hz",
+        "A5_roots_hz",
+        "A3_eigen_hz",
+        "ninedof_dissertation_parameters",
+        "ninedof_project_parameters",
+        "mujoco_3d_empty",
+        "mujoco_3d_loaded",
+    ):
         assert key in res
     assert len(res["A5_negative_roots"]) == 1
     for key in ("ninedof_dissertation_parameters", "ninedof_project_parameters"):

@@ -107,7 +107,9 @@ def test_extends_needs_a_source_for_each_override(tmp_path):
     child["sources"] = {"tire.vertical_stiffness_n_per_m": "test override"}
     cfg, sources = loader.load_with_sources("truck", _write(tmp_path, child))
     assert cfg.tire.vertical_stiffness_n_per_m == 5.0e6
-    assert cfg.tire.lateral_stiffness_n_per_m == loader.load("truck", "cat793d").tire.lateral_stiffness_n_per_m
+    assert (
+        cfg.tire.lateral_stiffness_n_per_m == loader.load("truck", "cat793d").tire.lateral_stiffness_n_per_m
+    )
     assert sources["tire.vertical_stiffness_n_per_m"] == "test override"
 
 

@@ -11,7 +11,9 @@ import pytest
 SHORT_ENV = {"n_passes": 1, "settle_time_limit_s": 1.0, "max_episode_steps": 20}
 
 
-def test_cleanrl_upstream_call_fails_on_gymnasium_1_and_the_shipped_example_trains(tmp_path, monkeypatch, capsys):
+def test_cleanrl_upstream_call_fails_on_gymnasium_1_and_the_shipped_example_trains(
+    tmp_path, monkeypatch, capsys
+):
     import hislo_env  # noqa: F401
     from hislo_env.agents import cleanrl_ppo
 
@@ -20,8 +22,22 @@ def test_cleanrl_upstream_call_fails_on_gymnasium_1_and_the_shipped_example_trai
     with pytest.raises(TypeError):
         gym.wrappers.TransformObservation(env, lambda obs: np.clip(obs, -10, 10))
     monkeypatch.chdir(tmp_path)
-    argv = ["--total-timesteps", "96", "--num-steps", "24", "--num-minibatches", "2", "--update-epochs", "1",
-            "--env-config", json.dumps(SHORT_ENV), "--save-model", "true", "--seed", "3"]  # fmt: skip
+    argv = [
+        "--total-timesteps",
+        "96",
+        "--num-steps",
+        "24",
+        "--num-minibatches",
+        "2",
+        "--update-epochs",
+        "1",
+        "--env-config",
+        json.dumps(SHORT_ENV),
+        "--save-model",
+        "true",
+        "--seed",
+        "3",
+    ]
     assert cleanrl_ppo.main(argv) == 0
     out = capsys.readouterr().out
     assert "episodic_return=" in out and "SPS:" in out  # episodes ended and were logged
@@ -41,15 +57,32 @@ def test_hislo_dataset_writes_a_minari_dataset_that_rebuilds_the_env_and_replays
 
     cfg = tmp_path / "short.yaml"
     cfg.write_text(json.dumps(SHORT_ENV))
-    argv = ["--id", "hislo/test-scripted-v0", "--policy", "impulse", "--policy", "constant:rate_fraction=0.5,height_m=3",
-            "--episodes", "2", "--seed", "7", "--config", str(cfg), "--root", str(tmp_path / "minari"), "--record-infos",
-            "--quiet"]  # fmt: skip
+    argv = [
+        "--id",
+        "hislo/test-scripted-v0",
+        "--policy",
+        "impulse",
+        "--policy",
+        "constant:rate_fraction=0.5,height_m=3",
+        "--episodes",
+        "2",
+        "--seed",
+        "7",
+        "--config",
+        str(cfg),
+        "--root",
+        str(tmp_path / "minari"),
+        "--record-infos",
+        "--quiet",
+    ]
     monkeypatch.setenv("MINARI_DATASETS_PATH", str(tmp_path / "minari"))
     assert dataset.main(argv) == 0
     ds = minari.load_dataset("hislo/test-scripted-v0")
     assert ds.total_episodes == 4
     meta = ds.storage.metadata
-    assert "impulse; constant" in meta["algorithm_name"] and any(r.startswith("mujoco==") for r in meta["requirements"])
+    assert "impulse; constant" in meta["algorithm_name"] and any(
+        r.startswith("mujoco==") for r in meta["requirements"]
+    )
     env = ds.recover_environment()
     assert env.unwrapped.cfg.n_passes == 1 and env.spec.max_episode_steps == 20
     episodes = list(ds.iterate_episodes())

@@ -94,10 +94,20 @@ def test_mass_accounting_and_reward_terms_every_step():
     dug_seen = []
     for _ in range(400):
         obs, reward, terminated, truncated, info = env.step(rng.uniform(-1, 1, size=2).astype(np.float32))
-        parts = info["mass_dipper_kg"] + info["mass_airborne_kg"] + info["mass_body_kg"] + info["mass_spilled_kg"]
+        parts = (
+            info["mass_dipper_kg"] + info["mass_airborne_kg"] + info["mass_body_kg"] + info["mass_spilled_kg"]
+        )
         assert abs(parts - info["mass_dug_kg"]) <= 1e-9 * info["mass_dug_kg"]
         assert info["mass_total_kg"] == pytest.approx(info["mass_dug_kg"], rel=1e-9)
-        assert min(info["mass_dipper_kg"], info["mass_airborne_kg"], info["mass_body_kg"], info["mass_spilled_kg"]) >= -1e-6
+        assert (
+            min(
+                info["mass_dipper_kg"],
+                info["mass_airborne_kg"],
+                info["mass_body_kg"],
+                info["mass_spilled_kg"],
+            )
+            >= -1e-6
+        )
         assert reward == info["reward_exposure"] + info["reward_time"] + info["reward_spill"]
         assert info["reward_exposure"] <= 0 and info["reward_time"] <= 0 and info["reward_spill"] <= 0
         assert obs in env.observation_space
@@ -129,7 +139,11 @@ def test_episode_structure_with_the_impulse_policy():
     assert info["seat_vdv"][3] > 0 and info["bed_force_peak_n"] >= 0
     assert info["mass_body_kg"] + info["mass_spilled_kg"] == pytest.approx(2e5, rel=1e-9)
     r = env.unwrapped.cfg.reward
-    expected = -info["seat_vdv"][3] - r.time_cost_per_s * info["over_truck_s"] - r.spill_cost_per_t * info["mass_spilled_kg"] / 1000
+    expected = (
+        -info["seat_vdv"][3]
+        - r.time_cost_per_s * info["over_truck_s"]
+        - r.spill_cost_per_t * info["mass_spilled_kg"] / 1000
+    )
     assert returns == pytest.approx(expected, rel=1e-6)
 
 
@@ -142,14 +156,17 @@ def test_pass_time_limit_releases_a_held_pass():
         _, _, terminated, truncated, info = env.step(np.array([-1.0, 1.0], dtype=np.float32))
         forced.append(info["forced_release"])
         steps += 1
-        assert info["mass_dipper_kg"] + info["mass_airborne_kg"] + info["mass_body_kg"] + info["mass_spilled_kg"] == pytest.approx(
-            info["mass_total_kg"], rel=1e-9)
+        assert info["mass_dipper_kg"] + info["mass_airborne_kg"] + info["mass_body_kg"] + info[
+            "mass_spilled_kg"
+        ] == pytest.approx(info["mass_total_kg"], rel=1e-9)
         if terminated or truncated:
             break
     assert terminated and not truncated
     first = forced.index(True)
     assert first == 10 and not any(forced[:first])  # 1.0 s of 0.1 s steps, then full rate
-    assert info["mass_dipper_kg"] == 0.0 and info["mass_body_kg"] + info["mass_spilled_kg"] == pytest.approx(1e5, rel=1e-9)
+    assert info["mass_dipper_kg"] == 0.0 and info["mass_body_kg"] + info["mass_spilled_kg"] == pytest.approx(
+        1e5, rel=1e-9
+    )
     # Then the pass leaves as fast as with the impulse policy (door opening ramp included).
     assert info["cycle_time_s"] <= 1.0 + 4.5
 

@@ -19,7 +19,9 @@ def printed():
 
 @pytest.fixture(scope="module")
 def project():
-    return nd.from_truck(loader.load("truck", "cat793d"), loader.load("ground", "frozen"), loader.load("operator", "two_mass"))
+    return nd.from_truck(
+        loader.load("truck", "cat793d"), loader.load("ground", "frozen"), loader.load("operator", "two_mass")
+    )
 
 
 def _rel_rms(a, b):
@@ -42,9 +44,18 @@ def test_matrix_entries_follow_eq_3_35(printed):
     p = printed
     _, _, K = nd.matrices(p)
     # A few entries written out from eq. 3.35 / 3.35a.
-    assert K[nd.CHASSIS, nd.CHASSIS] == pytest.approx(p.k1_n_per_m + p.k2r_n_per_m + p.k2f_n_per_m + p.k4_n_per_m)
-    assert K[nd.CHASSIS, nd.PITCH] == pytest.approx(p.e_m * p.k2f_n_per_m + p.f_m * p.k4_n_per_m - p.a_m * p.k1_n_per_m - p.d_m * p.k2r_n_per_m)
-    assert K[nd.PITCH, nd.PITCH] == pytest.approx(p.a_m**2 * p.k1_n_per_m + p.d_m**2 * p.k2r_n_per_m + p.e_m**2 * p.k2f_n_per_m + p.f_m**2 * p.k4_n_per_m)
+    assert K[nd.CHASSIS, nd.CHASSIS] == pytest.approx(
+        p.k1_n_per_m + p.k2r_n_per_m + p.k2f_n_per_m + p.k4_n_per_m
+    )
+    assert K[nd.CHASSIS, nd.PITCH] == pytest.approx(
+        p.e_m * p.k2f_n_per_m + p.f_m * p.k4_n_per_m - p.a_m * p.k1_n_per_m - p.d_m * p.k2r_n_per_m
+    )
+    assert K[nd.PITCH, nd.PITCH] == pytest.approx(
+        p.a_m**2 * p.k1_n_per_m
+        + p.d_m**2 * p.k2r_n_per_m
+        + p.e_m**2 * p.k2f_n_per_m
+        + p.f_m**2 * p.k4_n_per_m
+    )
     assert K[nd.REAR, nd.PITCH] == pytest.approx(p.d_m * p.k2r_n_per_m)
     assert K[nd.GROUND_R, nd.GROUND_R] == pytest.approx(p.k0r_n_per_m + p.k3r_n_per_m)
 

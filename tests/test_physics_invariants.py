@@ -18,7 +18,9 @@ def sim():
 
 
 def _assert(result: pc.CheckResult) -> None:
-    assert result.passed, f"{result.name}: {result.quantity} = {result.measured:.6g}, expected {result.expected:.6g} (error {result.error:.2e} > {result.tolerance:g})"
+    assert result.passed, (
+        f"{result.name}: {result.quantity} = {result.measured:.6g}, expected {result.expected:.6g} (error {result.error:.2e} > {result.tolerance:g})"
+    )
 
 
 def test_every_lump_size_falls_at_g(sim):
@@ -57,7 +59,9 @@ def test_free_fall_check_catches_a_lump_with_the_inertia_of_the_largest(sim):
         small = pc.free_fall(sim, diameters_m=(0.5,))[0]
     sim.reset(np.random.default_rng(0))
     assert not small.passed
-    assert small.measured == pytest.approx(9.81 * 134.2 / 3622.6, rel=0.02)  # gravity on m, inertia of 3,622 kg
+    assert small.measured == pytest.approx(
+        9.81 * 134.2 / 3622.6, rel=0.02
+    )  # gravity on m, inertia of 3,622 kg
 
 
 def test_momentum_checks_catch_the_stale_inertia(sim):
@@ -114,7 +118,11 @@ def test_constants_check_catches_a_stale_write(sim):
     sim.model.body_inertia[body] = 0.4 * 500.0 * 0.25
     reference = copy.deepcopy(sim.model)
     mujoco.mj_setConst(reference, mujoco.MjData(reference))
-    stale = [name for name, arr in numeric_arrays(sim.model) if name not in pc.CONSERVATIVE_ARRAYS and not np.allclose(arr, getattr(reference, name))]
+    stale = [
+        name
+        for name, arr in numeric_arrays(sim.model)
+        if name not in pc.CONSERVATIVE_ARRAYS and not np.allclose(arr, getattr(reference, name))
+    ]
     sim.reset(np.random.default_rng(0))
     assert {"dof_M0", "body_invweight0", "dof_invweight0", "body_subtreemass"} <= set(stale)
 

@@ -16,7 +16,9 @@ from hislo_env.evaluation import sweep as sw
 from hislo_env.evaluation.episode import run_episode
 
 SHORT = {"n_passes": 1, "settle_time_limit_s": 2.0}
-LIMITS = ActionLimits(max_rate_kg_per_s=50_000.0, min_height_m=1.8, max_height_m=6.25, pile_clearance_m=1.8)  # the default shovel
+LIMITS = ActionLimits(
+    max_rate_kg_per_s=50_000.0, min_height_m=1.8, max_height_m=6.25, pile_clearance_m=1.8
+)  # the default shovel
 
 
 def _obs(**values) -> np.ndarray:
@@ -33,9 +35,13 @@ def test_policies_are_deterministic_in_the_env(name):
     a = run_episode(env, make_policy(name), seed=3)
     b = run_episode(env, make_policy(name), seed=3)
     assert a.steps == b.steps
-    assert [r["release_rate_kg_s"] for r in a.step_records] == [r["release_rate_kg_s"] for r in b.step_records]
+    assert [r["release_rate_kg_s"] for r in a.step_records] == [
+        r["release_rate_kg_s"] for r in b.step_records
+    ]
     assert a.total_reward == b.total_reward
-    assert a.final_info["mass_body_kg"] + a.final_info["mass_spilled_kg"] == pytest.approx(100_000.0, rel=1e-9)
+    assert a.final_info["mass_body_kg"] + a.final_info["mass_spilled_kg"] == pytest.approx(
+        100_000.0, rel=1e-9
+    )
 
 
 def test_policy_parameters_are_checked():
@@ -59,7 +65,9 @@ def test_lower_then_release_waits_then_releases_also_over_a_pile():
     assert pol.command(_obs(dipper_height_m=4.0), LIMITS)[0] == 0.0  # still hoisting down
     assert pol.command(_obs(dipper_height_m=1.55), LIMITS)[0] == pytest.approx(25_000.0)
     # A pile 3 m high under the door: the door cannot go below 3.3 m, so it releases there.
-    assert pol.command(_obs(dipper_height_m=3.35, pile_under_door_m=3.0), LIMITS)[0] == pytest.approx(25_000.0)
+    assert pol.command(_obs(dipper_height_m=3.35, pile_under_door_m=3.0), LIMITS)[0] == pytest.approx(
+        25_000.0
+    )
 
 
 def test_feathered_ramps_up_as_the_dipper_empties():
@@ -74,15 +82,45 @@ def test_eval_json_has_the_documented_schema(tmp_path):
     cfg.write_text("n_passes: 1\nsettle_time_limit_s: 2.0\n")
     out = tmp_path / "eval.json"
     png = tmp_path / "eval.png"
-    assert ev.main(["--policy", "constant", "--param", "rate_fraction=0.5", "--param", "height_m=2", "--config", str(cfg),
-                    "--json", str(out), "--plot", str(png), "--quiet"]) == 0  # fmt: skip
+    assert (
+        ev.main(
+            [
+                "--policy",
+                "constant",
+                "--param",
+                "rate_fraction=0.5",
+                "--param",
+                "height_m=2",
+                "--config",
+                str(cfg),
+                "--json",
+                str(out),
+                "--plot",
+                str(png),
+                "--quiet",
+            ]
+        )
+        == 0
+    )
     res = json.loads(out.read_text())
     assert res["schema_version"] == policy_eval.SCHEMA_VERSION
     assert res["policy"] == {"name": "constant", "params": {"rate_fraction": 0.5, "height_m": 2.0}}
     assert res["config"]["n_passes"] == 1
     ep = res["episodes"][0]
-    for key in ("seed", "total_reward", "reward_terms", "cycle_time_s", "over_truck_s", "spilled_kg", "seat_vdv_total",
-                "seat_aw_total_mps2", "spine_dose_mps2", "bed_force_peak_n", "seat_exposure", "passes"):  # fmt: skip
+    for key in (
+        "seed",
+        "total_reward",
+        "reward_terms",
+        "cycle_time_s",
+        "over_truck_s",
+        "spilled_kg",
+        "seat_vdv_total",
+        "seat_aw_total_mps2",
+        "spine_dose_mps2",
+        "bed_force_peak_n",
+        "seat_exposure",
+        "passes",
+    ):
         assert key in ep, key
     p = ep["passes"][0]
     assert len(p["window_s"]) == 2 and p["window_s"][1] - p["window_s"][0] == pytest.approx(5.6)
@@ -105,17 +143,28 @@ def test_eval_json_has_the_documented_schema(tmp_path):
     assert row["meets_bars"] == (row["vdv_saved"] >= 0.5 and row["time_added"] <= 0.1)
     assert f"| {row['vdv_saved']:.0%} |" in md.read_text() and "| reference |" in md.read_text()
     other_seed = tmp_path / "other.json"
-    assert ev.main(["--policy", "impulse", "--config", str(cfg), "--seed", "5", "--json", str(other_seed), "--quiet"]) == 0
+    assert (
+        ev.main(
+            ["--policy", "impulse", "--config", str(cfg), "--seed", "5", "--json", str(other_seed), "--quiet"]
+        )
+        == 0
+    )
     assert compare.main([str(ref), str(other_seed)]) == 2  # different seeds: refused
 
 
 def test_profiles_show_what_a_policy_does(tmp_path):
-    ltr = profiles.profile(make_policy("lower-then-release", height_m=2.5, rate_fraction=0.5), seed=0, overrides=SHORT)
+    ltr = profiles.profile(
+        make_policy("lower-then-release", height_m=2.5, rate_fraction=0.5), seed=0, overrides=SHORT
+    )
     (p,) = profiles.pass_summary(ltr["rows"])
-    assert p["release_s"] > 3.0 and p["height_m"] == pytest.approx(2.5, abs=0.15)  # lowered first, then released
+    assert p["release_s"] > 3.0 and p["height_m"] == pytest.approx(
+        2.5, abs=0.15
+    )  # lowered first, then released
     assert p["peak_rate_t_s"] == pytest.approx(25.0, rel=0.05) and p["empty_s"] > p["release_s"] + 4.0
     (q,) = profiles.pass_summary(profiles.profile(make_policy("impulse"), seed=0, overrides=SHORT)["rows"])
-    assert q["release_s"] == 0.0 and q["height_m"] == pytest.approx(6.25, abs=0.1) and q["peak_rate_t_s"] > 45.0
+    assert (
+        q["release_s"] == 0.0 and q["height_m"] == pytest.approx(6.25, abs=0.1) and q["peak_rate_t_s"] > 45.0
+    )
     assert profiles.main(["--policy", "nonsense:x=1"]) == 2
 
 
@@ -130,12 +179,27 @@ def test_eval_rejects_bad_input(tmp_path, capsys):
 
 def _summary(label, vdv, cycle, reward=0.0):
     policy, _, _ = label.partition("(")
-    return sw.Summary(sw.Point(policy, {"x": float(len(label))} if "(" in label else {}), 1, vdv, 0.0, cycle, 0.0, reward, 0.0, 0.0)
+    return sw.Summary(
+        sw.Point(policy, {"x": float(len(label))} if "(" in label else {}),
+        1,
+        vdv,
+        0.0,
+        cycle,
+        0.0,
+        reward,
+        0.0,
+        0.0,
+    )
 
 
 def test_pareto_front_and_savings():
-    s = [_summary("impulse", 10.0, 40.0, -12), _summary("a(1)", 6.0, 41.0, -8), _summary("b(22)", 7.0, 43.0, -9),
-         _summary("c(333)", 3.0, 45.0, -5), _summary("d(4444)", 2.0, 60.0, -6)]  # fmt: skip
+    s = [
+        _summary("impulse", 10.0, 40.0, -12),
+        _summary("a(1)", 6.0, 41.0, -8),
+        _summary("b(22)", 7.0, 43.0, -9),
+        _summary("c(333)", 3.0, 45.0, -5),
+        _summary("d(4444)", 2.0, 60.0, -6),
+    ]
     sw.mark_pareto(s)
     assert [x.pareto for x in s] == [True, True, False, True, True]
     rows = sw.savings(s)
@@ -159,7 +223,10 @@ def test_report_runs_on_a_short_configuration(tmp_path):
     cfg = tmp_path / "short.yaml"
     cfg.write_text("n_passes: 1\nsettle_time_limit_s: 2.0\n")
     out = tmp_path / "docs" / "validation.md"
-    assert report.main(["--episodes", "1", "--config", str(cfg), "--out", str(out), "--scripted-end-s", "8"]) == 0
+    assert (
+        report.main(["--episodes", "1", "--config", str(cfg), "--out", str(out), "--scripted-end-s", "8"])
+        == 0
+    )
     text = out.read_text()
     assert "| seat | z |" in text and "Kumar" in text and "9-DOF" in text
     assert "calibration (hislo-calibrate" in text
@@ -171,7 +238,9 @@ def test_report_runs_on_a_short_configuration(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(__import__("importlib").util.find_spec("ray") is None, reason="needs the distributed extra (ray)")
+@pytest.mark.skipif(
+    __import__("importlib").util.find_spec("ray") is None, reason="needs the distributed extra (ray)"
+)
 def test_sweep_as_ray_tune_trials_matches_the_local_run():
     import ray
 
@@ -182,4 +251,6 @@ def test_sweep_as_ray_tune_trials_matches_the_local_run():
     finally:
         ray.shutdown()
     local = sw.summarise(sw.run_local(points, [0], SHORT, workers=1))
-    assert {s.point.label: s.seat_vdv_total for s in remote} == {s.point.label: s.seat_vdv_total for s in local}
+    assert {s.point.label: s.seat_vdv_total for s in remote} == {
+        s.point.label: s.seat_vdv_total for s in local
+    }

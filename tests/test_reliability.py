@@ -49,15 +49,31 @@ def test_policy_kwargs_are_read_as_data_not_run(tmp_path):
     with pytest.raises(ValueError, match="policy_kwargs"):
         training.load_hyperparameters(cfg, "ppo")
     assert not marker.exists()
-    for bad in ('__import__("os")', "dict(**x)", "nn.Module", "[].__class__", "lambda: 1", "dict(a=open('f'))"):
+    for bad in (
+        '__import__("os")',
+        "dict(**x)",
+        "nn.Module",
+        "[].__class__",
+        "lambda: 1",
+        "dict(a=open('f'))",
+    ):
         with pytest.raises(ValueError):
             kwargs_syntax.parse(bad)
     # What the zoo files write still reads, and a YAML mapping with class names too.
     import torch
 
-    parsed = kwargs_syntax.parse("dict(net_arch=dict(pi=[64, 64], vf=[64]), activation_fn=nn.Tanh, log_std_init=-0.5)")
-    assert parsed == {"net_arch": {"pi": [64, 64], "vf": [64]}, "activation_fn": torch.nn.Tanh, "log_std_init": -0.5}
-    assert kwargs_syntax.from_yaml({"net_arch": [8], "activation_fn": "nn.ReLU"})["activation_fn"] is torch.nn.ReLU
+    parsed = kwargs_syntax.parse(
+        "dict(net_arch=dict(pi=[64, 64], vf=[64]), activation_fn=nn.Tanh, log_std_init=-0.5)"
+    )
+    assert parsed == {
+        "net_arch": {"pi": [64, 64], "vf": [64]},
+        "activation_fn": torch.nn.Tanh,
+        "log_std_init": -0.5,
+    }
+    assert (
+        kwargs_syntax.from_yaml({"net_arch": [8], "activation_fn": "nn.ReLU"})["activation_fn"]
+        is torch.nn.ReLU
+    )
     assert kwargs_syntax.to_data(parsed)["activation_fn"] == "nn.Tanh"
 
 
@@ -77,14 +93,21 @@ def _zip_with(tmp_path: Path, name: str, replace: dict) -> Path:
 
 def test_a_model_zip_is_loaded_without_unpickling(tmp_path):
     marker = tmp_path / "marker"
-    evil = {":type:": "<class 'dict'>", ":serialized:": base64.b64encode(pickle.dumps(_Marker(marker))).decode()}
+    evil = {
+        ":type:": "<class 'dict'>",
+        ":serialized:": base64.b64encode(pickle.dumps(_Marker(marker))).decode(),
+    }
     path = _zip_with(tmp_path, "evil.zip", {"policy_kwargs": evil})
     shutil.copy(AGENT.parent / "vecnormalize.json", tmp_path / "vecnormalize.json")
     with pytest.raises(sb3_files.UnsafeModelError, match="--trust-pickle"):
         LearnedPolicy.load(path)
     assert not marker.exists()
     # A pickled policy class from a module off the allow-list is refused by name.
-    path = _zip_with(tmp_path, "evil2.zip", {"policy_class": {**evil, "__module__": "os", "__init__": "<function system.__init__>"}})
+    path = _zip_with(
+        tmp_path,
+        "evil2.zip",
+        {"policy_class": {**evil, "__module__": "os", "__init__": "<function system.__init__>"}},
+    )
     with pytest.raises(sb3_files.UnsafeModelError, match="allow-list"):
         LearnedPolicy.load(path)
     assert not marker.exists()
@@ -100,7 +123,9 @@ def test_the_committed_agent_acts_the_same_loaded_safely_or_trusted():
     # The JSON statistics are the pickle's, exactly.
     with open(AGENT.parent / "vecnormalize.pkl", "rb") as fh:
         vec = pickle.load(fh)  # noqa: S301 - the project's own file
-    assert np.array_equal(safe.obs_rms.mean, vec.obs_rms.mean) and np.array_equal(safe.obs_rms.var, vec.obs_rms.var)
+    assert np.array_equal(safe.obs_rms.mean, vec.obs_rms.mean) and np.array_equal(
+        safe.obs_rms.var, vec.obs_rms.var
+    )
 
 
 def test_a_vecnormalize_pickle_is_read_only_when_trusted(tmp_path):
@@ -145,7 +170,12 @@ def test_yaml_aliases_are_refused_before_they_expand(tmp_path, capsys):
     assert "aliases are not allowed" in capsys.readouterr().err
     assert time.perf_counter() - t0 < 5.0  # refused, not expanded (expanding takes minutes and GBs)
     # YAML 1.2 numbers: 1.0e9 and 2e7 are floats (PyYAML's 1.1 reads them as strings).
-    assert yaml_io.loads("a: 1.0e9\nb: 2e7\nc: 12\nd: -2.5E-3") == {"a": 1.0e9, "b": 2.0e7, "c": 12, "d": -2.5e-3}
+    assert yaml_io.loads("a: 1.0e9\nb: 2e7\nc: 12\nd: -2.5E-3") == {
+        "a": 1.0e9,
+        "b": 2.0e7,
+        "c": 12,
+        "d": -2.5e-3,
+    }
 
 
 # -------------------------------------------------------------------- strict configs
@@ -155,8 +185,16 @@ def test_control_period_must_be_a_whole_number_of_physics_steps(period):
         loader.validate("env", {**default_config(), "control_period_s": period})
 
 
-@pytest.mark.parametrize(("key", "value"), [("n_passes", True), ("n_passes", "2"), ("absorb_settled", "no"),
-                                            ("n_lumps", 60.0), ("reward", {"measure": "vdv", "exposure_scale": "1"})])  # fmt: skip
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [
+        ("n_passes", True),
+        ("n_passes", "2"),
+        ("absorb_settled", "no"),
+        ("n_lumps", 60.0),
+        ("reward", {"measure": "vdv", "exposure_scale": "1"}),
+    ],
+)
 def test_config_types_are_strict(key, value):
     cfg = default_config()
     cfg[key] = {**cfg[key], **value} if isinstance(value, dict) else value
@@ -187,7 +225,11 @@ def test_max_episode_steps_has_one_source():
 
 def test_an_absurd_part_mass_is_a_config_error_naming_it(tmp_path):
     path = tmp_path / "heavy_seat.yaml"
-    path.write_text(yaml.safe_dump({"extends": "cat793d", "masses": {"seat_kg": 1e30}, "sources": {"masses.seat_kg": "test"}}))
+    path.write_text(
+        yaml.safe_dump(
+            {"extends": "cat793d", "masses": {"seat_kg": 1e30}, "sources": {"masses.seat_kg": "test"}}
+        )
+    )
     with pytest.raises(loader.ConfigError, match="seat_kg"):
         loader.load("truck", path)
 
@@ -242,8 +284,12 @@ def test_train_config_errors_come_before_any_work(tmp_path, capsys):
     from hislo_env.cli import train as cli
 
     base = yaml.safe_load(training.default_config("ppo").read_text())[ENV_ID]
-    for change, words in (({"n_envs": "two"}, "n_envs"), ({"learning_rat": 0.1}, "learning_rat"),
-                          ({"env_kwargs": {"n_passes": 0}}, "n_passes"), ({"n_timesteps": True}, "n_timesteps")):  # fmt: skip
+    for change, words in (
+        ({"n_envs": "two"}, "n_envs"),
+        ({"learning_rat": 0.1}, "learning_rat"),
+        ({"env_kwargs": {"n_passes": 0}}, "n_passes"),
+        ({"n_timesteps": True}, "n_timesteps"),
+    ):
         cfg = tmp_path / "bad.yaml"
         cfg.write_text(yaml.safe_dump({ENV_ID: {**base, **change}}))
         run = tmp_path / "run"
@@ -260,8 +306,11 @@ def test_eval_rejects_bad_options_before_any_episode(monkeypatch, capsys):
         raise AssertionError("an episode ran")
 
     monkeypatch.setattr(ev, "evaluate", no_episode)
-    for argv, words in ((["--shift-hours", "-1"], "--shift-hours"), (["--seed", "-3"], "--seed"),
-                        (["--episodes", "0"], "--episodes")):  # fmt: skip
+    for argv, words in (
+        (["--shift-hours", "-1"], "--shift-hours"),
+        (["--seed", "-3"], "--seed"),
+        (["--episodes", "0"], "--episodes"),
+    ):
         assert ev.main([*argv, "--quiet"]) == 2
         assert words in capsys.readouterr().err
 
@@ -303,7 +352,9 @@ def _peak_memory(path: Path):
     from hislo_env.iso2631.files import evaluate_file
 
     tracemalloc.start()
-    evaluation, samples = evaluate_file(str(path), ["ax", "ay", "az"], None, "t", ",", "health", plot=True, chunk_rows=4096)
+    evaluation, samples = evaluate_file(
+        str(path), ["ax", "ay", "az"], None, "t", ",", "health", plot=True, chunk_rows=4096
+    )
     peak = tracemalloc.get_traced_memory()[1]
     tracemalloc.stop()
     return evaluation, samples, peak
@@ -325,7 +376,9 @@ def test_wbv_streams_a_long_file_with_bounded_memory_and_the_same_result(tmp_pat
     fs_file = 1.0 / ((data[-1, 0] - data[0, 0]) / (data.shape[0] - 1))
     ref = seat_exposure(*data[:, 1:].T, fs_file)
     got = evaluation.exposure(8.0)
-    assert got.a_v == pytest.approx(ref.a_v, rel=1e-12) and got.vdv_total == pytest.approx(ref.vdv_total, rel=1e-12)
+    assert got.a_v == pytest.approx(ref.a_v, rel=1e-12) and got.vdv_total == pytest.approx(
+        ref.vdv_total, rel=1e-12
+    )
     for a, b in zip(got.axes, ref.axes, strict=True):
         for key in ("a_w", "vdv", "mtvv_linear", "mtvv_exponential", "crest_factor"):
             assert getattr(a, key) == pytest.approx(getattr(b, key), rel=1e-10), key
@@ -355,8 +408,14 @@ def test_resumed_replay_buffer_ends_the_cut_episodes():
 
     buf = ReplayBuffer(10, gym.spaces.Box(-1, 1, (2,)), gym.spaces.Box(-1, 1, (1,)), n_envs=2)
     for i in range(3):
-        buf.add(np.zeros((2, 2)), np.zeros((2, 2)), np.zeros((2, 1)), np.zeros(2), np.array([0.0, 1.0 if i == 2 else 0.0]),
-                [{}, {}])  # fmt: skip
+        buf.add(
+            np.zeros((2, 2)),
+            np.zeros((2, 2)),
+            np.zeros((2, 1)),
+            np.zeros(2),
+            np.array([0.0, 1.0 if i == 2 else 0.0]),
+            [{}, {}],
+        )
     sb3_files.cut_episodes_at_end(buf)
     # env 0 was mid-episode: its last transition becomes a time-out; env 1 had ended.
     assert buf.timeouts[2].tolist() == [1.0, 0.0] and buf.timeouts[:2].sum() == 0
@@ -405,7 +464,9 @@ def test_wbv_one_row_chunks_lose_no_sample(tmp_path):
     acc = np.random.default_rng(2).normal(size=(n, 3))
     path = tmp_path / "r.csv"
     np.savetxt(path, np.column_stack([t, acc]), delimiter=",", header="t,ax,ay,az", comments="", fmt="%.17g")
-    evaluation, samples = evaluate_file(str(path), ["ax", "ay", "az"], None, "t", ",", "health", plot=False, chunk_rows=1)
+    evaluation, samples = evaluate_file(
+        str(path), ["ax", "ay", "az"], None, "t", ",", "health", plot=False, chunk_rows=1
+    )
     assert samples == n and evaluation.weighting.n_samples == n
     assert evaluation.exposure(8.0).a_v == pytest.approx(seat_exposure(*acc.T, 512.0).a_v, rel=1e-12)
 
@@ -418,8 +479,15 @@ def test_box_bounds_are_read_from_numpy_text_when_gymnasium_left_no_scalar_repr(
     from hislo_env.agents import sb3_files
 
     high = (np.arange(1, 17, dtype=np.float32) * np.float32(1.37)).astype(np.float32)
-    entry = {":type:": "<class 'gymnasium.spaces.box.Box'>", "dtype": "float32", "_shape": [16],
-             "low": str(np.zeros(16, np.float32)), "high": str(high), "low_repr": None, "high_repr": None}  # fmt: skip
+    entry = {
+        ":type:": "<class 'gymnasium.spaces.box.Box'>",
+        "dtype": "float32",
+        "_shape": [16],
+        "low": str(np.zeros(16, np.float32)),
+        "high": str(high),
+        "low_repr": None,
+        "high_repr": None,
+    }
     assert "\n" in entry["high"]
     box = sb3_files._box_from_readable(entry, "action_space", tmp_path / "m.zip", bounded=True)
     assert box.shape == (16,) and np.array_equal(box.high, high) and np.all(box.low == 0.0)

@@ -61,12 +61,31 @@ def test_zoo_file_errors_name_the_problem(tmp_path):
 def test_tiny_training_saves_a_model_that_evaluates_deterministically(tmp_path, algo):
     hp = training.load_hyperparameters(_tiny_zoo(tmp_path, algo), algo)
     run = tmp_path / "run"
-    result = training.train(hp, run, seed=1, eval_freq=100, eval_episodes=1, checkpoint_freq=100, subproc=False, progress_bar=False)
+    result = training.train(
+        hp,
+        run,
+        seed=1,
+        eval_freq=100,
+        eval_episodes=1,
+        checkpoint_freq=100,
+        subproc=False,
+        progress_bar=False,
+    )
     final = result.model
     assert result.interrupted_by is None and result.num_timesteps == 200
-    for rel in ("config.yaml", "final/model.zip", "final/vecnormalize.json", "final/vecnormalize.pkl", "final/model.json",
-                "episodes.csv", "eval/evaluations.npz", "best/best_model.zip", "best/vecnormalize.json",
-                "state/model.zip", "state/state.json"):  # fmt: skip
+    for rel in (
+        "config.yaml",
+        "final/model.zip",
+        "final/vecnormalize.json",
+        "final/vecnormalize.pkl",
+        "final/model.json",
+        "episodes.csv",
+        "eval/evaluations.npz",
+        "best/best_model.zip",
+        "best/vecnormalize.json",
+        "state/model.zip",
+        "state/state.json",
+    ):
         assert (run / rel).is_file(), rel
     resolved = yaml.safe_load((run / "config.yaml").read_text())
     assert resolved["algo"] == algo and resolved["seed"] == 1 and resolved["env_config"]["n_passes"] == 1
@@ -83,7 +102,9 @@ def test_tiny_training_saves_a_model_that_evaluates_deterministically(tmp_path, 
     env = make_gentle_dump(SHORT_ENV)
     a = run_episode(env, policy, seed=5)
     b = run_episode(env, LearnedPolicy.load(final), seed=5)
-    assert [r["release_rate_kg_s"] for r in a.step_records] == [r["release_rate_kg_s"] for r in b.step_records]
+    assert [r["release_rate_kg_s"] for r in a.step_records] == [
+        r["release_rate_kg_s"] for r in b.step_records
+    ]
     assert a.total_reward == b.total_reward
     # hislo-eval takes the zip like a scripted policy.
     cfg = tmp_path / "short.yaml"
@@ -106,9 +127,31 @@ def test_learned_policy_errors(tmp_path):
 @pytest.mark.skipif(importlib.util.find_spec("rl_zoo3") is None, reason="needs the train extra (rl_zoo3)")
 def test_rl_zoo_trains_with_the_project_file(tmp_path):
     conf = _tiny_zoo(tmp_path, "ppo")
-    cmd = [sys.executable, "-m", "rl_zoo3.train", "--algo", "ppo", "--env", ENV_ID, "--gym-packages", "hislo_env",
-           "-conf", str(conf), "-n", "100", "--eval-freq", "-1", "-f", str(tmp_path / "logs"), "--seed", "3",
-           "--n-eval-envs", "1", "--vec-env", "dummy"]  # fmt: skip
+    cmd = [
+        sys.executable,
+        "-m",
+        "rl_zoo3.train",
+        "--algo",
+        "ppo",
+        "--env",
+        ENV_ID,
+        "--gym-packages",
+        "hislo_env",
+        "-conf",
+        str(conf),
+        "-n",
+        "100",
+        "--eval-freq",
+        "-1",
+        "-f",
+        str(tmp_path / "logs"),
+        "--seed",
+        "3",
+        "--n-eval-envs",
+        "1",
+        "--vec-env",
+        "dummy",
+    ]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=900, cwd=tmp_path)
     assert proc.returncode == 0, proc.stderr[-3000:]
     models = list((tmp_path / "logs").rglob("*.zip"))
@@ -121,7 +164,9 @@ def test_rl_zoo_trains_with_the_project_file(tmp_path):
 
 
 @pytest.mark.slow
-@pytest.mark.skipif(importlib.util.find_spec("ray") is None, reason="needs the distributed extra (ray[rllib])")
+@pytest.mark.skipif(
+    importlib.util.find_spec("ray") is None, reason="needs the distributed extra (ray[rllib])"
+)
 def test_rllib_ppo_trains_on_a_local_ray_with_two_env_runners(tmp_path):
     import ray
 
@@ -129,7 +174,9 @@ def test_rllib_ppo_trains_on_a_local_ray_with_two_env_runners(tmp_path):
 
     ray.init(num_cpus=3, include_dashboard=False, ignore_reinit_error=True, log_to_driver=False)
     try:
-        history = rllib_ppo.train(1, tmp_path / "ckpt", env_config=SHORT_ENV, env_runners=2, train_batch=120, minibatch=60, epochs=1)
+        history = rllib_ppo.train(
+            1, tmp_path / "ckpt", env_config=SHORT_ENV, env_runners=2, train_batch=120, minibatch=60, epochs=1
+        )
     finally:
         ray.shutdown()
     assert history[0]["env_steps"] >= 120
@@ -137,9 +184,27 @@ def test_rllib_ppo_trains_on_a_local_ray_with_two_env_runners(tmp_path):
 
 
 def _train_command(tmp_path: Path, algo: str, run: Path, *extra: str) -> list[str]:
-    return [sys.executable, "-m", "hislo_env.cli.train", "--algo", algo, "--config", str(_tiny_zoo(tmp_path, algo)),
-            "--run", str(run), "--no-progress", "--state-every-min", "0.002", "--eval-freq", "100",
-            "--eval-episodes", "1", "--checkpoint-freq", "100", *extra]  # fmt: skip
+    return [
+        sys.executable,
+        "-m",
+        "hislo_env.cli.train",
+        "--algo",
+        algo,
+        "--config",
+        str(_tiny_zoo(tmp_path, algo)),
+        "--run",
+        str(run),
+        "--no-progress",
+        "--state-every-min",
+        "0.002",
+        "--eval-freq",
+        "100",
+        "--eval-episodes",
+        "1",
+        "--checkpoint-freq",
+        "100",
+        *extra,
+    ]
 
 
 def _wait_for_state(run: Path, proc: subprocess.Popen, at_least: int, timeout_s: float = 600.0) -> int:
@@ -168,14 +233,24 @@ def test_a_killed_run_resumes_to_the_same_step_count(tmp_path, algo):
     import signal
 
     run = tmp_path / "run"
-    proc = subprocess.Popen(_train_command(tmp_path, algo, run, "--no-subproc"), stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, cwd=tmp_path)  # fmt: skip
+    proc = subprocess.Popen(
+        _train_command(tmp_path, algo, run, "--no-subproc"),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
+    )
     saved = _wait_for_state(run, proc, at_least=100)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert saved < 200
-    done = subprocess.run([sys.executable, "-m", "hislo_env.cli.train", "--resume", str(run), "--no-progress", "--no-subproc"],
-                          capture_output=True, text=True, timeout=900, cwd=tmp_path)  # fmt: skip
+    done = subprocess.run(
+        [sys.executable, "-m", "hislo_env.cli.train", "--resume", str(run), "--no-progress", "--no-subproc"],
+        capture_output=True,
+        text=True,
+        timeout=900,
+        cwd=tmp_path,
+    )
     assert done.returncode == 0, done.stderr[-3000:]
     assert f"at step {saved} of 200" in done.stdout
     meta = json.loads((run / "final" / "model.json").read_text())
@@ -185,7 +260,10 @@ def test_a_killed_run_resumes_to_the_same_step_count(tmp_path, algo):
     steps = [int(r.split(",")[0]) for r in (run / "episodes.csv").read_text().splitlines()[1:]]
     assert steps == sorted(steps)  # no episode logged twice
     evaluations = np.load(run / "eval" / "evaluations.npz")
-    assert list(evaluations["timesteps"]) == sorted(set(evaluations["timesteps"])) and evaluations["timesteps"][-1] == 200
+    assert (
+        list(evaluations["timesteps"]) == sorted(set(evaluations["timesteps"]))
+        and evaluations["timesteps"][-1] == 200
+    )
     assert "resumed at step" in (run / "resumes.log").read_text()
 
 
@@ -193,8 +271,13 @@ def test_sigterm_saves_the_state_and_exits_with_one_line(tmp_path):
     import signal
 
     run = tmp_path / "run"
-    proc = subprocess.Popen(_train_command(tmp_path, "sac", run), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, cwd=tmp_path)  # fmt: skip
+    proc = subprocess.Popen(
+        _train_command(tmp_path, "sac", run),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        cwd=tmp_path,
+    )
     _wait_for_state(run, proc, at_least=60)
     proc.send_signal(signal.SIGTERM)
     out, err = proc.communicate(timeout=300)
@@ -210,5 +293,7 @@ def test_sigterm_saves_the_state_and_exits_with_one_line(tmp_path):
         # The buffer holds exactly the transitions of the saved steps (2 envs per row).
         assert int(buf["pos"]) * 2 == state["num_timesteps"]
     # The same command again does not overwrite the run.
-    again = subprocess.run(_train_command(tmp_path, "sac", run), capture_output=True, text=True, timeout=300, cwd=tmp_path)
+    again = subprocess.run(
+        _train_command(tmp_path, "sac", run), capture_output=True, text=True, timeout=300, cwd=tmp_path
+    )
     assert again.returncode == 2 and "--resume" in again.stderr and "--overwrite" in again.stderr

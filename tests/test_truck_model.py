@@ -43,7 +43,9 @@ def test_axle_split_matches_the_spec(truck, setup):
     lay = truck.layout
     assert lay.front_axle_share() == pytest.approx(setup.truck.masses.empty_front_axle_share, abs=1e-9)
     payload = lay.payload(setup.truck.masses.rated_payload_kg)
-    assert lay.front_axle_share(payload) == pytest.approx(setup.truck.masses.loaded_front_axle_share, abs=1e-9)
+    assert lay.front_axle_share(payload) == pytest.approx(
+        setup.truck.masses.loaded_front_axle_share, abs=1e-9
+    )
     # The model's empty mass is within 2 % of the spec's (GMW - payload).
     spec_empty = setup.truck.masses.gross_machine_mass_kg - setup.truck.masses.rated_payload_kg
     assert abs(lay.empty_mass_kg / spec_empty - 1) < 0.02
@@ -82,7 +84,9 @@ def test_payload_can_be_removed_exactly(truck):
     truck.set_payload(truck.layout.payload(1.0e5))
     payload_body = truck.model.body("payload").id
     assert truck.model.body_mass[payload_body] == pytest.approx(1.0e5)
-    assert truck.model.body_mass[truck.body_id] == before[0][truck.body_id]  # the body's own frame never moves
+    assert (
+        truck.model.body_mass[truck.body_id] == before[0][truck.body_id]
+    )  # the body's own frame never moves
     assert truck.model.body_subtreemass[truck.body_id] == pytest.approx(before[0][truck.body_id] + 1.0e5)
     truck.set_payload(None)
     assert np.array_equal(truck.model.body_mass, before[0])
@@ -111,7 +115,9 @@ def test_sixty_seconds_of_random_loads_raise_no_warning(truck):
     def random_load(s: TruckSim) -> None:
         if s.time_s >= state["next"]:
             state["next"] += 0.1
-            point = s.body_point([rng.uniform(g.body_tail_x_m, g.body_headboard_x_m), rng.uniform(-3, 3), g.body_floor_z_m])
+            point = s.body_point(
+                [rng.uniform(g.body_tail_x_m, g.body_headboard_x_m), rng.uniform(-3, 3), g.body_floor_z_m]
+            )
             force = rng.normal(0.0, [5e4, 5e4, 4e5])
             s.data.xfrc_applied[body, :3] = force
             s.data.xfrc_applied[body, 3:] = np.cross(point - s.data.xipos[body], force)
@@ -126,7 +132,12 @@ def test_sixty_seconds_of_random_loads_raise_no_warning(truck):
 def test_exported_mjcf_is_the_same_model(truck, tmp_path):
     xml = truck.to_xml(tmp_path / "truck.xml")
     model = mujoco.MjModel.from_xml_string(xml)
-    assert (model.nq, model.nv, model.ntendon, model.nsensor) == (truck.model.nq, truck.model.nv, truck.model.ntendon, truck.model.nsensor)
+    assert (model.nq, model.nv, model.ntendon, model.nsensor) == (
+        truck.model.nq,
+        truck.model.nv,
+        truck.model.ntendon,
+        truck.model.nsensor,
+    )
     key = model.key("empty_static").id
     data = mujoco.MjData(model)
     mujoco.mj_resetDataKeyframe(model, data, key)

@@ -113,7 +113,9 @@ def test_door_flow_follows_the_command_within_its_slew_limit(dipper, sim):
 def test_door_never_releases_more_than_the_dipper_holds(dipper, sim):
     remaining_kg = 1500.0
     n = 200
-    plan = dipper.plan(sim.shovel.max_release_rate_kg_per_s, dipper.max_height_m, 0.0, remaining_kg, n, sim.dt)
+    plan = dipper.plan(
+        sim.shovel.max_release_rate_kg_per_s, dipper.max_height_m, 0.0, remaining_kg, n, sim.dt
+    )
     released = float(np.sum(plan.rate_kg_per_s) * sim.dt)
     assert released == pytest.approx(remaining_kg, rel=1e-9)
     assert np.all(plan.rate_kg_per_s >= 0.0)
@@ -133,7 +135,9 @@ def test_exit_speed_is_the_continuity_of_the_bulk_flow(dipper, sim):
     rate = 0.3 * sim.shovel.max_release_rate_kg_per_s
     phi = dipper.opening(rate)
     v = dipper.exit_speed_mps(rate)
-    assert rate == pytest.approx(sim.material_cfg.bulk_density_kg_per_m3 * phi * dipper.door_area_m2 * v, rel=1e-12)
+    assert rate == pytest.approx(
+        sim.material_cfg.bulk_density_kg_per_m3 * phi * dipper.door_area_m2 * v, rel=1e-12
+    )
     assert dipper.exit_speed_mps(0.0) == 0.0
 
 
@@ -172,7 +176,9 @@ def test_lumps_of_a_pass_add_up_to_the_pass_and_respect_the_sizes(sim, seed):
     # The last lump takes what is left: at most one largest plus one smallest lump.
     largest_kg = sphere_mass_kg(mat.max_diameter_m, mat.particle_density_kg_per_m3) + sizer.min_mass_kg
     assert max(masses) <= largest_kg * (1 + 1e-12)
-    np.testing.assert_allclose(np.array(masses), mat.particle_density_kg_per_m3 * 4 / 3 * np.pi * np.array(radii) ** 3, rtol=1e-12)
+    np.testing.assert_allclose(
+        np.array(masses), mat.particle_density_kg_per_m3 * 4 / 3 * np.pi * np.array(radii) ** 3, rtol=1e-12
+    )
 
 
 # --------------------------------------------------------- mass ledger
@@ -181,7 +187,15 @@ def test_ledger_accounts_for_every_kilogram(sim):
     mat = sim.material
     m = mat.masses()
     assert m["mass_dug_kg"] == sim.shovel.pass_mass_kg == m["mass_dipper_kg"]
-    lump = FlyingLump(2000.0, 0.5, 0, float(sim.data.time), np.array([0.0, 0.0, 8.0]), np.zeros(3), float(sim.data.time) + 1.0)
+    lump = FlyingLump(
+        2000.0,
+        0.5,
+        0,
+        float(sim.data.time),
+        np.array([0.0, 0.0, 8.0]),
+        np.zeros(3),
+        float(sim.data.time) + 1.0,
+    )
     mat.launch(lump)
     m = mat.masses()
     assert m["mass_airborne_kg"] == 2000.0

@@ -24,12 +24,20 @@ from hislo_env.evaluation.results import write_json
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="hislo-calibrate", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--seeds", type=int, default=4, help="episodes per trial (seeds 0..N-1, the same for every trial)")
+    ap = argparse.ArgumentParser(
+        prog="hislo-calibrate", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--seeds", type=int, default=4, help="episodes per trial (seeds 0..N-1, the same for every trial)"
+    )
     ap.add_argument("--workers", type=int, default=usable_cores(), help="parallel episodes")
     ap.add_argument("--max-evaluations", type=int, default=60)
-    ap.add_argument("--evaluate-only", action="store_true", help="evaluate the configs' current values, no fit")
-    ap.add_argument("--write", action="store_true", help="record the fitted values in the configs with their provenance")
+    ap.add_argument(
+        "--evaluate-only", action="store_true", help="evaluate the configs' current values, no fit"
+    )
+    ap.add_argument(
+        "--write", action="store_true", help="record the fitted values in the configs with their provenance"
+    )
     ap.add_argument("--json", metavar="FILE", help="write every trial and the result")
     args = ap.parse_args(argv)
     if args.seeds < 1 or args.workers < 1 or args.max_evaluations < 1:
@@ -63,23 +71,44 @@ def main(argv: list[str] | None = None) -> int:
     for col in ("site", "Kumar", "before", "after", "after vs Kumar"):
         out.add_column(col, justify="right")
     for s in cal.TARGET_SITES:
-        out.add_row(s, f"{goal[s]:.2f}", f"{initial.rms[s][2]:.2f}", f"{best.rms[s][2]:.2f}", f"{100 * (best.rms[s][2] / goal[s] - 1):+.0f}%")
+        out.add_row(
+            s,
+            f"{goal[s]:.2f}",
+            f"{initial.rms[s][2]:.2f}",
+            f"{best.rms[s][2]:.2f}",
+            f"{100 * (best.rms[s][2] / goal[s] - 1):+.0f}%",
+        )
     Console(width=max(Console().width, 120)).print(out)
     for p, v0, v in zip(params, start, best.values, strict=True):
-        at_bound = " (at a bound)" if np.isclose(v, p.low, rtol=1e-3) or np.isclose(v, p.high, rtol=1e-3) else ""
+        at_bound = (
+            " (at a bound)" if np.isclose(v, p.low, rtol=1e-3) or np.isclose(v, p.high, rtol=1e-3) else ""
+        )
         print(f"{p.label}: {v0:.5g} -> {v:.5g}{at_bound}")
 
     if args.json:
-        write_json(args.json, {
-                "parameters": [{"label": p.label, "low": p.low, "high": p.high, "range_source": p.range_source} for p in params],
-                "targets_mps2": goal, "seeds": list(range(args.seeds)),
-                "trials": [{"values": t.values.tolist(), "rms_mps2": t.rms, "std_mps2": t.spread, "loss": t.loss} for t in calib.trials],
+        write_json(
+            args.json,
+            {
+                "parameters": [
+                    {"label": p.label, "low": p.low, "high": p.high, "range_source": p.range_source}
+                    for p in params
+                ],
+                "targets_mps2": goal,
+                "seeds": list(range(args.seeds)),
+                "trials": [
+                    {"values": t.values.tolist(), "rms_mps2": t.rms, "std_mps2": t.spread, "loss": t.loss}
+                    for t in calib.trials
+                ],
                 "best": {"values": best.values.tolist(), "loss": best.loss, "rms_mps2": best.rms},
-            }, indent=1)  # fmt: skip
+            },
+            indent=1,
+        )
         print(f"trials written to {args.json}")
     if args.write and not args.evaluate_only:
-        provenance = (f"hislo-calibrate {datetime.date.today().isoformat()}, fitted to Kumar Table 6.6 first-pass z at seat, "
-                      f"lumbar, cervical, mean of seeds 0-{args.seeds - 1}, loss {initial.loss:.3f} -> {best.loss:.3f}")  # fmt: skip
+        provenance = (
+            f"hislo-calibrate {datetime.date.today().isoformat()}, fitted to Kumar Table 6.6 first-pass z at seat, "
+            f"lumbar, cervical, mean of seeds 0-{args.seeds - 1}, loss {initial.loss:.3f} -> {best.loss:.3f}"
+        )
         for path in cal.record_in_configs(best.values, provenance, params):
             print(f"recorded in {path}")
     return 0

@@ -9,23 +9,44 @@ from hislo_env.agents.specs import make_actor, parse_params
 
 
 def add_policy_arguments(ap: argparse.ArgumentParser, default: str = "impulse") -> None:
-    ap.add_argument("--policy", default=default, help=f"scripted policy ({', '.join(sorted(POLICIES))}) or a trained model .zip")
-    ap.add_argument("--param", action="append", default=[], metavar="K=V", help="policy parameter, repeatable (e.g. rate_fraction=0.3)")
+    ap.add_argument(
+        "--policy",
+        default=default,
+        help=f"scripted policy ({', '.join(sorted(POLICIES))}) or a trained model .zip",
+    )
+    ap.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="K=V",
+        help="policy parameter, repeatable (e.g. rate_fraction=0.3)",
+    )
     add_model_arguments(ap)
 
 
 def add_model_arguments(ap: argparse.ArgumentParser) -> None:
     """How a trained model .zip is loaded (hislo_env.agents.sb3_files)."""
-    ap.add_argument("--trust-pickle", action="store_true",
-                    help="let a model .zip or vecnormalize.pkl unpickle its objects (they can run code: only for files "
-                         "from a trusted source); by default nothing is unpickled")  # fmt: skip
-    ap.add_argument("--no-normalize", action="store_true",
-                    help="the model was trained on raw observations (no VecNormalize statistics to look for)")
+    ap.add_argument(
+        "--trust-pickle",
+        action="store_true",
+        help="let a model .zip or vecnormalize.pkl unpickle its objects (they can run code: only for files "
+        "from a trusted source); by default nothing is unpickled",
+    )
+    ap.add_argument(
+        "--no-normalize",
+        action="store_true",
+        help="the model was trained on raw observations (no VecNormalize statistics to look for)",
+    )
 
 
 def actor_from_args(args: argparse.Namespace):
     """The policy named on the command line (scripted, or a trained model)."""
-    return make_actor(args.policy, parse_params(args.param), getattr(args, "trust_pickle", False), getattr(args, "no_normalize", False))
+    return make_actor(
+        args.policy,
+        parse_params(args.param),
+        getattr(args, "trust_pickle", False),
+        getattr(args, "no_normalize", False),
+    )
 
 
 def site_rms_table(title: str, comparison: str, extra: tuple[str, ...] = ()):

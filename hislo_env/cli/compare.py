@@ -40,8 +40,11 @@ def load(path: Path) -> dict:
 
 def label(data: dict) -> str:
     p = data["policy"]
-    params = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in (p.get("params") or {}).items()
-                       if k not in ("tolerance_m", "model"))  # fmt: skip
+    params = ", ".join(
+        f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
+        for k, v in (p.get("params") or {}).items()
+        if k not in ("tolerance_m", "model")
+    )
     name = Path(p["name"]).name if str(p["name"]).endswith(".zip") else p["name"]
     return f"{name}({params})" if params else name
 
@@ -53,16 +56,24 @@ def rows(results: list[dict]) -> list[dict]:
         s = data["summary"]
         saved = 1.0 - s["seat_vdv_total"]["mean"] / ref["seat_vdv_total"]["mean"]
         added = s["cycle_time_s"]["mean"] / ref["cycle_time_s"]["mean"] - 1.0
-        out.append({
-            "policy": label(data), "episodes": s["seat_vdv_total"]["n"],
-            "first_seed": min(e["seed"] for e in data["episodes"]),
-            "seat_vdv": s["seat_vdv_total"]["mean"], "seat_vdv_std": s["seat_vdv_total"]["std"],
-            "cycle_time_s": s["cycle_time_s"]["mean"], "cycle_time_std": s["cycle_time_s"]["std"],
-            "return": s["total_reward"]["mean"], "return_std": s["total_reward"]["std"],
-            "spilled_t": s["spilled_kg"]["mean"] / 1000.0, "peak_force_mn": s["bed_force_peak_n"]["mean"] / 1e6,
-            "vdv_saved": saved, "time_added": added,
-            "meets_bars": None if i == 0 else bool(saved >= VDV_SAVING_BAR and added <= TIME_BAR),
-        })  # fmt: skip
+        out.append(
+            {
+                "policy": label(data),
+                "episodes": s["seat_vdv_total"]["n"],
+                "first_seed": min(e["seed"] for e in data["episodes"]),
+                "seat_vdv": s["seat_vdv_total"]["mean"],
+                "seat_vdv_std": s["seat_vdv_total"]["std"],
+                "cycle_time_s": s["cycle_time_s"]["mean"],
+                "cycle_time_std": s["cycle_time_s"]["std"],
+                "return": s["total_reward"]["mean"],
+                "return_std": s["total_reward"]["std"],
+                "spilled_t": s["spilled_kg"]["mean"] / 1000.0,
+                "peak_force_mn": s["bed_force_peak_n"]["mean"] / 1e6,
+                "vdv_saved": saved,
+                "time_added": added,
+                "meets_bars": None if i == 0 else bool(saved >= VDV_SAVING_BAR and added <= TIME_BAR),
+            }
+        )
     return out
 
 
@@ -72,22 +83,31 @@ def _bars(row: dict) -> str:
 
 def markdown(table: list[dict]) -> str:
     ref = table[0]
-    lines = [f"Episode means ± standard deviation, {ref['episodes']} episodes from seed {ref['first_seed']}; "
-             f"savings against {ref['policy']}; bars: seat VDV at least {VDV_SAVING_BAR:.0%} lower with at most "
-             f"{TIME_BAR:.0%} more loading time.", "",
-             "| policy | seat VDV, m/s^1.75 | VDV saved | loading time, s | time added | return | spilled, t | peak force, MN | bars |",
-             "|---|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    lines = [
+        f"Episode means ± standard deviation, {ref['episodes']} episodes from seed {ref['first_seed']}; "
+        f"savings against {ref['policy']}; bars: seat VDV at least {VDV_SAVING_BAR:.0%} lower with at most "
+        f"{TIME_BAR:.0%} more loading time.",
+        "",
+        "| policy | seat VDV, m/s^1.75 | VDV saved | loading time, s | time added | return | spilled, t | peak force, MN | bars |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for r in table:
-        lines.append(f"| {r['policy']} | {r['seat_vdv']:.2f} ± {r['seat_vdv_std']:.2f} | {r['vdv_saved']:.0%} | "
-                     f"{r['cycle_time_s']:.1f} ± {r['cycle_time_std']:.1f} | {r['time_added']:+.1%} | "
-                     f"{r['return']:.2f} ± {r['return_std']:.2f} | {r['spilled_t']:.1f} | {r['peak_force_mn']:.2f} | "
-                     f"{_bars(r)} |")  # fmt: skip
+        lines.append(
+            f"| {r['policy']} | {r['seat_vdv']:.2f} ± {r['seat_vdv_std']:.2f} | {r['vdv_saved']:.0%} | "
+            f"{r['cycle_time_s']:.1f} ± {r['cycle_time_std']:.1f} | {r['time_added']:+.1%} | "
+            f"{r['return']:.2f} ± {r['return_std']:.2f} | {r['spilled_t']:.1f} | {r['peak_force_mn']:.2f} | "
+            f"{_bars(r)} |"
+        )
     return "\n".join(lines) + "\n"
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="hislo-compare", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("results", nargs="+", type=Path, help="hislo-eval --json files; the first is the reference")
+    ap = argparse.ArgumentParser(
+        prog="hislo-compare", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "results", nargs="+", type=Path, help="hislo-eval --json files; the first is the reference"
+    )
     ap.add_argument("--markdown", type=Path, help="also write the table as Markdown")
     ap.add_argument("--json", type=Path, help="also write the table as JSON")
     args = ap.parse_args(argv)
@@ -100,13 +120,33 @@ def main(argv: list[str] | None = None) -> int:
         print(f"hislo-compare: {err}", file=sys.stderr)
         return 2
     table = rows(results)
-    out = Table(title=f"Against {table[0]['policy']} ({table[0]['episodes']} episodes from seed {table[0]['first_seed']})")
-    for col in ("policy", "seat VDV", "saved", "loading s", "added", "return", "spilled t", "peak MN", "bars"):
+    out = Table(
+        title=f"Against {table[0]['policy']} ({table[0]['episodes']} episodes from seed {table[0]['first_seed']})"
+    )
+    for col in (
+        "policy",
+        "seat VDV",
+        "saved",
+        "loading s",
+        "added",
+        "return",
+        "spilled t",
+        "peak MN",
+        "bars",
+    ):
         out.add_column(col, justify="left" if col == "policy" else "right")
     for r in table:
-        out.add_row(r["policy"], f"{r['seat_vdv']:.2f} ± {r['seat_vdv_std']:.2f}", f"{r['vdv_saved']:.0%}",
-                    f"{r['cycle_time_s']:.1f}", f"{r['time_added']:+.1%}", f"{r['return']:.2f}", f"{r['spilled_t']:.1f}",
-                    f"{r['peak_force_mn']:.2f}", _bars(r))  # fmt: skip
+        out.add_row(
+            r["policy"],
+            f"{r['seat_vdv']:.2f} ± {r['seat_vdv_std']:.2f}",
+            f"{r['vdv_saved']:.0%}",
+            f"{r['cycle_time_s']:.1f}",
+            f"{r['time_added']:+.1%}",
+            f"{r['return']:.2f}",
+            f"{r['spilled_t']:.1f}",
+            f"{r['peak_force_mn']:.2f}",
+            _bars(r),
+        )
     Console(width=160).print(out)
     if args.markdown:
         args.markdown.write_text(markdown(table))

@@ -32,19 +32,29 @@ from hislo_env.evaluation.dataset import build_dataset
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="hislo-dataset", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--id", required=True, help="Minari dataset id, namespace/name-vN (e.g. hislo/gentle-dump-scripted-v0)")
+    ap = argparse.ArgumentParser(
+        prog="hislo-dataset", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--id",
+        required=True,
+        help="Minari dataset id, namespace/name-vN (e.g. hislo/gentle-dump-scripted-v0)",
+    )
     ap.add_argument("--policy", action="append", required=True, metavar="NAME[:K=V,...]|MODEL.zip")
     ap.add_argument("--episodes", type=int, default=10, help="episodes per policy")
     ap.add_argument("--seed", type=int, default=0, help="seed of each policy's first episode")
     ap.add_argument("--config", help="YAML file of GentleDump settings to override")
     ap.add_argument("--record-infos", action="store_true", help="keep every step's numeric info")
     ap.add_argument("--data-format", choices=("arrow", "hdf5"), default="arrow")
-    ap.add_argument("--root", type=Path, help="write under this folder instead of Minari's (sets MINARI_DATASETS_PATH)")
+    ap.add_argument(
+        "--root", type=Path, help="write under this folder instead of Minari's (sets MINARI_DATASETS_PATH)"
+    )
     ap.add_argument("--trust-pickle", action="store_true", help="see hislo-eval --help")
     ap.add_argument("--author", default="hislo_env", help="dataset author (Minari metadata)")
     ap.add_argument("--author-email", help="contact for the dataset (Minari recommends one)")
-    ap.add_argument("--code-permalink", help="link to the versioned code that made the dataset (Minari recommends one)")
+    ap.add_argument(
+        "--code-permalink", help="link to the versioned code that made the dataset (Minari recommends one)"
+    )
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
     from hislo_env.config.loader import ConfigError, load_overrides
@@ -61,14 +71,27 @@ def main(argv: list[str] | None = None) -> int:
         if args.root is not None:
             os.environ["MINARI_DATASETS_PATH"] = str(args.root.resolve())
         overrides = load_overrides(args.config)
-        dataset = build_dataset(args.id, args.policy, args.episodes, args.seed, overrides, args.record_infos,
-                                args.data_format, args.trust_pickle, progress=not args.quiet, author=args.author,
-                                author_email=args.author_email, code_permalink=args.code_permalink)  # fmt: skip
+        dataset = build_dataset(
+            args.id,
+            args.policy,
+            args.episodes,
+            args.seed,
+            overrides,
+            args.record_infos,
+            args.data_format,
+            args.trust_pickle,
+            progress=not args.quiet,
+            author=args.author,
+            author_email=args.author_email,
+            code_permalink=args.code_permalink,
+        )
     except (ValueError, ConfigError, FileNotFoundError) as err:
         print(f"hislo-dataset: {err}", file=sys.stderr)
         return 2
-    print(f"dataset {args.id}: {dataset.total_episodes} episodes, {dataset.total_steps} steps; "
-          f"load with minari.load_dataset({args.id!r})")  # fmt: skip
+    print(
+        f"dataset {args.id}: {dataset.total_episodes} episodes, {dataset.total_steps} steps; "
+        f"load with minari.load_dataset({args.id!r})"
+    )
     return 0
 
 

@@ -15,7 +15,10 @@ from pathlib import Path
 from hislo_env.agents import make_policy
 from hislo_env.evaluation.episode import run_episode
 
-CASES = (("fast: full rate from the top", "impulse", {}), ("slow: 20 % rate from 1.8 m", "constant", {"rate_fraction": 0.2, "height_m": 1.8}))
+CASES = (
+    ("fast: full rate from the top", "impulse", {}),
+    ("slow: 20 % rate from 1.8 m", "constant", {"rate_fraction": 0.2, "height_m": 1.8}),
+)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -33,7 +36,9 @@ def main(argv: list[str] | None = None) -> int:
     from hislo_env.model.truck_mjcf import SENSOR_SITES
 
     fig, axes = plt.subplots(2, 2, figsize=(13, 7), sharex="col")
-    print(f"{'case':32s} {'dump s':>7s} {'peak force MN':>14s} {'seat VDV z':>11s} {'seat a_w z':>11s} {'spilled t':>10s}")
+    print(
+        f"{'case':32s} {'dump s':>7s} {'peak force MN':>14s} {'seat VDV z':>11s} {'seat a_w z':>11s} {'spilled t':>10s}"
+    )
     for col, (label, name, params) in enumerate(CASES):
         env = GentleDumpEnv(n_passes=1, record=True)
         ep = run_episode(env, make_policy(name, **params), args.seed)
@@ -46,13 +51,17 @@ def main(argv: list[str] | None = None) -> int:
         axes[0, col].set_title(label)
         axes[0, col].set_ylabel("force of material on body, MN")
         axes[1, col].plot(t[keep], seat_z[keep], lw=0.5, label="seat z")
-        axes[1, col].plot(t[keep], running_rms(seat_z, fs, 1.0, method="linear")[keep], lw=1.5, label="1 s running r.m.s.")
+        axes[1, col].plot(
+            t[keep], running_rms(seat_z, fs, 1.0, method="linear")[keep], lw=1.5, label="1 s running r.m.s."
+        )
         axes[1, col].set_ylabel("seat vertical acceleration, m/s$^2$")
         axes[1, col].set_xlabel("time, s")
         axes[1, col].legend(loc="upper right", fontsize=8)
         info = ep.final_info
-        print(f"{label:32s} {info['over_truck_s']:7.1f} {h['bed_force_n'].max() / 1e6:14.2f} {info['seat_vdv'][2]:11.2f} "
-              f"{info['seat_aw_mps2'][2]:11.3f} {info['mass_spilled_kg'] / 1e3:10.1f}")  # fmt: skip
+        print(
+            f"{label:32s} {info['over_truck_s']:7.1f} {h['bed_force_n'].max() / 1e6:14.2f} {info['seat_vdv'][2]:11.2f} "
+            f"{info['seat_aw_mps2'][2]:11.3f} {info['mass_spilled_kg'] / 1e3:10.1f}"
+        )
     ymax = max(a.get_ylim()[1] for a in axes[0])
     for a in axes[0]:
         a.set_ylim(0, ymax)

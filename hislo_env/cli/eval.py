@@ -41,23 +41,30 @@ def render(res: dict) -> str:
     n = s["total_reward"]["n"]
     pol = res["policy"]
     params = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in pol["params"].items())
-    console.print(f"[bold]Policy {pol['name']}[/bold] {('(' + params + ')') if params else ''}: {n} episode(s), mean ± std")
+    console.print(
+        f"[bold]Policy {pol['name']}[/bold] {('(' + params + ')') if params else ''}: {n} episode(s), mean ± std"
+    )
     for p in s["passes"]:
         k = p["pass"] - 1
         if not p.get("episodes"):
             console.print(f"pass {p['pass']}: material never hit the body")
             continue
-        t = site_rms_table(f"Pass {p['pass']}: unweighted r.m.s., m/s^2 ({res['reference']['window_s']} s from the first impact)",
-                           "vs Kumar x/y/z")  # fmt: skip
+        t = site_rms_table(
+            f"Pass {p['pass']}: unweighted r.m.s., m/s^2 ({res['reference']['window_s']} s from the first impact)",
+            "vs Kumar x/y/z",
+        )
         for site in SITES:
             m = [v["mean"] for v in p["rms_mps2"][site]]
             cells = [f"{v['mean']:.2f}±{v['std']:.2f}" for v in p["rms_mps2"][site]]
             adams = diss.ADAMS_RMS_MPS2[site][k] if k < 2 else None
             kumar = diss.KUMAR_RMS_MPS2[site][k] if k < 3 else None
-            t.add_row(site, *cells,
-                      "/".join(f"{v:.2f}" for v in adams) if adams else "",
-                      "/".join(f"{v:.2f}" for v in kumar) if kumar else "",
-                      "/".join(_pct(a, b) for a, b in zip(m, kumar, strict=True)) if kumar else "")  # fmt: skip
+            t.add_row(
+                site,
+                *cells,
+                "/".join(f"{v:.2f}" for v in adams) if adams else "",
+                "/".join(f"{v:.2f}" for v in kumar) if kumar else "",
+                "/".join(_pct(a, b) for a, b in zip(m, kumar, strict=True)) if kumar else "",
+            )
         for site in Z_SITES:
             z = p["rms_mps2"][site][2]
             ref = diss.ADAMS_FIRST_PASS_Z_RMS_MPS2.get(site) if k == 0 else None
@@ -65,22 +72,30 @@ def render(res: dict) -> str:
         console.print(t)
         sw = p["seat_weighted"]
         console.print(
-            "  ISO 2631-1 seat, health weighting: a_w x/y/z = " + "/".join(f"{v['mean']:.2f}" for v in sw["aw_mps2"])
+            "  ISO 2631-1 seat, health weighting: a_w x/y/z = "
+            + "/".join(f"{v['mean']:.2f}" for v in sw["aw_mps2"])
             + f" m/s^2, a_v = {sw['a_v_mps2']['mean']:.2f} m/s^2 ({', '.join(comfort_reactions(sw['a_v_mps2']['mean']))}); VDV x/y/z = "
-            + "/".join(f"{v['mean']:.2f}" for v in sw["vdv"]) + " m/s^1.75; MTVV z = "
+            + "/".join(f"{v['mean']:.2f}" for v in sw["vdv"])
+            + " m/s^1.75; MTVV z = "
             + f"{sw['mtvv_mps2'][2]['mean']:.2f} m/s^2; crest factor z = {sw['crest_factor'][2]['mean']:.1f}; "
             + f"peak impact force {p['bed_force_peak_n']['mean'] / 1e6:.2f} MN"
-        )  # fmt: skip
+        )
     c = Table(title="Whole cycle")
     c.add_column("quantity")
     c.add_column("mean", justify="right")
     c.add_column("std", justify="right")
-    rows = (("return", "total_reward", 1.0, ""), ("seat VDV total (health k), m/s^1.75", "seat_vdv_total", 1.0, ""),
-            ("seat a_v, m/s^2", "seat_aw_total_mps2", 1.0, ""), ("A(8), cycle repeated over a shift, m/s^2", "a8_mps2", 1.0, ""),
-            ("daily VDV, cycle repeated over a shift, m/s^1.75", "vdv_daily", 1.0, ""),
-            ("ISO 2631-5 dose D_z, m/s^2", "spine_dose_mps2", 1.0, ""), ("cycle time, s", "cycle_time_s", 1.0, ""),
-            ("dipper over the truck, s", "over_truck_s", 1.0, ""), ("spilled, t", "spilled_kg", 1e-3, ""),
-            ("peak impact force, MN", "bed_force_peak_n", 1e-6, ""))  # fmt: skip
+    rows = (
+        ("return", "total_reward", 1.0, ""),
+        ("seat VDV total (health k), m/s^1.75", "seat_vdv_total", 1.0, ""),
+        ("seat a_v, m/s^2", "seat_aw_total_mps2", 1.0, ""),
+        ("A(8), cycle repeated over a shift, m/s^2", "a8_mps2", 1.0, ""),
+        ("daily VDV, cycle repeated over a shift, m/s^1.75", "vdv_daily", 1.0, ""),
+        ("ISO 2631-5 dose D_z, m/s^2", "spine_dose_mps2", 1.0, ""),
+        ("cycle time, s", "cycle_time_s", 1.0, ""),
+        ("dipper over the truck, s", "over_truck_s", 1.0, ""),
+        ("spilled, t", "spilled_kg", 1e-3, ""),
+        ("peak impact force, MN", "bed_force_peak_n", 1e-6, ""),
+    )
     for label, key, scale, _ in rows:
         c.add_row(label, f"{s[key]['mean'] * scale:.3f}", f"{s[key]['std'] * scale:.3f}")
     console.print(c)
@@ -96,10 +111,17 @@ def render(res: dict) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="hislo-eval", description=__doc__.splitlines()[0])
     add_policy_arguments(ap)
-    ap.add_argument("--config", help="YAML file with GentleDump settings to override (keys of configs/env/gentle_dump.yaml)")
+    ap.add_argument(
+        "--config",
+        help="YAML file with GentleDump settings to override (keys of configs/env/gentle_dump.yaml)",
+    )
     ap.add_argument("--episodes", type=int, default=1)
-    ap.add_argument("--seed", type=int, default=1000, help="seed of the first episode (held-out range by default)")
-    ap.add_argument("--shift-hours", type=float, default=8.0, help="daily exposure for A(8) if the cycle were repeated")
+    ap.add_argument(
+        "--seed", type=int, default=1000, help="seed of the first episode (held-out range by default)"
+    )
+    ap.add_argument(
+        "--shift-hours", type=float, default=8.0, help="daily exposure for A(8) if the cycle were repeated"
+    )
     ap.add_argument("--json", type=Path, help="write the full results to this file")
     ap.add_argument("--plot", type=Path, help="save the seat acceleration / comfort band / impact force plot")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -116,7 +138,9 @@ def main(argv: list[str] | None = None) -> int:
         actor = actor_from_args(args)
         overrides = load_overrides(args.config)
         params = getattr(actor, "params", lambda: {})()
-        res, history = evaluate(actor, args.policy, params, overrides, args.episodes, args.seed, args.shift_hours, not args.quiet)
+        res, history = evaluate(
+            actor, args.policy, params, overrides, args.episodes, args.seed, args.shift_hours, not args.quiet
+        )
     except (ValueError, ConfigError, FileNotFoundError) as err:
         print(f"hislo-eval: {err}", file=sys.stderr)
         return 2

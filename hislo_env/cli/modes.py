@@ -65,7 +65,9 @@ def render_text(res: dict) -> str:
                 row.append(_fmt(values[i]))
         for key in ("mujoco_3d_empty", "mujoco_3d_loaded"):
             modes = res[key]
-            row.append(f"{modes[i]['frequency_hz']:6.2f} {modes[i]['dominant_dof']}" if i < len(modes) else "")
+            row.append(
+                f"{modes[i]['frequency_hz']:6.2f} {modes[i]['dominant_dof']}" if i < len(modes) else ""
+            )
         table.add_row(*row)
     console = Console(record=True, width=230, file=io.StringIO())
     console.print(table)

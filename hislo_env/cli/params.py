@@ -13,7 +13,17 @@ def rows(kind: str, name: str) -> list[tuple[str, str, str]]:
     data = cfg.model_dump()
     out = []
     for path, value in loader.leaves(data):
-        out.append((path, repr(value) if isinstance(value, str) else f"{value:g}" if isinstance(value, float) else str(value), loader.source_of(sources, path)))
+        out.append(
+            (
+                path,
+                repr(value)
+                if isinstance(value, str)
+                else f"{value:g}"
+                if isinstance(value, float)
+                else str(value),
+                loader.source_of(sources, path),
+            )
+        )
     return out
 
 
@@ -25,13 +35,17 @@ def markdown(kind: str, name: str) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="hislo-params", description=__doc__.splitlines()[0])
-    ap.add_argument("kind", nargs="?", choices=sorted(loader.KINDS), help="config kind (all embedded files if omitted)")
+    ap.add_argument(
+        "kind", nargs="?", choices=sorted(loader.KINDS), help="config kind (all embedded files if omitted)"
+    )
     ap.add_argument("name", nargs="?", help="embedded name or YAML path")
     ap.add_argument("--markdown", action="store_true", help="print Markdown tables")
     args = ap.parse_args(argv)
-    targets = [(args.kind, args.name)] if args.kind and args.name else [
-        (k, n) for k in sorted(loader.KINDS) if args.kind in (None, k) for n in loader.available(k)
-    ]
+    targets = (
+        [(args.kind, args.name)]
+        if args.kind and args.name
+        else [(k, n) for k in sorted(loader.KINDS) if args.kind in (None, k) for n in loader.available(k)]
+    )
     try:
         for kind, name in targets:
             if args.markdown:

@@ -22,7 +22,9 @@ from hislo_env.evaluation.results import write_json
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="hislo-profiles", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="hislo-profiles", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--policy", action="append", required=True, metavar="NAME[:K=V,...]|MODEL.zip")
     ap.add_argument("--seeds", default="1000", help="comma-separated seeds")
     ap.add_argument("--out", type=Path, default=Path("profiles.png"))
@@ -39,13 +41,17 @@ def main(argv: list[str] | None = None) -> int:
     for label, runs in results.items():
         print(f"{label}:")
         for r in runs:
-            print(f"  seed {r['seed']}: VDV {r['seat_vdv_total']:.2f}, loading {r['cycle_time_s']:.1f} s, "
-                  f"spilled {r['spilled_kg'] / 1000:.1f} t")  # fmt: skip
+            print(
+                f"  seed {r['seed']}: VDV {r['seat_vdv_total']:.2f}, loading {r['cycle_time_s']:.1f} s, "
+                f"spilled {r['spilled_kg'] / 1000:.1f} t"
+            )
             r["passes"] = pass_summary(r["rows"])
             for p in r["passes"]:
-                print(f"    pass {p['pass']}: releases at {p['release_s']:.1f} s from {p['height_m']:.2f} m above the floor "
-                      f"({p['above_material_m']:.2f} m above the material), {p['first_second_rate_t_s']:.1f} t/s in the "
-                      f"first second, peak {p['peak_rate_t_s']:.1f} t/s, empty at {p['empty_s']:.1f} s")  # fmt: skip
+                print(
+                    f"    pass {p['pass']}: releases at {p['release_s']:.1f} s from {p['height_m']:.2f} m above the floor "
+                    f"({p['above_material_m']:.2f} m above the material), {p['first_second_rate_t_s']:.1f} t/s in the "
+                    f"first second, peak {p['peak_rate_t_s']:.1f} t/s, empty at {p['empty_s']:.1f} s"
+                )
     plot(results, args.out)
     print(f"profiles plotted to {args.out}")
     if args.json:

@@ -26,7 +26,7 @@ from hislo_env.reference import dissertation as diss
 
 SITES = ("seat", "lumbar", "cervical")
 FIELD_BAR = {"z": 0.10, "x": 0.25, "y": 0.25}  # the issue's bar against Kumar, first pass
-SECOND_PASS_BAR = 0.25                          # against the dissertation's second pass
+SECOND_PASS_BAR = 0.25  # against the dissertation's second pass
 
 
 def _pct(model: float, ref: float) -> float:
@@ -68,9 +68,12 @@ def env_section(res: dict) -> list[str]:
         if not p.get("episodes"):
             lines += [f"Pass {p['pass']}: the material never hit the body.", ""]
             continue
-        lines += [f"### Pass {p['pass']}", "",
-                  "| site | axis | model | ADAMS (Table 6.8) | model vs ADAMS | Kumar (Table 6.6) | model vs Kumar |",
-                  "|---|---|---|---|---|---|---|"]  # fmt: skip
+        lines += [
+            f"### Pass {p['pass']}",
+            "",
+            "| site | axis | model | ADAMS (Table 6.8) | model vs ADAMS | Kumar (Table 6.6) | model vs Kumar |",
+            "|---|---|---|---|---|---|---|",
+        ]
         for site in SITES:
             for ax, name in enumerate("xyz"):
                 m = p["rms_mps2"][site][ax]
@@ -86,26 +89,44 @@ def env_section(res: dict) -> list[str]:
         if k == 0:
             for site, ref in diss.ADAMS_FIRST_PASS_Z_RMS_MPS2.items():
                 m = p["rms_mps2"][site][2]
-                lines.append(f"| {site} | z | {m['mean']:.2f} ± {m['std']:.2f} | {ref} | {_fmt_pct(_pct(m['mean'], ref))} |  |  |")
+                lines.append(
+                    f"| {site} | z | {m['mean']:.2f} ± {m['std']:.2f} | {ref} | {_fmt_pct(_pct(m['mean'], ref))} |  |  |"
+                )
         sw = p["seat_weighted"]
-        lines += ["", "ISO 2631-1 at the seat pan (health weighting): a_w x/y/z = "
-                  + " / ".join(f"{v['mean']:.2f}" for v in sw["aw_mps2"]) + f" m/s², a_v = {sw['a_v_mps2']['mean']:.2f} m/s², "
-                  f"VDV x/y/z = " + " / ".join(f"{v['mean']:.2f}" for v in sw["vdv"]) + " m/s^1.75, MTVV z = "
-                  f"{sw['mtvv_mps2'][2]['mean']:.2f} m/s², crest factor z = {sw['crest_factor'][2]['mean']:.1f}; "
-                  f"peak impact force {p['bed_force_peak_n']['mean'] / 1e6:.2f} ± {p['bed_force_peak_n']['std'] / 1e6:.2f} MN.", ""]  # fmt: skip
+        lines += [
+            "",
+            "ISO 2631-1 at the seat pan (health weighting): a_w x/y/z = "
+            + " / ".join(f"{v['mean']:.2f}" for v in sw["aw_mps2"])
+            + f" m/s², a_v = {sw['a_v_mps2']['mean']:.2f} m/s², "
+            f"VDV x/y/z = " + " / ".join(f"{v['mean']:.2f}" for v in sw["vdv"]) + " m/s^1.75, MTVV z = "
+            f"{sw['mtvv_mps2'][2]['mean']:.2f} m/s², crest factor z = {sw['crest_factor'][2]['mean']:.1f}; "
+            f"peak impact force {p['bed_force_peak_n']['mean'] / 1e6:.2f} ± {p['bed_force_peak_n']['std'] / 1e6:.2f} MN.",
+            "",
+        ]
     lines += ["### Whole cycle", "", "| quantity | mean | std |", "|---|---|---|"]
-    for label, key, scale in (("seat VDV total (health k), m/s^1.75", "seat_vdv_total", 1.0), ("seat a_v, m/s²", "seat_aw_total_mps2", 1.0),
-                              ("A(8), cycle repeated over 8 h, m/s²", "a8_mps2", 1.0), ("ISO 2631-5 dose D_z, m/s²", "spine_dose_mps2", 1.0),
-                              ("loading time, s", "cycle_time_s", 1.0), ("dipper over the truck, s", "over_truck_s", 1.0),
-                              ("spilled, t", "spilled_kg", 1e-3), ("peak impact force, MN", "bed_force_peak_n", 1e-6),
-                              ("return", "total_reward", 1.0)):  # fmt: skip
+    for label, key, scale in (
+        ("seat VDV total (health k), m/s^1.75", "seat_vdv_total", 1.0),
+        ("seat a_v, m/s²", "seat_aw_total_mps2", 1.0),
+        ("A(8), cycle repeated over 8 h, m/s²", "a8_mps2", 1.0),
+        ("ISO 2631-5 dose D_z, m/s²", "spine_dose_mps2", 1.0),
+        ("loading time, s", "cycle_time_s", 1.0),
+        ("dipper over the truck, s", "over_truck_s", 1.0),
+        ("spilled, t", "spilled_kg", 1e-3),
+        ("peak impact force, MN", "bed_force_peak_n", 1e-6),
+        ("return", "total_reward", 1.0),
+    ):
         lines.append(f"| {label} | {s[key]['mean'] * scale:.2f} | {s[key]['std'] * scale:.2f} |")
     return lines + [""]
 
 
 def bar_check(res: dict) -> list[str]:
     p1 = res["summary"]["passes"][0]
-    rows = ["### Against the fidelity bar", "", "| check | model | reference | difference | bar | met |", "|---|---|---|---|---|---|"]
+    rows = [
+        "### Against the fidelity bar",
+        "",
+        "| check | model | reference | difference | bar | met |",
+        "|---|---|---|---|---|---|",
+    ]
     met = 0
     total = 0
     for site in SITES:
@@ -116,7 +137,9 @@ def bar_check(res: dict) -> list[str]:
             ok = abs(d) <= 100 * FIELD_BAR[name]
             met += ok
             total += 1
-            rows.append(f"| pass 1 {site} {name} vs Kumar | {m:.2f} | {ref} | {d:+.0f} % | ±{FIELD_BAR[name]:.0%} | {'yes' if ok else 'no'} |")
+            rows.append(
+                f"| pass 1 {site} {name} vs Kumar | {m:.2f} | {ref} | {d:+.0f} % | ±{FIELD_BAR[name]:.0%} | {'yes' if ok else 'no'} |"
+            )
     if len(res["summary"]["passes"]) > 1 and res["summary"]["passes"][1].get("episodes"):
         p2 = res["summary"]["passes"][1]
         for site in SITES:
@@ -127,7 +150,9 @@ def bar_check(res: dict) -> list[str]:
                 ok = abs(d) <= 100 * SECOND_PASS_BAR
                 met += ok
                 total += 1
-                rows.append(f"| pass 2 {site} {name} vs ADAMS | {m:.2f} | {ref} | {d:+.0f} % | ±{SECOND_PASS_BAR:.0%} | {'yes' if ok else 'no'} |")
+                rows.append(
+                    f"| pass 2 {site} {name} vs ADAMS | {m:.2f} | {ref} | {d:+.0f} % | ±{SECOND_PASS_BAR:.0%} | {'yes' if ok else 'no'} |"
+                )
     return rows + ["", f"**{met} of {total} checks met.**", ""]
 
 
@@ -146,11 +171,17 @@ def scripted_load_section(report_dirac: dict, report_streamed: dict) -> list[str
     for name, rep in (("Dirac", report_dirac), ("streamed 3 s", report_streamed)):
         for w in rep["windows"]:
             m3 = w["model_3d"]
-            lines.append(f"| {name} | {w['pass']} | 3D MuJoCo | {m3['seat'][2]:.2f} | {m3['cab_floor'][2]:.2f} | {m3['chassis'][2]:.2f} | {m3['body'][2]:.2f} |")
+            lines.append(
+                f"| {name} | {w['pass']} | 3D MuJoCo | {m3['seat'][2]:.2f} | {m3['cab_floor'][2]:.2f} | {m3['chassis'][2]:.2f} | {m3['body'][2]:.2f} |"
+            )
             n9 = w["ninedof_z"]
-            lines.append(f"| {name} | {w['pass']} | 9-DOF | {n9['seat']:.2f} | {n9['cab_floor']:.2f} | {n9['chassis']:.2f} | {n9['body']:.2f} |")
+            lines.append(
+                f"| {name} | {w['pass']} | 9-DOF | {n9['seat']:.2f} | {n9['cab_floor']:.2f} | {n9['chassis']:.2f} | {n9['body']:.2f} |"
+            )
     adams = diss.ADAMS_FIRST_PASS_Z_RMS_MPS2
-    lines.append(f"| ADAMS (seat: Table 6.8; cab, chassis, body: section 7.1) | 1 | 38-DOF | {diss.ADAMS_RMS_MPS2['seat'][0][2]} | {adams['cab_floor']} | {adams['chassis']} | {adams['body']} |")
+    lines.append(
+        f"| ADAMS (seat: Table 6.8; cab, chassis, body: section 7.1) | 1 | 38-DOF | {diss.ADAMS_RMS_MPS2['seat'][0][2]} | {adams['cab_floor']} | {adams['chassis']} | {adams['body']} |"
+    )
     return lines + [""]
 
 
@@ -178,7 +209,11 @@ def band_split(history: dict, res: dict, split_hz: float = 2.0) -> dict[str, lis
 def discussion(res: dict, split: dict[str, list[float]], dirac: dict, streamed: dict) -> list[str]:
     p1 = res["summary"]["passes"][0]
     zs = {s: p1["rms_mps2"][s][2] for s in SITES}
-    per_ep = [e["passes"][0]["rms_mps2"]["seat"][2] for e in res["episodes"] if e["passes"] and e["passes"][0].get("window_s")]
+    per_ep = [
+        e["passes"][0]["rms_mps2"]["seat"][2]
+        for e in res["episodes"]
+        if e["passes"] and e["passes"][0].get("window_s")
+    ]
     kumar = {s: diss.KUMAR_RMS_MPS2[s][0][2] for s in SITES}
     lines = [
         "## 4. What the differences say",
@@ -198,19 +233,31 @@ def discussion(res: dict, split: dict[str, list[float]], dirac: dict, streamed: 
         f"smaller than this model's (chassis z: ADAMS {diss.ADAMS_FIRST_PASS_Z_RMS_MPS2['chassis']}, this model "
         f"{p1['rms_mps2']['chassis'][2]['mean']:.2f} m/s²). The fit minimises the squared log ratios of all three z values, "
         "so it gives up some seat accuracy for lumbar and cervical; "
-        + ("lumbar and cervical z stay outside the 10 % bar." if any(abs(_pct(zs[s]['mean'], kumar[s])) > 10 for s in ("lumbar", "cervical"))
-           else "all three z values are within the 10 % bar."),
+        + (
+            "lumbar and cervical z stay outside the 10 % bar."
+            if any(abs(_pct(zs[s]["mean"], kumar[s])) > 10 for s in ("lumbar", "cervical"))
+            else "all three z values are within the 10 % bar."
+        ),
         "- **The calibration predates the lump-inertia fix** (section 0): the three parameters of section 3 were fitted "
         "when every lump hit the body with the inertia of the largest one, a harder load (section 0 compares the two); "
         f"on the corrected physics the first-pass seat z is {_pct(zs['seat']['mean'], kumar['seat']):+.0f} % "
         "from Kumar's with the same parameters. They are kept until the fidelity work refits them on many seeds, so "
         "that this report shows the effect of the physics fix alone.",
         "- **x and y** are predictions (no horizontal parameter was fitted): seat x/y "
-        + " / ".join(f"{_pct(p1['rms_mps2']['seat'][a]['mean'], diss.KUMAR_RMS_MPS2['seat'][0][a]):+.0f} %" for a in (0, 1))
+        + " / ".join(
+            f"{_pct(p1['rms_mps2']['seat'][a]['mean'], diss.KUMAR_RMS_MPS2['seat'][0][a]):+.0f} %"
+            for a in (0, 1)
+        )
         + ", lumbar x/y "
-        + " / ".join(f"{_pct(p1['rms_mps2']['lumbar'][a]['mean'], diss.KUMAR_RMS_MPS2['lumbar'][0][a]):+.0f} %" for a in (0, 1))
+        + " / ".join(
+            f"{_pct(p1['rms_mps2']['lumbar'][a]['mean'], diss.KUMAR_RMS_MPS2['lumbar'][0][a]):+.0f} %"
+            for a in (0, 1)
+        )
         + ", cervical x/y "
-        + " / ".join(f"{_pct(p1['rms_mps2']['cervical'][a]['mean'], diss.KUMAR_RMS_MPS2['cervical'][0][a]):+.0f} %" for a in (0, 1))
+        + " / ".join(
+            f"{_pct(p1['rms_mps2']['cervical'][a]['mean'], diss.KUMAR_RMS_MPS2['cervical'][0][a]):+.0f} %"
+            for a in (0, 1)
+        )
         + " against Kumar; the operator's horizontal values suffer from the same low-frequency following as z.",
         second_pass_sentence(res),
         f"- **Scripted load (section 2)**: on the same truck, the dissertation's input (a Dirac impulse of pass mass × "
@@ -223,7 +270,7 @@ def discussion(res: dict, split: dict[str, list[float]], dirac: dict, streamed: 
         "the body's structural flexibility, and field records of the truck's own response (chassis and body "
         "accelerations) to calibrate the truck rather than the operator.",
         "",
-    ]  # fmt: skip
+    ]
     return lines
 
 
@@ -233,12 +280,14 @@ def second_pass_sentence(res: dict) -> str:
         return "- **Second pass**: not in this configuration."
     z1, z2 = passes[0]["rms_mps2"]["seat"][2]["mean"], passes[1]["rms_mps2"]["seat"][2]["mean"]
     f1, f2 = passes[0]["bed_force_peak_n"]["mean"], passes[1]["bed_force_peak_n"]["mean"]
-    return (f"- **Second pass**: seat z {z2:.2f} against {z1:.2f} m/s² in the first pass, peak impact force {f2 / 1e6:.2f} "
-            f"against {f1 / 1e6:.2f} MN: the pile of the first pass (30 ms contact instead of steel's 8 ms) "
-            f"{'cushions' if z2 < z1 else 'does not cushion'} the second, "
-            f"{'as' if z2 < z1 else 'unlike'} the dissertation (ADAMS {diss.ADAMS_RMS_MPS2['seat'][1][2]} against "
-            f"{diss.ADAMS_RMS_MPS2['seat'][0][2]}) and the field (Kumar {diss.KUMAR_RMS_MPS2['seat'][1][2]} against "
-            f"{diss.KUMAR_RMS_MPS2['seat'][0][2]}).")  # fmt: skip
+    return (
+        f"- **Second pass**: seat z {z2:.2f} against {z1:.2f} m/s² in the first pass, peak impact force {f2 / 1e6:.2f} "
+        f"against {f1 / 1e6:.2f} MN: the pile of the first pass (30 ms contact instead of steel's 8 ms) "
+        f"{'cushions' if z2 < z1 else 'does not cushion'} the second, "
+        f"{'as' if z2 < z1 else 'unlike'} the dissertation (ADAMS {diss.ADAMS_RMS_MPS2['seat'][1][2]} against "
+        f"{diss.ADAMS_RMS_MPS2['seat'][0][2]}) and the field (Kumar {diss.KUMAR_RMS_MPS2['seat'][1][2]} against "
+        f"{diss.KUMAR_RMS_MPS2['seat'][0][2]})."
+    )
 
 
 BEFORE_AFTER_ROWS = (
@@ -272,13 +321,22 @@ def before_after_section(before: dict, before_path: Path, res: dict, label: str 
     """The impulse case of an earlier ``hislo-eval --json`` next to this run's, same seeds
     (``label`` says what made the earlier file when it carries no provenance)."""
     made = before.get("provenance") or {}
-    origin = f"hislo_env {made.get('hislo_env')}, mujoco {made.get('mujoco')}" if made else (label or "no provenance recorded")
+    origin = (
+        f"hislo_env {made.get('hislo_env')}, mujoco {made.get('mujoco')}"
+        if made
+        else (label or "no provenance recorded")
+    )
     n_before = before["summary"]["seat_vdv_total"]["n"]
-    lines = ["## 0. Before and after the lump-inertia fix", "",
-             f"`{before_path}` ({origin}; {n_before} episodes) against this run, the impulse policy on the same seeds. "
-             "Until hislo_env 0.2 every lump carried the inertia of the largest one (3,622 kg) while gravity pulled on its real mass "
-             "(docs/environment.md, run-time changes of the model).", "",
-             "| quantity (mean over the episodes) | before | after | change |", "|---|---|---|---|"]  # fmt: skip
+    lines = [
+        "## 0. Before and after the lump-inertia fix",
+        "",
+        f"`{before_path}` ({origin}; {n_before} episodes) against this run, the impulse policy on the same seeds. "
+        "Until hislo_env 0.2 every lump carried the inertia of the largest one (3,622 kg) while gravity pulled on its real mass "
+        "(docs/environment.md, run-time changes of the model).",
+        "",
+        "| quantity (mean over the episodes) | before | after | change |",
+        "|---|---|---|---|",
+    ]
     for label, path in BEFORE_AFTER_ROWS:
         b, a = _summary_value(before["summary"], path), _summary_value(res["summary"], path)
         if b is None or a is None:
@@ -306,7 +364,9 @@ def bar_plot(res: dict, path: Path) -> None:
         adams = [diss.ADAMS_RMS_MPS2[s][k][i] for s in SITES for i in range(3)]
         kumar = [diss.KUMAR_RMS_MPS2[s][k][i] for s in SITES for i in range(3)]
         x = np.arange(len(labels))
-        ax.bar(x - 0.27, model, 0.27, yerr=err, capsize=2, label="this simulator (impulse baseline)", color="C0")
+        ax.bar(
+            x - 0.27, model, 0.27, yerr=err, capsize=2, label="this simulator (impulse baseline)", color="C0"
+        )
         ax.bar(x, adams, 0.27, label="ADAMS 38-DOF (Table 6.8)", color="C1")
         ax.bar(x + 0.27, kumar, 0.27, label="Kumar field data (Table 6.6)", color="C2")
         ax.set_xticks(x, labels, fontsize=8)
@@ -328,23 +388,36 @@ def main(argv: list[str] | None = None) -> int:
     from hislo_env.reference import ninedof as nd
     from hislo_env.reference import truck_study as ts
 
-    ap = argparse.ArgumentParser(prog="hislo-report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="hislo-report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--episodes", type=int, default=5)
     ap.add_argument("--seed", type=int, default=1000)
     ap.add_argument("--config", help="YAML of GentleDump settings overriding the default configuration")
     ap.add_argument("--out", type=Path, default=Path("docs/validation.md"))
-    ap.add_argument("--scripted-end-s", type=float, default=60.0, help="simulated time of the scripted-load cases")
-    ap.add_argument("--before", type=Path, default=Path("docs/results/impulse_v0.json"),
-                    help="an earlier hislo-eval --json of the impulse policy on the same seeds, shown before/after (skipped if absent)")
-    ap.add_argument("--before-label", default="hislo_env 0.1.0 at commit 6c95e93, mujoco 4.1.0: `hislo-eval --policy impulse --episodes 20 --json` on that commit",
-                    help="what made --before, for a file without provenance")
+    ap.add_argument(
+        "--scripted-end-s", type=float, default=60.0, help="simulated time of the scripted-load cases"
+    )
+    ap.add_argument(
+        "--before",
+        type=Path,
+        default=Path("docs/results/impulse_v0.json"),
+        help="an earlier hislo-eval --json of the impulse policy on the same seeds, shown before/after (skipped if absent)",
+    )
+    ap.add_argument(
+        "--before-label",
+        default="hislo_env 0.1.0 at commit 6c95e93, mujoco 4.1.0: `hislo-eval --policy impulse --episodes 20 --json` on that commit",
+        help="what made --before, for a file without provenance",
+    )
     args = ap.parse_args(argv)
     if args.episodes < 1:
         ap.error(f"--episodes must be >= 1, got {args.episodes}")
     try:
         overrides = load_overrides(args.config)
         # Bad settings inside a readable file only surface when the env is built.
-        res, history = ev.evaluate(make_policy("impulse"), "impulse", {}, overrides, args.episodes, args.seed, 8.0)
+        res, history = ev.evaluate(
+            make_policy("impulse"), "impulse", {}, overrides, args.episodes, args.seed, 8.0
+        )
     except (FileNotFoundError, ValueError, loader.ConfigError) as err:
         print(f"hislo-report: {err}", file=sys.stderr)
         return 2
@@ -352,10 +425,15 @@ def main(argv: list[str] | None = None) -> int:
     fig_dir = out_dir / "figures"
     fig_dir.mkdir(parents=True, exist_ok=True)
 
-    if not res["summary"]["passes"] or not res["summary"]["passes"][0].get("episodes") or any(
-        not e["passes"] or not e["passes"][0].get("window_s") for e in res["episodes"]
+    if (
+        not res["summary"]["passes"]
+        or not res["summary"]["passes"][0].get("episodes")
+        or any(not e["passes"] or not e["passes"][0].get("window_s") for e in res["episodes"])
     ):
-        print("hislo-report: the first pass never hit the body in some episode; nothing to compare", file=sys.stderr)
+        print(
+            "hislo-report: the first pass never hit the body in some episode; nothing to compare",
+            file=sys.stderr,
+        )
         return 2
     res["pass_mass_kg"] = loader.load("shovel", res["config"]["shovel"]).pass_mass_kg
     ev.plot(history, res, fig_dir / "validation_impulse_episode.png")
@@ -364,7 +442,9 @@ def main(argv: list[str] | None = None) -> int:
     cfg = res["config"]
     setup = TruckSetup.default(cfg["truck"], cfg["ground"], cfg["operator"], "default")
     case = nd.dissertation_case(loader.load("shovel", cfg["shovel"]).pass_mass_kg, 5.0)
-    case = nd.ImpulseCase(case.passes, max(args.scripted_end_s, case.passes[-1].time_s + diss.KUMAR_FIRST_PASS_WINDOW_S + 1.0))
+    case = nd.ImpulseCase(
+        case.passes, max(args.scripted_end_s, case.passes[-1].time_s + diss.KUMAR_FIRST_PASS_WINDOW_S + 1.0)
+    )
     dirac, series = ts.impulse_report(setup, case)
     streamed, streamed_series = ts.impulse_report(setup, case, 3.0)
     ts.plot({"dirac": series, "streamed": streamed_series}, fig_dir / "validation_scripted_load.png", 3.0)
@@ -375,29 +455,46 @@ def main(argv: list[str] | None = None) -> int:
         "# Validation report",
         "",
         f"Generated by `hislo-report --episodes {args.episodes} --seed {args.seed}"
-        + (f" --config {args.config}" if args.config else "") + (f" --scripted-end-s {args.scripted_end_s:g}" if args.scripted_end_s != 60.0 else "") + f"` on {datetime.date.today().isoformat()} "
+        + (f" --config {args.config}" if args.config else "")
+        + (f" --scripted-end-s {args.scripted_end_s:g}" if args.scripted_end_s != 60.0 else "")
+        + f"` on {datetime.date.today().isoformat()} "
         f"(hislo_env {md.version('hislo_env')}, mujoco {md.version('mujoco')}). Do not edit by hand: re-run the command.",
         "",
         "References: the dissertation's ADAMS 38-DOF model (Table 6.8) and Kumar's field measurements on a CAT 793 in "
         "the oil sands (Table 6.6, seat pan, L3 and C7, 5.6 s window for the first pass).",
         "",
-    ]  # fmt: skip
+    ]
     if args.before.is_file():
-        lines += before_after_section(json.loads(args.before.read_text()), args.before, res, args.before_label)
+        lines += before_after_section(
+            json.loads(args.before.read_text()), args.before, res, args.before_label
+        )
     lines += env_section(res) + bar_check(res)
-    lines += ["![r.m.s. by site and axis](figures/validation_rms_bars.png)", "",
-              "![seat z, running r.m.s. against the comfort bands, impact force](figures/validation_impulse_episode.png)", ""]
+    lines += [
+        "![r.m.s. by site and axis](figures/validation_rms_bars.png)",
+        "",
+        "![seat z, running r.m.s. against the comfort bands, impact force](figures/validation_impulse_episode.png)",
+        "",
+    ]
     lines += scripted_load_section(dirac, streamed)
     lines += ["![3D truck and 9-DOF model under the scripted load](figures/validation_scripted_load.png)", ""]
-    lines += ["## 3. Calibrated parameters", "",
-              "At most three physical parameters are fitted, to Kumar's three first-pass z values only, by `hislo-calibrate` "
-              "(hislo_env/evaluation/calibration.py); every other number above is a prediction.", "",
-              "| parameter | provenance |", "|---|---|"]  # fmt: skip
+    lines += [
+        "## 3. Calibrated parameters",
+        "",
+        "At most three physical parameters are fitted, to Kumar's three first-pass z values only, by `hislo-calibrate` "
+        "(hislo_env/evaluation/calibration.py); every other number above is a prediction.",
+        "",
+        "| parameter | provenance |",
+        "|---|---|",
+    ]
     for param, text in calibration_notes():
         lines.append(f"| {param} | {text} |")
     lines += [""] + discussion(res, band_split(history, res), dirac, streamed)
     args.out.write_text("\n".join(lines))
-    write_json(out_dir / "validation.json", {"impulse": res["summary"], "scripted_dirac": dirac, "scripted_streamed": streamed}, indent=1)
+    write_json(
+        out_dir / "validation.json",
+        {"impulse": res["summary"], "scripted_dirac": dirac, "scripted_streamed": streamed},
+        indent=1,
+    )
     print(f"report written to {args.out} (figures in {fig_dir}/, numbers in {out_dir / 'validation.json'})")
     return 0
 

@@ -25,15 +25,21 @@ from hislo_env.config import loader
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="hislo-rllib", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="hislo-rllib", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--iterations", type=int, default=10)
     ap.add_argument("--env-runners", type=int, default=2)
     ap.add_argument("--train-batch", type=int, default=2000, help="env steps per PPO iteration")
     ap.add_argument("--minibatch", type=int, default=250)
     ap.add_argument("--epochs", type=int, default=10)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--address", help="Ray cluster address ('auto' on a cluster node); default: a local instance")
-    ap.add_argument("--env-config", default="{}", help="JSON dict of GentleDump settings (e.g. '{\"n_passes\": 1}')")
+    ap.add_argument(
+        "--address", help="Ray cluster address ('auto' on a cluster node); default: a local instance"
+    )
+    ap.add_argument(
+        "--env-config", default="{}", help="JSON dict of GentleDump settings (e.g. '{\"n_passes\": 1}')"
+    )
     ap.add_argument("--out", type=Path, default=Path("runs/rllib-ppo"))
     args = ap.parse_args(argv)
     for name in ("iterations", "env_runners", "train_batch", "minibatch", "epochs"):
@@ -47,8 +53,17 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError as err:
         print(f"hislo-rllib: --env-config: {err}", file=sys.stderr)
         return 2
-    train(args.iterations, args.out, args.address, env_config=env_config, env_runners=args.env_runners,
-          train_batch=args.train_batch, minibatch=min(args.minibatch, args.train_batch), epochs=args.epochs, seed=args.seed)  # fmt: skip
+    train(
+        args.iterations,
+        args.out,
+        args.address,
+        env_config=env_config,
+        env_runners=args.env_runners,
+        train_batch=args.train_batch,
+        minibatch=min(args.minibatch, args.train_batch),
+        epochs=args.epochs,
+        seed=args.seed,
+    )
     return 0
 
 

@@ -30,9 +30,15 @@ from hislo_env.evaluation.results import write_json
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="hislo-sweep", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--policy", help="sweep one policy family with --grid (impulse is always added as the reference)")
-    ap.add_argument("--grid", action="append", default=[], metavar="NAME=V1,V2", help="parameter values, repeatable")
+    ap = argparse.ArgumentParser(
+        prog="hislo-sweep", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument(
+        "--policy", help="sweep one policy family with --grid (impulse is always added as the reference)"
+    )
+    ap.add_argument(
+        "--grid", action="append", default=[], metavar="NAME=V1,V2", help="parameter values, repeatable"
+    )
     ap.add_argument("--quick", action="store_true", help="a 7-point grid instead of the default 47")
     ap.add_argument("--seeds", type=int, default=2, help="episodes per point (seeds --seed .. --seed+N-1)")
     ap.add_argument("--seed", type=int, default=0)
@@ -84,34 +90,76 @@ def main(argv: list[str] | None = None) -> int:
     summaries = sw.summarise(outcomes)
 
     console = Console(width=max(Console().width, 150))
-    table = Table(title=f"{len(points)} policies x {len(seeds)} seeds ({n} episodes, {wall / 60:.1f} min on {args.workers} workers)")
+    table = Table(
+        title=f"{len(points)} policies x {len(seeds)} seeds ({n} episodes, {wall / 60:.1f} min on {args.workers} workers)"
+    )
     for col in ("policy", "seat VDV", "loading time, s", "return", "spilled, t", "peak force, MN", "front"):
         table.add_column(col, justify="right" if col != "policy" else "left")
     for s in summaries:
-        table.add_row(s.point.label, f"{s.seat_vdv_total:.2f}±{s.seat_vdv_std:.2f}", f"{s.cycle_time_s:.1f}±{s.cycle_time_std:.1f}",
-                      f"{s.total_reward:.2f}", f"{s.spilled_kg / 1000:.1f}", f"{s.bed_force_peak_n / 1e6:.2f}", "*" if s.pareto else "")  # fmt: skip
+        table.add_row(
+            s.point.label,
+            f"{s.seat_vdv_total:.2f}±{s.seat_vdv_std:.2f}",
+            f"{s.cycle_time_s:.1f}±{s.cycle_time_std:.1f}",
+            f"{s.total_reward:.2f}",
+            f"{s.spilled_kg / 1000:.1f}",
+            f"{s.bed_force_peak_n / 1e6:.2f}",
+            "*" if s.pareto else "",
+        )
     console.print(table)
     rows = sw.savings(summaries)
     out = Table(title="seat VDV saved against impulse, by loading-time allowance")
     for col in ("allowance", "budget, s", "best policy", "seat VDV", "saving"):
         out.add_column(col)
     for r in rows:
-        out.add_row(f"+{r['allowance']:.0%}", f"{r['cycle_budget_s']:.1f}", r["best"], f"{r['seat_vdv_total']:.2f}", f"{r['vdv_saving_fraction']:.0%}")
+        out.add_row(
+            f"+{r['allowance']:.0%}",
+            f"{r['cycle_budget_s']:.1f}",
+            r["best"],
+            f"{r['seat_vdv_total']:.2f}",
+            f"{r['vdv_saving_fraction']:.0%}",
+        )
     console.print(out)
     best_reward = sw.best_by_reward(summaries)
-    best_constant = sw.best_by_reward(summaries, "constant") if any(s.point.policy == "constant" for s in summaries) else None
-    console.print(f"best return: {best_reward.point.label} ({best_reward.total_reward:.2f})"
-                  + (f"; best constant: {best_constant.point.label} ({best_constant.total_reward:.2f})" if best_constant else ""))  # fmt: skip
+    best_constant = (
+        sw.best_by_reward(summaries, "constant")
+        if any(s.point.policy == "constant" for s in summaries)
+        else None
+    )
+    console.print(
+        f"best return: {best_reward.point.label} ({best_reward.total_reward:.2f})"
+        + (
+            f"; best constant: {best_constant.point.label} ({best_constant.total_reward:.2f})"
+            if best_constant
+            else ""
+        )
+    )
     if args.json:
-        write_json(args.json, {
-                "seeds": seeds, "config_overrides": overrides, "wall_s": wall, "workers": args.workers,
+        write_json(
+            args.json,
+            {
+                "seeds": seeds,
+                "config_overrides": overrides,
+                "wall_s": wall,
+                "workers": args.workers,
                 "points": [s.as_dict() for s in summaries],
-                "outcomes": [{"label": o.point.label, "seed": o.seed, "seat_vdv_total": o.seat_vdv_total, "cycle_time_s": o.cycle_time_s,
-                              "total_reward": o.total_reward, "spilled_kg": o.spilled_kg, "wall_s": o.wall_s} for o in outcomes],
+                "outcomes": [
+                    {
+                        "label": o.point.label,
+                        "seed": o.seed,
+                        "seat_vdv_total": o.seat_vdv_total,
+                        "cycle_time_s": o.cycle_time_s,
+                        "total_reward": o.total_reward,
+                        "spilled_kg": o.spilled_kg,
+                        "wall_s": o.wall_s,
+                    }
+                    for o in outcomes
+                ],
                 "savings": rows,
                 "best_by_reward": best_reward.as_dict(),
                 "best_constant_by_reward": best_constant.as_dict() if best_constant else None,
-            }, indent=1)  # fmt: skip
+            },
+            indent=1,
+        )
         print(f"sweep written to {args.json}")
     if args.plot:
         sw.plot_front(summaries, args.plot)
@@ -135,7 +183,11 @@ def rerender(args: argparse.Namespace) -> int:
     data = json.loads(Path(args.from_json).read_text())
     summaries = sorted(_summaries_from_json(data), key=lambda s: s.cycle_time_s)
     rows = sw.savings(summaries)
-    best_constant = sw.best_by_reward(summaries, "constant") if any(s.point.policy == "constant" for s in summaries) else None
+    best_constant = (
+        sw.best_by_reward(summaries, "constant")
+        if any(s.point.policy == "constant" for s in summaries)
+        else None
+    )
     if args.plot:
         sw.plot_front(summaries, args.plot)
         print(f"Pareto front plotted to {args.plot}")
@@ -145,22 +197,43 @@ def rerender(args: argparse.Namespace) -> int:
     return 0
 
 
-def markdown(summaries: list[sw.Summary], rows: list[dict], best_constant: sw.Summary | None, seeds: list[int]) -> str:
+def markdown(
+    summaries: list[sw.Summary], rows: list[dict], best_constant: sw.Summary | None, seeds: list[int]
+) -> str:
     ref = next(s for s in summaries if s.point.label == "impulse")
-    out = [f"Mean ± standard deviation over seeds {seeds[0]}-{seeds[-1]}; loading time from the first arrival until the last pass "
-           "left the dipper; * = on the Pareto front of seat VDV vs loading time.", "",
-           "| policy | seat VDV, m/s^1.75 | loading time, s | vs impulse | return | spilled, t | peak force, MN | front |",
-           "|---|---|---|---|---|---|---|---|"]  # fmt: skip
+    out = [
+        f"Mean ± standard deviation over seeds {seeds[0]}-{seeds[-1]}; loading time from the first arrival until the last pass "
+        "left the dipper; * = on the Pareto front of seat VDV vs loading time.",
+        "",
+        "| policy | seat VDV, m/s^1.75 | loading time, s | vs impulse | return | spilled, t | peak force, MN | front |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
     for s in sorted(summaries, key=lambda s: -s.total_reward):
-        out.append(f"| {s.point.label} | {s.seat_vdv_total:.2f} ± {s.seat_vdv_std:.2f} | {s.cycle_time_s:.1f} | "
-                   f"{100 * (s.cycle_time_s / ref.cycle_time_s - 1):+.0f} % | {s.total_reward:.2f} | {s.spilled_kg / 1000:.1f} | "
-                   f"{s.bed_force_peak_n / 1e6:.2f} | {'*' if s.pareto else ''} |")  # fmt: skip
-    out += ["", "| loading-time allowance | budget, s | lowest-VDV policy within it | seat VDV | saved against impulse |", "|---|---|---|---|---|"]
+        out.append(
+            f"| {s.point.label} | {s.seat_vdv_total:.2f} ± {s.seat_vdv_std:.2f} | {s.cycle_time_s:.1f} | "
+            f"{100 * (s.cycle_time_s / ref.cycle_time_s - 1):+.0f} % | {s.total_reward:.2f} | {s.spilled_kg / 1000:.1f} | "
+            f"{s.bed_force_peak_n / 1e6:.2f} | {'*' if s.pareto else ''} |"
+        )
+    out += [
+        "",
+        "| loading-time allowance | budget, s | lowest-VDV policy within it | seat VDV | saved against impulse |",
+        "|---|---|---|---|---|",
+    ]
     for r in rows:
-        out.append(f"| +{r['allowance']:.0%} | {r['cycle_budget_s']:.1f} | {r['best']} | {r['seat_vdv_total']:.2f} | {r['vdv_saving_fraction']:.0%} |")
+        out.append(
+            f"| +{r['allowance']:.0%} | {r['cycle_budget_s']:.1f} | {r['best']} | {r['seat_vdv_total']:.2f} | {r['vdv_saving_fraction']:.0%} |"
+        )
     best = sw.best_by_reward(summaries)
-    out += ["", f"Best return: {best.point.label} ({best.total_reward:.2f})"
-            + (f"; best constant: {best_constant.point.label} ({best_constant.total_reward:.2f})." if best_constant else "."), ""]
+    out += [
+        "",
+        f"Best return: {best.point.label} ({best.total_reward:.2f})"
+        + (
+            f"; best constant: {best_constant.point.label} ({best_constant.total_reward:.2f})."
+            if best_constant
+            else "."
+        ),
+        "",
+    ]
     return "\n".join(out)
 
 

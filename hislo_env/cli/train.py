@@ -29,22 +29,44 @@ def main(argv: list[str] | None = None) -> int:
     from hislo_env.agents import training
     from hislo_env.evaluation.episode import usable_cores
 
-    ap = argparse.ArgumentParser(prog="hislo-train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        prog="hislo-train", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--algo", choices=training.ALGORITHMS)
-    ap.add_argument("--replot", metavar="RUN", help="only redraw RUN/learning_curves.png (with --baseline lines)")
-    ap.add_argument("--baseline", action="append", default=[], metavar="NAME=EVAL.json",
-                    help="with --replot: a horizontal line per hislo-eval JSON (mean return, seat VDV, loading time)")
+    ap.add_argument(
+        "--replot", metavar="RUN", help="only redraw RUN/learning_curves.png (with --baseline lines)"
+    )
+    ap.add_argument(
+        "--baseline",
+        action="append",
+        default=[],
+        metavar="NAME=EVAL.json",
+        help="with --replot: a horizontal line per hislo-eval JSON (mean return, seat VDV, loading time)",
+    )
     ap.add_argument("--out", help="with --replot: where to write the plot (default RUN/learning_curves.png)")
-    ap.add_argument("--config", help="zoo hyperparameter YAML (default: the embedded configs/train/<algo>.yaml)")
+    ap.add_argument(
+        "--config", help="zoo hyperparameter YAML (default: the embedded configs/train/<algo>.yaml)"
+    )
     ap.add_argument("--run", help="run folder (default runs/<algo>-seed<seed>)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--timesteps", type=int, help="override n_timesteps of the config")
     ap.add_argument("--n-envs", type=int, help=f"override n_envs (this machine has {usable_cores()} cores)")
-    ap.add_argument("--eval-freq", type=int, default=10_000, help="environment steps between held-out evaluations")
+    ap.add_argument(
+        "--eval-freq", type=int, default=10_000, help="environment steps between held-out evaluations"
+    )
     ap.add_argument("--eval-episodes", type=int, default=3)
-    ap.add_argument("--checkpoint-freq", type=int, default=20_000, help="environment steps between kept checkpoints")
-    ap.add_argument("--state-every-min", type=float, default=5.0, help="minutes of wall time between saves of the resumable state")
-    ap.add_argument("--resume", metavar="RUN", help="continue the stopped run in folder RUN from its saved state")
+    ap.add_argument(
+        "--checkpoint-freq", type=int, default=20_000, help="environment steps between kept checkpoints"
+    )
+    ap.add_argument(
+        "--state-every-min",
+        type=float,
+        default=5.0,
+        help="minutes of wall time between saves of the resumable state",
+    )
+    ap.add_argument(
+        "--resume", metavar="RUN", help="continue the stopped run in folder RUN from its saved state"
+    )
     ap.add_argument("--overwrite", action="store_true", help="delete an existing run folder and start over")
     ap.add_argument("--no-subproc", action="store_true", help="DummyVecEnv instead of SubprocVecEnv")
     ap.add_argument("--no-progress", action="store_true")
@@ -67,18 +89,35 @@ def main(argv: list[str] | None = None) -> int:
     run = Path(args.run or f"runs/{args.algo}-seed{args.seed}")
     if run.exists() and any(run.iterdir()):
         if not args.overwrite:
-            print(f"hislo-train: {run} already holds a run; continue it with --resume {run}, choose another --run, "
-                  "or pass --overwrite to delete it", file=sys.stderr)  # fmt: skip
+            print(
+                f"hislo-train: {run} already holds a run; continue it with --resume {run}, choose another --run, "
+                "or pass --overwrite to delete it",
+                file=sys.stderr,
+            )
             return 2
         if not ((run / "config.yaml").is_file() or (run / training.STATE_DIR).is_dir()):
-            print(f"hislo-train: --overwrite: {run} is not a hislo-train run folder (no config.yaml): not deleting it",
-                  file=sys.stderr)  # fmt: skip
+            print(
+                f"hislo-train: --overwrite: {run} is not a hislo-train run folder (no config.yaml): not deleting it",
+                file=sys.stderr,
+            )
             return 2
         shutil.rmtree(run)
-    print(f"training {args.algo.upper()} on {training.ENV_ID} from {config} into {run}/ "
-          f"({args.timesteps or hp.n_timesteps} steps, {args.n_envs or hp.n_envs} envs, seed {args.seed})")  # fmt: skip
-    return _run(args, run, hp, seed=args.seed, timesteps=args.timesteps, n_envs=args.n_envs, eval_freq=args.eval_freq,
-                eval_episodes=args.eval_episodes, checkpoint_freq=args.checkpoint_freq, resume=False)  # fmt: skip
+    print(
+        f"training {args.algo.upper()} on {training.ENV_ID} from {config} into {run}/ "
+        f"({args.timesteps or hp.n_timesteps} steps, {args.n_envs or hp.n_envs} envs, seed {args.seed})"
+    )
+    return _run(
+        args,
+        run,
+        hp,
+        seed=args.seed,
+        timesteps=args.timesteps,
+        n_envs=args.n_envs,
+        eval_freq=args.eval_freq,
+        eval_episodes=args.eval_episodes,
+        checkpoint_freq=args.checkpoint_freq,
+        resume=False,
+    )
 
 
 def _check_positive(args: argparse.Namespace, ap: argparse.ArgumentParser) -> None:
@@ -101,9 +140,18 @@ def resume(args: argparse.Namespace, ap: argparse.ArgumentParser) -> int:
     state = json.loads((training.find_state(run) / "state.json").read_text())
     timesteps = args.timesteps or settings["timesteps"]
     print(f"resuming {settings['hp'].algo.upper()} in {run}/ at step {state['num_timesteps']} of {timesteps}")
-    return _run(args, run, settings["hp"], seed=settings["seed"], timesteps=timesteps, n_envs=settings["n_envs"],
-                eval_freq=settings["eval_freq"], eval_episodes=settings["eval_episodes"],
-                checkpoint_freq=settings["checkpoint_freq"], resume=True)  # fmt: skip
+    return _run(
+        args,
+        run,
+        settings["hp"],
+        seed=settings["seed"],
+        timesteps=timesteps,
+        n_envs=settings["n_envs"],
+        eval_freq=settings["eval_freq"],
+        eval_episodes=settings["eval_episodes"],
+        checkpoint_freq=settings["checkpoint_freq"],
+        resume=True,
+    )
 
 
 def _run(args: argparse.Namespace, run: Path, hp, **kwargs) -> int:
@@ -111,8 +159,15 @@ def _run(args: argparse.Namespace, run: Path, hp, **kwargs) -> int:
 
     t0 = time.perf_counter()
     try:
-        result = training.train(hp, run, subproc=not args.no_subproc, progress_bar=not args.no_progress, verbose=args.verbose,
-                                state_every_s=60.0 * args.state_every_min, **kwargs)  # fmt: skip
+        result = training.train(
+            hp,
+            run,
+            subproc=not args.no_subproc,
+            progress_bar=not args.no_progress,
+            verbose=args.verbose,
+            state_every_s=60.0 * args.state_every_min,
+            **kwargs,
+        )
     except KeyboardInterrupt:
         # Before training started (envs being built) or a second Ctrl-C: nothing new saved.
         state = training.find_state(run)
@@ -121,11 +176,16 @@ def _run(args: argparse.Namespace, run: Path, hp, **kwargs) -> int:
         return 130
     wall = time.perf_counter() - t0
     if result.interrupted_by is not None:
-        print(f"hislo-train: {result.interrupted_by} after {wall / 60:.1f} min: state at step {result.num_timesteps} saved "
-              f"in {run / training.STATE_DIR}/; continue with: hislo-train --resume {run}", file=sys.stderr)  # fmt: skip
+        print(
+            f"hislo-train: {result.interrupted_by} after {wall / 60:.1f} min: state at step {result.num_timesteps} saved "
+            f"in {run / training.STATE_DIR}/; continue with: hislo-train --resume {run}",
+            file=sys.stderr,
+        )
         return 130 if result.interrupted_by == "SIGINT" else 143
-    print(f"done in {wall / 60:.1f} min ({result.num_timesteps} steps): final model {result.model}, best on held-out seeds "
-          f"{run / 'best' / 'best_model.zip'}, learning curves {run / 'learning_curves.png'}")  # fmt: skip
+    print(
+        f"done in {wall / 60:.1f} min ({result.num_timesteps} steps): final model {result.model}, best on held-out seeds "
+        f"{run / 'best' / 'best_model.zip'}, learning curves {run / 'learning_curves.png'}"
+    )
     # The test seeds (hislo-eval's default 1000-1019) are disjoint from the model-selection
     # seeds of the EvalCallback (EVAL_SEED_OFFSET + seed + i), so the score is not biased.
     print(f"evaluate: hislo-eval --policy {run / 'best' / 'best_model.zip'} --episodes 20 --seed {TEST_SEED}")
@@ -147,8 +207,11 @@ def replot(args: argparse.Namespace) -> int:
             print(f"hislo-train: --baseline expects NAME=EVAL.json, got {spec!r}", file=sys.stderr)
             return 2
         summary = json.loads(Path(path).read_text())["summary"]
-        baselines[name] = {"episode_return": summary["total_reward"]["mean"], "seat_vdv_total": summary["seat_vdv_total"]["mean"],
-                           "cycle_time_s": summary["cycle_time_s"]["mean"]}  # fmt: skip
+        baselines[name] = {
+            "episode_return": summary["total_reward"]["mean"],
+            "seat_vdv_total": summary["seat_vdv_total"]["mean"],
+            "cycle_time_s": summary["cycle_time_s"]["mean"],
+        }
     out = Path(args.out or Path(args.replot) / "learning_curves.png")
     training.plot_learning_curves(args.replot, out, baselines)
     print(f"learning curves plotted to {out}")

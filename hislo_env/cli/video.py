@@ -15,7 +15,12 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(prog="hislo-video", description=__doc__.splitlines()[0])
     add_policy_arguments(ap)
     ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--steps", type=int, default=80, help="control steps to render (0.1 s each; the automatic swing is one step)")
+    ap.add_argument(
+        "--steps",
+        type=int,
+        default=80,
+        help="control steps to render (0.1 s each; the automatic swing is one step)",
+    )
     ap.add_argument("--out", type=Path, default=Path("episode.gif"))
     ap.add_argument("--width", type=int, default=480)
     args = ap.parse_args(argv)
@@ -32,8 +37,14 @@ def main(argv: list[str] | None = None) -> int:
     env = make_gentle_dump(render_mode="rgb_array")
     frames = []
     try:
-        rollout(env, actor, args.seed, on_reset=lambda obs, info: frames.append(env.render()),
-                on_step=lambda step: frames.append(env.render()), max_steps=args.steps)
+        rollout(
+            env,
+            actor,
+            args.seed,
+            on_reset=lambda obs, info: frames.append(env.render()),
+            on_step=lambda step: frames.append(env.render()),
+            max_steps=args.steps,
+        )
     finally:
         env.close()
     height = int(round(frames[0].shape[0] * args.width / frames[0].shape[1]))

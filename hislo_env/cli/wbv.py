@@ -86,8 +86,15 @@ def main(argv=None) -> int:
             raise InputError(f"--exposure-hours must be in (0, 24] hours, got {args.exposure_hours}")
         if args.fs is not None and not (math.isfinite(args.fs) and args.fs > 0.0):
             raise InputError(f"--fs must be a positive sampling rate in Hz, got {args.fs}")
-        evaluation, n_samples = evaluate_file(args.file, axis_columns, args.fs, args.time_col, args.delimiter,
-                                              args.purpose, plot=bool(args.plot))  # fmt: skip
+        evaluation, n_samples = evaluate_file(
+            args.file,
+            axis_columns,
+            args.fs,
+            args.time_col,
+            args.delimiter,
+            args.purpose,
+            plot=bool(args.plot),
+        )
         fs_hz, time_column = evaluation.fs_hz, (None if args.fs is not None else args.time_col)
         if n_samples < 2:
             raise InputError(f"{args.file}: {n_samples} sample; a record needs at least two")
@@ -97,8 +104,10 @@ def main(argv=None) -> int:
 
     warnings = []
     if exposure.duration_s < SHORT_RECORD_S:
-        warnings.append(f"the record lasts {exposure.duration_s:.3g} s (< {SHORT_RECORD_S:g} s): A(8) and the daily VDV "
-                        f"extrapolate it to {args.exposure_hours:g} h, which assumes it is typical of the whole exposure")  # fmt: skip
+        warnings.append(
+            f"the record lasts {exposure.duration_s:.3g} s (< {SHORT_RECORD_S:g} s): A(8) and the daily VDV "
+            f"extrapolate it to {args.exposure_hours:g} h, which assumes it is typical of the whole exposure"
+        )
     for warning in warnings:
         print(f"hislo-wbv: warning: {warning}", file=sys.stderr)
     dose = evaluation.spine.dose_mps2

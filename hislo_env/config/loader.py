@@ -81,7 +81,9 @@ def load_overrides(path: str | None) -> dict:
     except yaml_io.YamlError as err:
         raise ValueError(f"--config {err}") from None
     if not isinstance(data, dict):
-        raise ValueError(f"--config {path}: expected a mapping of GentleDump settings, got {type(data).__name__}")
+        raise ValueError(
+            f"--config {path}: expected a mapping of GentleDump settings, got {type(data).__name__}"
+        )
     data.pop("sources", None)
     return data
 
@@ -93,7 +95,9 @@ def env_config(*overrides: Mapping[str, Any] | None, where: str = "GentleDump co
     merged = load("env", "gentle_dump").model_dump()
     for override in overrides:
         if override is not None and not isinstance(override, Mapping):
-            raise ConfigError(f"{where}: expected a mapping of GentleDump settings, got {type(override).__name__} {override!r:.80}")
+            raise ConfigError(
+                f"{where}: expected a mapping of GentleDump settings, got {type(override).__name__} {override!r:.80}"
+            )
         merged = _deep_merge(merged, override or {})
     return validate("env", merged, where=where)
 
@@ -106,7 +110,9 @@ def validate(kind: str, data: Mapping[str, Any], where: str = "<dict>") -> BaseM
     `_check_env`)."""
     _check_kind(kind)
     if not isinstance(data, Mapping):
-        raise ConfigError(f"{where}: the {kind} config must be a mapping of field names to values, got {type(data).__name__} {data!r:.80}")
+        raise ConfigError(
+            f"{where}: the {kind} config must be a mapping of field names to values, got {type(data).__name__} {data!r:.80}"
+        )
     try:
         model = TypeAdapter(KINDS[kind]).validate_python(dict(data))
     except ValidationError as err:
@@ -126,8 +132,10 @@ def _check_env(cfg: schema.EnvConfig, where: str) -> None:
     n = round(ratio)
     if n < 1 or abs(ratio - n) > 1e-9 * ratio:
         hint = f"e.g. {max(n, 1) * dt:g}"
-        raise ConfigError(f"{where}: control_period_s = {cfg.control_period_s!r}: must be a positive whole multiple of the "
-                          f"physics timestep {dt:g} s (simulation config {cfg.simulation!r}), {hint}")  # fmt: skip
+        raise ConfigError(
+            f"{where}: control_period_s = {cfg.control_period_s!r}: must be a positive whole multiple of the "
+            f"physics timestep {dt:g} s (simulation config {cfg.simulation!r}), {hint}"
+        )
 
 
 def source_of(sources: Mapping[str, str], path: str) -> str:
@@ -168,9 +176,9 @@ def _read_yaml(path: Path) -> dict[str, Any]:
     return data
 
 
-def _read_resolved(kind: str, name_or_path: str | Path, _seen: tuple[Path, ...] = ()) -> tuple[
-    dict[str, Any], dict[str, str], str
-]:
+def _read_resolved(
+    kind: str, name_or_path: str | Path, _seen: tuple[Path, ...] = ()
+) -> tuple[dict[str, Any], dict[str, str], str]:
     path = _resolve_path(kind, name_or_path).resolve()
     if path in _seen:
         raise ConfigError(f"{path}: circular 'extends' chain {[str(p) for p in _seen]}")

@@ -254,7 +254,6 @@ class HalfSpaceGround(_Strict):
     contact_radius_m: Positive
 
 
-
 # --------------------------------------------------------------- 9-DOF (as printed)
 class NineDofConfig(_Strict):
     """Lumped parameters of the dissertation's 9-DOF model (eq. 3.35), given directly.

@@ -36,13 +36,18 @@ class _ConfigLoader(yaml.SafeLoader):
         if self.check_event(yaml.AliasEvent):
             event = self.peek_event()
             raise yaml.composer.ComposerError(
-                None, None, f"alias '*{event.anchor}' found: aliases are not allowed in hislo_env YAML files", event.start_mark
+                None,
+                None,
+                f"alias '*{event.anchor}' found: aliases are not allowed in hislo_env YAML files",
+                event.start_mark,
             )
         return super().compose_node(parent, index)
 
 
 # SafeLoader's resolvers are class-level and shared: copy them before adding ours.
-_ConfigLoader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_ConfigLoader.yaml_implicit_resolvers = {
+    k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()
+}
 _FLOAT_12 = re.compile(
     r"""^(?:[-+]?(?:[0-9][0-9_]*)\.[0-9_]*(?:[eE][-+]?[0-9]+)?
     |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)

@@ -106,41 +106,107 @@ def _const(x: float) -> Callable[[Scales], float]:
 _ACC = _const(MAX_ACCELERATION_MPS2)
 
 OBSERVATIONS: tuple[ObservationTerm, ...] = (
-    ObservationTerm("dipper_height_m", _zero, lambda s: s.max_height_m,
-                    lambda n, s: n.dipper_height_m, "door height above the body floor"),
-    ObservationTerm("dipper_fill", _zero, _one,
-                    lambda n, s: n.dipper_remaining_kg / s.pass_mass_kg, "material still in the dipper / pass mass"),
-    ObservationTerm("release_rate_fraction", _zero, _one,
-                    lambda n, s: n.release_rate_kg_per_s / s.max_rate_kg_per_s, "door flow / maximum flow"),
-    ObservationTerm("payload_fraction", _zero, lambda s: s.n_passes * s.pass_mass_kg / s.rated_payload_kg,
-                    lambda n, s: n.masses_kg["mass_body_kg"] / s.rated_payload_kg, "material in the truck / rated payload"),
-    ObservationTerm("airborne_fraction", _zero, _one,
-                    lambda n, s: n.masses_kg["mass_airborne_kg"] / s.pass_mass_kg,
-                    "material between door and truck / pass mass"),
-    ObservationTerm("pass_fraction", _zero, _one,
-                    lambda n, s: n.pass_index / s.n_passes, "pass index / number of passes"),
-    ObservationTerm("time_in_pass_s", _zero, lambda s: s.episode_s,
-                    lambda n, s: n.time_in_pass_s, "time the dipper has been over the truck this pass"),
-    ObservationTerm("pile_under_door_m", _zero, lambda s: s.pile_max_height_m,
-                    lambda n, s: n.pile_under_door_m, "material under the door, above the floor"),
-    ObservationTerm("seat_weighted_rms_x_mps2", _zero, _ACC,
-                    lambda n, s: n.seat_weighted_rms_mps2[0], "ISO-weighted seat r.m.s. over the last step (Wd)"),
-    ObservationTerm("seat_weighted_rms_y_mps2", _zero, _ACC,
-                    lambda n, s: n.seat_weighted_rms_mps2[1], "(Wd)"),
-    ObservationTerm("seat_weighted_rms_z_mps2", _zero, _ACC,
-                    lambda n, s: n.seat_weighted_rms_mps2[2], "(Wk)"),
-    ObservationTerm("cab_floor_rms_z_mps2", _zero, _ACC,
-                    lambda n, s: n.cab_rms_mps2, "unweighted cab floor z r.m.s. over the last step"),
-    ObservationTerm("seat_aw_total_mps2", _zero, _ACC,
-                    lambda n, s: float(n.seat_aw_mps2[SEAT_TOTAL]), "a_v since the episode start, health factors"),
-    ObservationTerm("seat_vdv_total", _zero, _const(MAX_VDV),
-                    lambda n, s: float(n.seat_vdv[SEAT_TOTAL]),
-                    "VDV since the episode start, health factors, m/s^1.75"),
-    ObservationTerm("bed_force_peak_mn", _zero, _const(MAX_FORCE_MN),
-                    lambda n, s: n.bed_force_peak_n / 1e6, "largest force of material on the body in the last step"),
-    ObservationTerm("seat_stroke_fraction", _const(-2.0), _const(2.0),
-                    lambda n, s: n.seat_stroke_m / s.seat_travel_m, "seat suspension position / its travel"),
-)  # fmt: skip
+    ObservationTerm(
+        "dipper_height_m",
+        _zero,
+        lambda s: s.max_height_m,
+        lambda n, s: n.dipper_height_m,
+        "door height above the body floor",
+    ),
+    ObservationTerm(
+        "dipper_fill",
+        _zero,
+        _one,
+        lambda n, s: n.dipper_remaining_kg / s.pass_mass_kg,
+        "material still in the dipper / pass mass",
+    ),
+    ObservationTerm(
+        "release_rate_fraction",
+        _zero,
+        _one,
+        lambda n, s: n.release_rate_kg_per_s / s.max_rate_kg_per_s,
+        "door flow / maximum flow",
+    ),
+    ObservationTerm(
+        "payload_fraction",
+        _zero,
+        lambda s: s.n_passes * s.pass_mass_kg / s.rated_payload_kg,
+        lambda n, s: n.masses_kg["mass_body_kg"] / s.rated_payload_kg,
+        "material in the truck / rated payload",
+    ),
+    ObservationTerm(
+        "airborne_fraction",
+        _zero,
+        _one,
+        lambda n, s: n.masses_kg["mass_airborne_kg"] / s.pass_mass_kg,
+        "material between door and truck / pass mass",
+    ),
+    ObservationTerm(
+        "pass_fraction", _zero, _one, lambda n, s: n.pass_index / s.n_passes, "pass index / number of passes"
+    ),
+    ObservationTerm(
+        "time_in_pass_s",
+        _zero,
+        lambda s: s.episode_s,
+        lambda n, s: n.time_in_pass_s,
+        "time the dipper has been over the truck this pass",
+    ),
+    ObservationTerm(
+        "pile_under_door_m",
+        _zero,
+        lambda s: s.pile_max_height_m,
+        lambda n, s: n.pile_under_door_m,
+        "material under the door, above the floor",
+    ),
+    ObservationTerm(
+        "seat_weighted_rms_x_mps2",
+        _zero,
+        _ACC,
+        lambda n, s: n.seat_weighted_rms_mps2[0],
+        "ISO-weighted seat r.m.s. over the last step (Wd)",
+    ),
+    ObservationTerm(
+        "seat_weighted_rms_y_mps2", _zero, _ACC, lambda n, s: n.seat_weighted_rms_mps2[1], "(Wd)"
+    ),
+    ObservationTerm(
+        "seat_weighted_rms_z_mps2", _zero, _ACC, lambda n, s: n.seat_weighted_rms_mps2[2], "(Wk)"
+    ),
+    ObservationTerm(
+        "cab_floor_rms_z_mps2",
+        _zero,
+        _ACC,
+        lambda n, s: n.cab_rms_mps2,
+        "unweighted cab floor z r.m.s. over the last step",
+    ),
+    ObservationTerm(
+        "seat_aw_total_mps2",
+        _zero,
+        _ACC,
+        lambda n, s: float(n.seat_aw_mps2[SEAT_TOTAL]),
+        "a_v since the episode start, health factors",
+    ),
+    ObservationTerm(
+        "seat_vdv_total",
+        _zero,
+        _const(MAX_VDV),
+        lambda n, s: float(n.seat_vdv[SEAT_TOTAL]),
+        "VDV since the episode start, health factors, m/s^1.75",
+    ),
+    ObservationTerm(
+        "bed_force_peak_mn",
+        _zero,
+        _const(MAX_FORCE_MN),
+        lambda n, s: n.bed_force_peak_n / 1e6,
+        "largest force of material on the body in the last step",
+    ),
+    ObservationTerm(
+        "seat_stroke_fraction",
+        _const(-2.0),
+        _const(2.0),
+        lambda n, s: n.seat_stroke_m / s.seat_travel_m,
+        "seat suspension position / its travel",
+    ),
+)
 
 OBSERVATION_NAMES: tuple[str, ...] = tuple(term.name for term in OBSERVATIONS)
 

@@ -19,6 +19,7 @@ from hislo_env.simulation.snapshot import Snapshot
 
 __all__ = ["OBSERVATION_NAMES", "SEAT_TOTAL", "GentleDumpEnv", "default_config", "make_gentle_dump"]
 
+
 def default_config() -> dict[str, Any]:
     """The embedded default configuration (configs/env/gentle_dump.yaml) as a dict."""
     return loader.load("env", "gentle_dump").model_dump()
@@ -30,15 +31,18 @@ def _check_display() -> None:
     import os
     import sys
 
-    if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+    if sys.platform.startswith("linux") and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    ):
         raise gym.error.DependencyNotInstalled(
             "render_mode='human' needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set); on a headless machine "
             "use render_mode='rgb_array' with MUJOCO_GL=egl (or osmesa), e.g. hislo-video"
         )
 
 
-def make_gentle_dump(config: dict[str, Any] | None = None, render_mode: str | None = None, record: bool = False,
-                     **kwargs: Any) -> gym.Env:  # fmt: skip
+def make_gentle_dump(
+    config: dict[str, Any] | None = None, render_mode: str | None = None, record: bool = False, **kwargs: Any
+) -> gym.Env:
     """The registered entry point: `GentleDumpEnv` inside a TimeLimit of the
     configuration's own ``max_episode_steps``.
 
@@ -126,14 +130,24 @@ class GentleDumpEnv(gym.Env, EzPickle):
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 10}
 
-    def __init__(self, config: dict[str, Any] | None = None, render_mode: str | None = None, record: bool = False, **kwargs: Any):
+    def __init__(
+        self,
+        config: dict[str, Any] | None = None,
+        render_mode: str | None = None,
+        record: bool = False,
+        **kwargs: Any,
+    ):
         EzPickle.__init__(self, config, render_mode, record, **kwargs)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}")
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}"
+            )
         if render_mode == "human":
             _check_display()
         if config is not None and not isinstance(config, Mapping):
-            raise TypeError(f"GentleDump config must be a mapping of EnvConfig fields (e.g. {{'n_passes': 1}}), got {type(config).__name__} {config!r:.80}")
+            raise TypeError(
+                f"GentleDump config must be a mapping of EnvConfig fields (e.g. {{'n_passes': 1}}), got {type(config).__name__} {config!r:.80}"
+            )
         if not isinstance(record, bool):
             raise TypeError(f"record must be True or False, got {record!r}")
         self.cfg: EnvConfig = loader.env_config(config, kwargs)
@@ -142,20 +156,26 @@ class GentleDumpEnv(gym.Env, EzPickle):
         # The contract, published for policies and evaluations (they need not know the simulator).
         d = self.sim.dipper
         self.action_limits = ActionLimits(
-            max_rate_kg_per_s=self.sim.shovel.max_release_rate_kg_per_s, min_height_m=d.min_height_m,
-            max_height_m=d.max_height_m, pile_clearance_m=self.sim.shovel.pile_clearance_m,
-            hoist_speed_mps=self.sim.shovel.hoist_speed_mps, door_opening_time_s=self.sim.shovel.door_opening_time_s,
-        )  # fmt: skip
+            max_rate_kg_per_s=self.sim.shovel.max_release_rate_kg_per_s,
+            min_height_m=d.min_height_m,
+            max_height_m=d.max_height_m,
+            pile_clearance_m=self.sim.shovel.pile_clearance_m,
+            hoist_speed_mps=self.sim.shovel.hoist_speed_mps,
+            door_opening_time_s=self.sim.shovel.door_opening_time_s,
+        )
         self.pass_mass_kg = float(self.sim.shovel.pass_mass_kg)
         self.sample_rate_hz = float(self.sim.meter.fs_hz)  # of history() and the measures
         self.recording = bool(record)
         self.scales = contract.Scales(
-            pass_mass_kg=self.pass_mass_kg, max_rate_kg_per_s=self.action_limits.max_rate_kg_per_s,
-            rated_payload_kg=self.sim.truck.setup.truck.masses.rated_payload_kg, n_passes=self.cfg.n_passes,
-            seat_travel_m=self.sim.truck.setup.truck.seat.travel_m, max_height_m=d.max_height_m,
+            pass_mass_kg=self.pass_mass_kg,
+            max_rate_kg_per_s=self.action_limits.max_rate_kg_per_s,
+            rated_payload_kg=self.sim.truck.setup.truck.masses.rated_payload_kg,
+            n_passes=self.cfg.n_passes,
+            seat_travel_m=self.sim.truck.setup.truck.seat.travel_m,
+            max_height_m=d.max_height_m,
             pile_max_height_m=self.sim.scene.pile_grid.max_height_m,
             episode_s=self.cfg.max_episode_steps * self.cfg.control_period_s,
-        )  # fmt: skip
+        )
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         low, high = contract.observation_bounds(self.scales)
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
@@ -180,9 +200,13 @@ class GentleDumpEnv(gym.Env, EzPickle):
         try:
             a = np.asarray(action, dtype=np.float64)
         except (TypeError, ValueError):
-            raise ValueError(f"action must be 2 numbers (release rate, height) in [-1, 1], got {action!r:.80}") from None
+            raise ValueError(
+                f"action must be 2 numbers (release rate, height) in [-1, 1], got {action!r:.80}"
+            ) from None
         if a.shape != (2,):
-            raise ValueError(f"Action dimension mismatch: the action must have shape (2,) (release rate, height), got shape {a.shape}")
+            raise ValueError(
+                f"Action dimension mismatch: the action must have shape (2,) (release rate, height), got shape {a.shape}"
+            )
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action must be finite, got {a.tolist()}")
         a = np.clip(a, -1.0, 1.0)
@@ -235,7 +259,14 @@ class GentleDumpEnv(gym.Env, EzPickle):
         for p, r in zip(pos, radii, strict=True):
             if scene.ngeom >= scene.maxgeom:
                 break
-            mujoco.mjv_initGeom(scene.geoms[scene.ngeom], mujoco.mjtGeom.mjGEOM_SPHERE, np.array([r, r, r]), p, np.eye(3).flatten(), rgba)
+            mujoco.mjv_initGeom(
+                scene.geoms[scene.ngeom],
+                mujoco.mjtGeom.mjGEOM_SPHERE,
+                np.array([r, r, r]),
+                p,
+                np.eye(3).flatten(),
+                rgba,
+            )
             scene.ngeom += 1
 
     def history(self) -> dict[str, np.ndarray]:
@@ -251,7 +282,9 @@ class GentleDumpEnv(gym.Env, EzPickle):
         return snap.spine_dose_mps2
 
     def _observation(self, snap: Snapshot) -> np.ndarray:
-        return contract.observation(snap, self.scales, self.observation_space.low, self.observation_space.high)
+        return contract.observation(
+            snap, self.scales, self.observation_space.low, self.observation_space.high
+        )
 
     def _info(self, snap: Snapshot, r_exposure, r_time, r_spill, rep) -> dict[str, Any]:
         """The info dict; ``rep`` is the step's StepReport (None at reset: nothing happened yet)."""

@@ -37,9 +37,9 @@ TARGET_SITES = ("seat", "lumbar", "cervical")
 class Parameter:
     """One calibrated parameter: a leaf of a config file and its physical range."""
 
-    kind: str          # config kind ("truck", "operator", "material", ...)
-    name: str          # embedded config name of that kind
-    path: str          # dotted path of the leaf ("seat.damping_ns_per_m", "segments.0.link...")
+    kind: str  # config kind ("truck", "operator", "material", ...)
+    name: str  # embedded config name of that kind
+    path: str  # dotted path of the leaf ("seat.damping_ns_per_m", "segments.0.link...")
     low: float
     high: float
     range_source: str  # why these bounds are physical
@@ -55,14 +55,31 @@ class Parameter:
 # people; the damping is bracketed around the dissertation's value.
 TORSO_KG = 70.0
 PARAMETERS: tuple[Parameter, ...] = (
-    Parameter("truck", "cat793d", "seat.damping_ns_per_m", 500.0, 2000.0,
-              "hislo-facts.md section 6: heavy-vehicle suspension seats 0.5-2 kNs/m"),
-    Parameter("operator", "two_mass", "segments.0.link.vertical_stiffness_n_per_m",
-              TORSO_KG * (2 * math.pi * 4.0) ** 2, TORSO_KG * (2 * math.pi * 6.0) ** 2,
-              "hislo-facts.md section 6: seated apparent-mass resonance 4-6 Hz, i.e. 44-99 kN/m for the 70 kg torso"),
-    Parameter("operator", "two_mass", "segments.0.link.vertical_damping_ns_per_m", 710.0, 4200.0,
-              "a bracket from half to three times the dissertation's 1,360 Ns/m; over the stiffness range it spans damping ratios 0.13-1.2 of the 70 kg torso"),
-)  # fmt: skip
+    Parameter(
+        "truck",
+        "cat793d",
+        "seat.damping_ns_per_m",
+        500.0,
+        2000.0,
+        "hislo-facts.md section 6: heavy-vehicle suspension seats 0.5-2 kNs/m",
+    ),
+    Parameter(
+        "operator",
+        "two_mass",
+        "segments.0.link.vertical_stiffness_n_per_m",
+        TORSO_KG * (2 * math.pi * 4.0) ** 2,
+        TORSO_KG * (2 * math.pi * 6.0) ** 2,
+        "hislo-facts.md section 6: seated apparent-mass resonance 4-6 Hz, i.e. 44-99 kN/m for the 70 kg torso",
+    ),
+    Parameter(
+        "operator",
+        "two_mass",
+        "segments.0.link.vertical_damping_ns_per_m",
+        710.0,
+        4200.0,
+        "a bracket from half to three times the dissertation's 1,360 Ns/m; over the stiffness range it spans damping ratios 0.13-1.2 of the 70 kg torso",
+    ),
+)
 
 
 def targets() -> dict[str, float]:
@@ -92,7 +109,9 @@ def current_values(params: Sequence[Parameter] = PARAMETERS) -> np.ndarray:
     return np.array([_get(loader.load(p.kind, p.name).model_dump(), p.path) for p in params], dtype=float)
 
 
-def write_overrides(values: Sequence[float], folder: Path, params: Sequence[Parameter] = PARAMETERS) -> dict[str, str]:
+def write_overrides(
+    values: Sequence[float], folder: Path, params: Sequence[Parameter] = PARAMETERS
+) -> dict[str, str]:
     """Config files (one per kind) with ``values`` set; returns GentleDump overrides
     naming them."""
     by_file: dict[tuple[str, str], dict] = {}
@@ -110,7 +129,9 @@ def write_overrides(values: Sequence[float], folder: Path, params: Sequence[Para
     return overrides
 
 
-def record_in_configs(values: Sequence[float], provenance: str, params: Sequence[Parameter] = PARAMETERS) -> list[Path]:
+def record_in_configs(
+    values: Sequence[float], provenance: str, params: Sequence[Parameter] = PARAMETERS
+) -> list[Path]:
     """Write calibrated values into the embedded configs with their provenance.
 
     The file's leading comment block is kept; the body is rewritten in its key order.
@@ -126,8 +147,10 @@ def record_in_configs(values: Sequence[float], provenance: str, params: Sequence
         old = _get(raw, p.path)
         _set(raw, p.path, float(f"{v:.5g}"))
         sources = raw.setdefault("sources", {})
-        sources[p.path] = (f"calibration ({provenance}): {float(f'{v:.5g}')} within [{p.low:.4g}, {p.high:.4g}] "
-                           f"({p.range_source}); before calibration {_original(sources, p.path, old)}")  # fmt: skip
+        sources[p.path] = (
+            f"calibration ({provenance}): {float(f'{v:.5g}')} within [{p.low:.4g}, {p.high:.4g}] "
+            f"({p.range_source}); before calibration {_original(sources, p.path, old)}"
+        )
         path.write_text(header + yaml.safe_dump(raw, sort_keys=False, width=200, allow_unicode=True))
         changed.append(path)
     return changed
@@ -177,13 +200,18 @@ def _first_pass_rms(env, seed: int) -> dict[str, list[float]]:
         return bool(window_end) and info["time_s"] > window_end[0]
 
     r = rollout(env, make_policy("impulse"), seed, on_step=until_window_recorded)
-    episode = Episode(seed, len(records), r.terminated, r.truncated, 0.0, r.final_info, 0.0, records, r.history)
+    episode = Episode(
+        seed, len(records), r.terminated, r.truncated, 0.0, r.final_info, 0.0, records, r.history
+    )
     window = pass_windows(episode, pass_kg)[0]
     if window is None:
         raise RuntimeError(f"seed {seed}: the first pass never hit the body")
     h = episode.history
     sel = (h["t_s"] >= window[0]) & (h["t_s"] < window[1])
-    return {site: np.sqrt(np.mean(h["acc_mps2"][sel, i] ** 2, axis=0)).tolist() for i, site in enumerate(SENSOR_SITES)}
+    return {
+        site: np.sqrt(np.mean(h["acc_mps2"][sel, i] ** 2, axis=0)).tolist()
+        for i, site in enumerate(SENSOR_SITES)
+    }
 
 
 def _trial(args: tuple[dict[str, Any], int]) -> dict[str, list[float]]:
@@ -193,16 +221,21 @@ def _trial(args: tuple[dict[str, Any], int]) -> dict[str, list[float]]:
 @dataclass
 class Trial:
     values: np.ndarray
-    rms: dict[str, list[float]]      # mean over seeds
-    spread: dict[str, list[float]]   # std over seeds
+    rms: dict[str, list[float]]  # mean over seeds
+    spread: dict[str, list[float]]  # std over seeds
     loss: float
 
 
 class Calibrator:
     """Evaluates parameter vectors on fixed seeds (in parallel) and fits them."""
 
-    def __init__(self, seeds: Sequence[int], workers: int, params: Sequence[Parameter] = PARAMETERS,
-                 on_trial: Callable[[Trial], None] | None = None):  # fmt: skip
+    def __init__(
+        self,
+        seeds: Sequence[int],
+        workers: int,
+        params: Sequence[Parameter] = PARAMETERS,
+        on_trial: Callable[[Trial], None] | None = None,
+    ):
         self.seeds = list(seeds)
         self.params = list(params)
         self.workers = workers
@@ -239,8 +272,14 @@ class Calibrator:
         high = np.array([p.high for p in self.params])
         # Work in [0, 1] per parameter so one tolerance fits all of them.
         x0 = np.clip((np.asarray(start, dtype=float) - low) / (high - low), 0.0, 1.0)
-        minimize(lambda u: self.evaluate(low + np.clip(u, 0, 1) * (high - low)).loss, x0, method="Powell",
-                 bounds=[(0.0, 1.0)] * len(self.params),
-                 options={"maxfev": max_evaluations, "xtol": 0.02, "ftol": 1e-3})  # fmt: skip
-        inside = [t for t in self.trials if np.all(t.values >= low - 1e-9) and np.all(t.values <= high + 1e-9)]
+        minimize(
+            lambda u: self.evaluate(low + np.clip(u, 0, 1) * (high - low)).loss,
+            x0,
+            method="Powell",
+            bounds=[(0.0, 1.0)] * len(self.params),
+            options={"maxfev": max_evaluations, "xtol": 0.02, "ftol": 1e-3},
+        )
+        inside = [
+            t for t in self.trials if np.all(t.values >= low - 1e-9) and np.all(t.values <= high + 1e-9)
+        ]
         return min(inside, key=lambda t: t.loss)

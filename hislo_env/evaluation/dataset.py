@@ -26,7 +26,7 @@ def _episode(env, actor, seed: int, record_infos: bool) -> tuple[list, list, lis
         rewards.append(step.reward)
         terminations.append(bool(step.terminated))
         truncations.append(bool(step.truncated))
-        for key, value in (_numeric(step.next_info).items() if record_infos else ()):
+        for key, value in _numeric(step.next_info).items() if record_infos else ():
             infos[key].append(value)
 
     rollout(env, actor, seed, on_reset=first, on_step=record)
@@ -37,12 +37,27 @@ def _numeric(info: dict) -> dict:
     """Minari wants every step's info to have the same keys and array-like values: the
     numeric entries as 1-D arrays (``phase`` is a string and is left out; Minari's arrow
     storage cannot decode 0-D arrays)."""
-    return {k: np.atleast_1d(np.asarray(v, dtype=np.float64)) for k, v in info.items() if isinstance(v, (bool, int, float, np.ndarray, np.number))}
+    return {
+        k: np.atleast_1d(np.asarray(v, dtype=np.float64))
+        for k, v in info.items()
+        if isinstance(v, (bool, int, float, np.ndarray, np.number))
+    }
 
 
-def build_dataset(dataset_id: str, policies: list[str], episodes: int, seed: int, overrides: dict, record_infos: bool,
-                  data_format: str = "arrow", trust_pickle: bool = False, progress: bool = True, author: str = "hislo_env",
-                  author_email: str | None = None, code_permalink: str | None = None):  # fmt: skip
+def build_dataset(
+    dataset_id: str,
+    policies: list[str],
+    episodes: int,
+    seed: int,
+    overrides: dict,
+    record_infos: bool,
+    data_format: str = "arrow",
+    trust_pickle: bool = False,
+    progress: bool = True,
+    author: str = "hislo_env",
+    author_email: str | None = None,
+    code_permalink: str | None = None,
+):
     """Collect the episodes and write the dataset; returns the Minari dataset."""
     import gymnasium as gym
     import minari
@@ -55,7 +70,9 @@ def build_dataset(dataset_id: str, policies: list[str], episodes: int, seed: int
     from hislo_env.envs.contract import ActionLimits
     from hislo_env.evaluation.results import provenance
 
-    actors = [(spec, actor_from_spec(spec, trust_pickle)) for spec in policies]  # every policy checked before any episode
+    actors = [
+        (spec, actor_from_spec(spec, trust_pickle)) for spec in policies
+    ]  # every policy checked before any episode
     env = gym.make(ENV_ID, config=dict(overrides))
     limits = ActionLimits.of(env)
     for _, actor in actors:
@@ -64,19 +81,35 @@ def build_dataset(dataset_id: str, policies: list[str], episodes: int, seed: int
     # Episodes are collected into Minari's EpisodeBuffer directly: its DataCollector
     # needs jax (minari[create], ~600 MB) only to append steps to the buffer.
     buffers = []
-    bar = tqdm(total=episodes * len(actors), unit="episode", desc=dataset_id, disable=not progress, file=sys.stderr)
+    bar = tqdm(
+        total=episodes * len(actors), unit="episode", desc=dataset_id, disable=not progress, file=sys.stderr
+    )
     for _, actor in actors:
         for k in range(episodes):
-            observations, actions, rewards, terminations, truncations, infos = _episode(env, actor, seed + k, record_infos)
-            buffers.append(EpisodeBuffer(id=len(buffers), seed=seed + k, observations=observations, actions=actions,
-                                         rewards=rewards, terminations=terminations, truncations=truncations,
-                                         infos=infos))  # fmt: skip
+            observations, actions, rewards, terminations, truncations, infos = _episode(
+                env, actor, seed + k, record_infos
+            )
+            buffers.append(
+                EpisodeBuffer(
+                    id=len(buffers),
+                    seed=seed + k,
+                    observations=observations,
+                    actions=actions,
+                    rewards=rewards,
+                    terminations=terminations,
+                    truncations=truncations,
+                    infos=infos,
+                )
+            )
             bar.update()
     bar.close()
     prov = provenance()["provenance"]
-    description = (f"GentleDump-v1 episodes (hislo_env {hislo_version}, MuJoCo {prov.get('mujoco')}): "
-                   f"{episodes} episodes each of " + ", ".join(spec for spec, _ in actors) +
-                   f", in this order, on seeds {seed}-{seed + episodes - 1}. Env config overrides: {json.dumps(overrides)}.")  # fmt: skip
+    description = (
+        f"GentleDump-v1 episodes (hislo_env {hislo_version}, MuJoCo {prov.get('mujoco')}): "
+        f"{episodes} episodes each of "
+        + ", ".join(spec for spec, _ in actors)
+        + f", in this order, on seeds {seed}-{seed + episodes - 1}. Env config overrides: {json.dumps(overrides)}."
+    )
     dataset = minari.create_dataset_from_buffers(
         dataset_id=dataset_id,
         buffer=buffers,

@@ -30,11 +30,25 @@ class Episode:
     history: dict[str, np.ndarray] | None = None
 
     def reward_terms(self) -> dict[str, float]:
-        return {k: float(sum(r[k] for r in self.step_records)) for k in ("reward_exposure", "reward_time", "reward_spill")}
+        return {
+            k: float(sum(r[k] for r in self.step_records))
+            for k in ("reward_exposure", "reward_time", "reward_spill")
+        }
 
 
-RECORDED = ("time_s", "pass_index", "dipper_height_m", "release_rate_kg_s", "bed_force_peak_n", "mass_body_kg",
-            "mass_spilled_kg", "reward_exposure", "reward_time", "reward_spill", "step_duration_s")  # fmt: skip
+RECORDED = (
+    "time_s",
+    "pass_index",
+    "dipper_height_m",
+    "release_rate_kg_s",
+    "bed_force_peak_n",
+    "mass_body_kg",
+    "mass_spilled_kg",
+    "reward_exposure",
+    "reward_time",
+    "reward_spill",
+    "step_duration_s",
+)
 
 
 def usable_cores() -> int:
@@ -51,4 +65,6 @@ def run_episode(env: gym.Env, actor: Actor, seed: int) -> Episode:
         records.append({k: float(step.next_info[k]) for k in RECORDED})
 
     r = rollout(env, actor, seed, on_step=record)
-    return Episode(seed, r.steps, r.terminated, r.truncated, r.total_reward, r.final_info, r.wall_s, records, r.history)
+    return Episode(
+        seed, r.steps, r.terminated, r.truncated, r.total_reward, r.final_info, r.wall_s, records, r.history
+    )

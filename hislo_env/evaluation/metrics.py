@@ -56,7 +56,9 @@ def pass_windows(episode: Episode, pass_mass_kg: float) -> list[tuple[float, flo
 
 
 def _weighted_seat(acc_seat: np.ndarray, fs_hz: float) -> np.ndarray:
-    return np.column_stack([iso2631.weight(acc_seat[:, i], fs_hz, w) for i, w in enumerate(("Wd", "Wd", "Wk"))])
+    return np.column_stack(
+        [iso2631.weight(acc_seat[:, i], fs_hz, w) for i, w in enumerate(("Wd", "Wd", "Wk"))]
+    )
 
 
 def pass_metrics(episode: Episode, fs_hz: float, pass_mass_kg: float) -> list[dict]:
@@ -73,20 +75,22 @@ def pass_metrics(episode: Episode, fs_hz: float, pass_mass_kg: float) -> list[di
         aw = seat_weighted[sel]
         aw_axes = [iso2631.rms(aw[:, i]) for i in range(3)]
         a_v = iso2631.total_value(aw_axes, K_FACTORS["health"])
-        out.append({
-            "pass": k + 1,
-            "window_s": list(window),
-            "rms_mps2": rms,
-            "seat_weighted": {
-                "aw_mps2": aw_axes,
-                "a_v_mps2": a_v,
-                "vdv": [iso2631.vdv(aw[:, i], fs_hz) for i in range(3)],
-                "mtvv_mps2": [iso2631.mtvv(aw[:, i], fs_hz, 1.0, method="linear") for i in range(3)],
-                "crest_factor": [iso2631.crest_factor(aw[:, i]) for i in range(3)],
-                "comfort": iso2631.comfort_reactions(a_v),
-            },
-            "bed_force_peak_n": float(h["bed_force_n"][sel].max()),
-        })  # fmt: skip
+        out.append(
+            {
+                "pass": k + 1,
+                "window_s": list(window),
+                "rms_mps2": rms,
+                "seat_weighted": {
+                    "aw_mps2": aw_axes,
+                    "a_v_mps2": a_v,
+                    "vdv": [iso2631.vdv(aw[:, i], fs_hz) for i in range(3)],
+                    "mtvv_mps2": [iso2631.mtvv(aw[:, i], fs_hz, 1.0, method="linear") for i in range(3)],
+                    "crest_factor": [iso2631.crest_factor(aw[:, i]) for i in range(3)],
+                    "comfort": iso2631.comfort_reactions(a_v),
+                },
+                "bed_force_peak_n": float(h["bed_force_n"][sel].max()),
+            }
+        )
     return out
 
 

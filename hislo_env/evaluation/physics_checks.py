@@ -65,9 +65,16 @@ class CheckResult:
 
     def as_dict(self) -> dict:
         return {
-            "name": self.name, "quantity": self.quantity, "measured": self.measured, "expected": self.expected,
-            "error": self.error, "relative": self.relative, "tolerance": self.tolerance, "passed": self.passed, "why": self.why,
-        }  # fmt: skip
+            "name": self.name,
+            "quantity": self.quantity,
+            "measured": self.measured,
+            "expected": self.expected,
+            "error": self.error,
+            "relative": self.relative,
+            "tolerance": self.tolerance,
+            "passed": self.passed,
+            "why": self.why,
+        }
 
 
 def make_sim(**overrides) -> LoadingSim:
@@ -84,7 +91,9 @@ def _lump_mass_kg(sim: LoadingSim, diameter_m: float) -> tuple[float, float]:
 
 def _emit(sim: LoadingSim, position_m, velocity_mps, mass_kg: float, radius_m: float) -> int:
     slot = sim.material.free_slots[0]
-    if not sim.material.emit(np.asarray(position_m, float), np.asarray(velocity_mps, float), mass_kg, radius_m, 0):
+    if not sim.material.emit(
+        np.asarray(position_m, float), np.asarray(velocity_mps, float), mass_kg, radius_m, 0
+    ):
         raise RuntimeError("the lump pool is exhausted")
     return slot
 
@@ -97,7 +106,9 @@ def _lump_state(sim: LoadingSim, slot: int) -> tuple[np.ndarray, np.ndarray, np.
 
 
 # ---------------------------------------------------------------- free fall
-def free_fall(sim: LoadingSim | None = None, diameters_m=(0.5, 0.9, 1.2, 1.5), duration_s: float = 0.5) -> list[CheckResult]:
+def free_fall(
+    sim: LoadingSim | None = None, diameters_m=(0.5, 0.9, 1.2, 1.5), duration_s: float = 0.5
+) -> list[CheckResult]:
     """Lumps of several sizes, released at rest in open space, fall at g."""
     sim = sim or make_sim()
     g = float(-sim.model.opt.gravity[2])
@@ -113,19 +124,33 @@ def free_fall(sim: LoadingSim | None = None, diameters_m=(0.5, 0.9, 1.2, 1.5), d
         z, _, acc = _lump_state(sim, slot)
         z = z[2]
         t = n * sim.dt
-        results.append(CheckResult(
-            f"free fall, {diameter:.2f} m lump ({mass:,.0f} kg)", "vertical acceleration (m/s^2)", float(-acc[2]), g, 1e-6,
-            "nothing but gravity acts; MuJoCo computes the acceleration to machine precision",
-        ))  # fmt: skip
-        results.append(CheckResult(
-            f"free fall, {diameter:.2f} m lump", f"drop in {t:.2f} s (m)", float(z0 - z), 0.5 * g * t * t, 1e-6,
-            "RK4 integrates a constant acceleration exactly",
-        ))  # fmt: skip
+        results.append(
+            CheckResult(
+                f"free fall, {diameter:.2f} m lump ({mass:,.0f} kg)",
+                "vertical acceleration (m/s^2)",
+                float(-acc[2]),
+                g,
+                1e-6,
+                "nothing but gravity acts; MuJoCo computes the acceleration to machine precision",
+            )
+        )
+        results.append(
+            CheckResult(
+                f"free fall, {diameter:.2f} m lump",
+                f"drop in {t:.2f} s (m)",
+                float(z0 - z),
+                0.5 * g * t * t,
+                1e-6,
+                "RK4 integrates a constant acceleration exactly",
+            )
+        )
     return results
 
 
 # ------------------------------------------------------------------ rebound
-def rebound(sim: LoadingSim | None = None, drop_m: float = 2.0, diameter_m: float = 0.9, damping_ratio: float = 0.0) -> CheckResult:
+def rebound(
+    sim: LoadingSim | None = None, drop_m: float = 2.0, diameter_m: float = 0.9, damping_ratio: float = 0.0
+) -> CheckResult:
     """A lump dropped on rigid ground whose contact is a pure spring returns to its drop height.
 
     The ground's contact is set to MuJoCo's direct form (stiffness k, damping b) with a
@@ -158,9 +183,13 @@ def rebound(sim: LoadingSim | None = None, drop_m: float = 2.0, diameter_m: floa
         sim.reset(np.random.default_rng(0))  # restores the ground's contact parameters
     label = "damping off" if damping_ratio == 0 else f"{damping_ratio:.0%} of critical damping"
     return CheckResult(
-        f"rebound, {diameter_m:.2f} m lump, {label}", "rebound height (m)", peak, drop_m, 5e-3,
+        f"rebound, {diameter_m:.2f} m lump, {label}",
+        "rebound height (m)",
+        peak,
+        drop_m,
+        5e-3,
         "a conservative contact returns all energy; the contact switches on and off between time steps (O(dt) of the 30-step contact)",
-    )  # fmt: skip
+    )
 
 
 # ------------------------------------------------------------ pass momentum
@@ -197,7 +226,9 @@ def pass_momentum(seed: int = 3, pass_mass_kg: float = 30e3, rate_fraction: floa
     else:
         raise RuntimeError("pass momentum check: the pass did not end within 500 s")
     if sim.material.ledger.spilled_kg > 0.0:
-        raise RuntimeError(f"pass momentum check: {sim.material.ledger.spilled_kg:.0f} kg spilled; choose another seed")
+        raise RuntimeError(
+            f"pass momentum check: {sim.material.ledger.spilled_kg:.0f} kg spilled; choose another seed"
+        )
     h = sim.meter.history.arrays()
     t_end = float(sim.data.time)
     impulse = float(np.sum(h["bed_force_n"]) * sim.dt)
@@ -206,10 +237,13 @@ def pass_momentum(seed: int = 3, pass_mass_kg: float = 30e3, rate_fraction: floa
     v_end = sim.data.qvel[sim.scene.lump_dof[slots] + 2]
     expected = entered["p"] + g * (t_end * entered["m"] - entered["mt"]) - float(np.sum(masses * -v_end))
     return CheckResult(
-        f"pass momentum, {entered['m'] / 1e3:.0f} t in {len(slots)} lumps, {t_end:.1f} s", "impulse on the body (N s)",
-        impulse, expected, 0.01,
+        f"pass momentum, {entered['m'] / 1e3:.0f} t in {len(slots)} lumps, {t_end:.1f} s",
+        "impulse on the body (N s)",
+        impulse,
+        expected,
+        0.01,
         "the sensor samples the contact force at the start of each step while RK4 weights four stages; over impacts of 8-30 ms this left Riemann sum differs by well under 1 %",
-    )  # fmt: skip
+    )
 
 
 # ---------------------------------------------------------- momentum by mass
@@ -239,17 +273,22 @@ def impact_impulse(sim: LoadingSim, diameter_m: float, speed_mps: float) -> tupl
     return mass, impulse - mass * g * steps * sim.dt
 
 
-def momentum_by_mass(sim: LoadingSim | None = None, small_m: float = 0.5, large_m: float = 1.5, speed_mps: float = 6.0) -> CheckResult:
+def momentum_by_mass(
+    sim: LoadingSim | None = None, small_m: float = 0.5, large_m: float = 1.5, speed_mps: float = 6.0
+) -> CheckResult:
     """A 0.5 m and a 1.5 m lump hitting rigid ground at the same speed: impulse ratio = mass ratio."""
     sim = sim or make_sim()
     m_small, j_small = impact_impulse(sim, small_m, speed_mps)
     m_large, j_large = impact_impulse(sim, large_m, speed_mps)
     sim.reset(np.random.default_rng(0))
     return CheckResult(
-        f"momentum by mass, {m_small:,.0f} kg and {m_large:,.0f} kg at {speed_mps:g} m/s", "impulse ratio / mass ratio",
-        (j_large / j_small) / (m_large / m_small), 1.0, 1e-6,
+        f"momentum by mass, {m_small:,.0f} kg and {m_large:,.0f} kg at {speed_mps:g} m/s",
+        "impulse ratio / mass ratio",
+        (j_large / j_small) / (m_large / m_small),
+        1.0,
+        1e-6,
         "MuJoCo's contact law is defined per unit of effective mass, so both impacts are the same motion scaled by mass",
-    )  # fmt: skip
+    )
 
 
 # ---------------------------------------------------------------- absorption
@@ -262,7 +301,13 @@ def absorption_equilibrium(n_lumps: int = 6, diameter_m: float = 0.9) -> CheckRe
     floor = float(sim.data.site("body_floor_center").xpos[2])
     x0, y0 = sim.data.site("body_floor_center").xpos[:2]
     for k in range(n_lumps):
-        _emit(sim, (x0 - 2.5 + 2.0 * (k % 3), y0 - 1.2 + 2.4 * (k // 3), floor + radius + 0.01), (0, 0, 0), mass, radius)
+        _emit(
+            sim,
+            (x0 - 2.5 + 2.0 * (k % 3), y0 - 1.2 + 2.4 * (k // 3), floor + radius + 0.01),
+            (0, 0, 0),
+            mass,
+            radius,
+        )
     for _ in range(int(round(12.0 / sim.dt))):
         mujoco.mj_step(sim.model, sim.data)
     mujoco.mj_forward(sim.model, sim.data)
@@ -270,17 +315,22 @@ def absorption_equilibrium(n_lumps: int = 6, diameter_m: float = 0.9) -> CheckRe
     before = sim.data.qacc[:nv].copy()
     slots = np.fromiter(sim.material.active, dtype=int)
     pos = sim.material.positions(slots)
-    sim.material._absorb(slots, pos, sim.material.to_truck_frame(pos), sim.material._velocity_relative_to_body(slots, pos))
+    sim.material._absorb(
+        slots, pos, sim.material.to_truck_frame(pos), sim.material._velocity_relative_to_body(slots, pos)
+    )
     mujoco.mj_forward(sim.model, sim.data)
     after = sim.data.qacc[:nv].copy()
     g = float(-sim.model.opt.gravity[2])
     jump = float(np.max(np.abs(after - before)) / g)
     return CheckResult(
-        f"absorption of {n_lumps} x {mass:,.0f} kg resting lumps", "largest jump of a truck joint acceleration / g",
-        jump, 0.0, 1e-3,
+        f"absorption of {n_lumps} x {mass:,.0f} kg resting lumps",
+        "largest jump of a truck joint acceleration / g",
+        jump,
+        0.0,
+        1e-3,
         "the resting lumps' contact forces balance their weight to the solver's tolerance; the payload carries the same weight at the same place",
         relative=False,
-    )  # fmt: skip
+    )
 
 
 # ---------------------------------------------------------- derived constants
@@ -312,15 +362,21 @@ def derived_constants(sim: LoadingSim | None = None, n_lumps: int = 8, seed: int
         if err > worst:
             worst, where = err, name
     for stat in ("meanmass", "meaninertia"):
-        err = abs(getattr(model.stat, stat) - getattr(reference.stat, stat)) / abs(getattr(reference.stat, stat))
+        err = abs(getattr(model.stat, stat) - getattr(reference.stat, stat)) / abs(
+            getattr(reference.stat, stat)
+        )
         if err > worst:
             worst, where = err, f"stat.{stat}"
     sim.reset(np.random.default_rng(0))
     return CheckResult(
-        "run-time writes vs mj_setConst", f"largest relative difference of any array (worst: {where})", worst, 0.0, 1e-12,
+        "run-time writes vs mj_setConst",
+        f"largest relative difference of any array (worst: {where})",
+        worst,
+        0.0,
+        1e-12,
         "floating-point order only; the dump body's collision tree is checked by collision_tree",
         relative=False,
-    )  # fmt: skip
+    )
 
 
 def collision_tree(sim: LoadingSim | None = None, seed: int = 1) -> CheckResult:
@@ -337,7 +393,10 @@ def collision_tree(sim: LoadingSim | None = None, seed: int = 1) -> CheckResult:
     sim.truck.write_payload(sim.scene.runtime, sim.truck.layout.payload(150e3))
     sim.pile.pending_m3[:, :] = rng.uniform(0.0, 2.0, size=sim.pile.pending_m3.shape)
     sim.pile.grow(np.zeros((0, 3)), np.zeros(0))
-    moved = float(np.max(np.abs(m.body_ipos[b] - compiled["body_ipos"][b])) + np.max(np.abs(m.body_iquat[b] - compiled["body_iquat"][b])))
+    moved = float(
+        np.max(np.abs(m.body_ipos[b] - compiled["body_ipos"][b]))
+        + np.max(np.abs(m.body_iquat[b] - compiled["body_iquat"][b]))
+    )
     ipos, qinv = m.body_ipos[b], np.zeros(4)
     mujoco.mju_negQuat(qinv, m.body_iquat[b])
     worst = moved
@@ -357,13 +416,19 @@ def collision_tree(sim: LoadingSim | None = None, seed: int = 1) -> CheckResult:
             worst = max(worst, float(np.max(excess)))
     sim.reset(np.random.default_rng(0))
     return CheckResult(
-        "dump body collision tree after pile growth and payload", "largest excess of a geom beyond its tree node (m)",
-        max(worst, 0.0), 0.0, 1e-9, "the columns only shrink below their compiled height; the body's inertial frame stays put",
+        "dump body collision tree after pile growth and payload",
+        "largest excess of a geom beyond its tree node (m)",
+        max(worst, 0.0),
+        0.0,
+        1e-9,
+        "the columns only shrink below their compiled height; the body's inertial frame stays put",
         relative=False,
-    )  # fmt: skip
+    )
 
 
-def pile_contact(sim: LoadingSim | None = None, height_m: float = 0.8, diameter_m: float = 0.9) -> CheckResult:
+def pile_contact(
+    sim: LoadingSim | None = None, height_m: float = 0.8, diameter_m: float = 0.9
+) -> CheckResult:
     """A lump set down on one pile column raised at run time rests on its top: the
     column's bounds, position and collision bits written at run time make it collide
     where it now is. Measured: the lump's bottom above the floor after 1 s (m)."""
@@ -375,20 +440,29 @@ def pile_contact(sim: LoadingSim | None = None, height_m: float = 0.8, diameter_
     pile._write(np.ones(pile.grid.shape, dtype=bool))
     mujoco.mj_forward(sim.model, sim.data)
     geom = int(pile._geoms[i, j])
-    top = sim.data.geom_xpos[geom] + sim.data.geom_xmat[geom].reshape(3, 3)[:, 2] * sim.model.geom_size[geom, 2]
+    top = (
+        sim.data.geom_xpos[geom] + sim.data.geom_xmat[geom].reshape(3, 3)[:, 2] * sim.model.geom_size[geom, 2]
+    )
     mass, radius = _lump_mass_kg(sim, diameter_m)
     slot = _emit(sim, top + (0.0, 0.0, radius + 0.02), (0.0, 0.0, 0.0), mass, radius)
     for _ in range(int(round(1.0 / sim.dt))):
         mujoco.mj_step(sim.model, sim.data)
     lump_geom = int(sim.scene.lump_geom[slot])
-    touching = any({int(c.geom[0]), int(c.geom[1])} == {lump_geom, geom} for c in sim.data.contact[: sim.data.ncon])
-    bottom = float(sim.material.to_truck_frame(_lump_state(sim, slot)[0])[0, 2]) - radius - pile.grid.floor_z_m
+    touching = any(
+        {int(c.geom[0]), int(c.geom[1])} == {lump_geom, geom} for c in sim.data.contact[: sim.data.ncon]
+    )
+    bottom = (
+        float(sim.material.to_truck_frame(_lump_state(sim, slot)[0])[0, 2]) - radius - pile.grid.floor_z_m
+    )
     sim.reset(np.random.default_rng(0))
     return CheckResult(
-        f"lump resting on a pile column raised to {height_m:g} m", "lump bottom above the floor (m)",
-        bottom if touching else float("nan"), height_m, 0.01,
+        f"lump resting on a pile column raised to {height_m:g} m",
+        "lump bottom above the floor (m)",
+        bottom if touching else float("nan"),
+        height_m,
+        0.01,
         "a resting lump sinks (1 - d) g / (d k), under 1 mm, into the 30 ms pile contact; NaN if it does not touch that column",
-    )  # fmt: skip
+    )
 
 
 def run_all() -> list[CheckResult]:

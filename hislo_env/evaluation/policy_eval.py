@@ -16,7 +16,16 @@ Z_SITES = ("cab_floor", "chassis", "body")
 SCHEMA_VERSION = 1
 
 
-def evaluate(actor, policy_label: str, params: dict, overrides: dict, episodes: int, seed: int, shift_hours: float, progress: bool = True) -> dict:
+def evaluate(
+    actor,
+    policy_label: str,
+    params: dict,
+    overrides: dict,
+    episodes: int,
+    seed: int,
+    shift_hours: float,
+    progress: bool = True,
+) -> dict:
     from tqdm import tqdm
 
     from hislo_env.envs import make_gentle_dump
@@ -27,7 +36,9 @@ def evaluate(actor, policy_label: str, params: dict, overrides: dict, episodes: 
     fs = env.unwrapped.sample_rate_hz
     pass_kg = env.unwrapped.pass_mass_kg
     results, first_history = [], None
-    for k in tqdm(range(episodes), desc=f"{policy_label}", unit="episode", disable=not progress, file=sys.stderr):
+    for k in tqdm(
+        range(episodes), desc=f"{policy_label}", unit="episode", disable=not progress, file=sys.stderr
+    ):
         ep = run_episode(env, actor, seed + k)
         results.append(episode_metrics(ep, fs, pass_kg, shift_hours))
         if first_history is None:
@@ -50,12 +61,27 @@ def evaluate(actor, policy_label: str, params: dict, overrides: dict, episodes: 
 
 def _mean_std(values: list[float]) -> dict:
     arr = np.asarray(values, dtype=float)
-    return {"mean": float(arr.mean()), "std": float(arr.std(ddof=1)) if arr.size > 1 else 0.0, "n": int(arr.size)}
+    return {
+        "mean": float(arr.mean()),
+        "std": float(arr.std(ddof=1)) if arr.size > 1 else 0.0,
+        "n": int(arr.size),
+    }
 
 
 def summarise(results: list[dict]) -> dict:
-    out = {key: _mean_std([r[key] for r in results]) for key in
-           ("total_reward", "seat_vdv_total", "seat_aw_total_mps2", "spine_dose_mps2", "cycle_time_s", "over_truck_s", "spilled_kg", "bed_force_peak_n")}  # fmt: skip
+    out = {
+        key: _mean_std([r[key] for r in results])
+        for key in (
+            "total_reward",
+            "seat_vdv_total",
+            "seat_aw_total_mps2",
+            "spine_dose_mps2",
+            "cycle_time_s",
+            "over_truck_s",
+            "spilled_kg",
+            "bed_force_peak_n",
+        )
+    }
     out["a8_mps2"] = _mean_std([r["seat_exposure"]["a8"] for r in results])
     out["vdv_daily"] = _mean_std([r["seat_exposure"]["vdv_daily"] for r in results])
     n_pass = max(len(r["passes"]) for r in results)
@@ -68,7 +94,10 @@ def summarise(results: list[dict]) -> dict:
         entry = {"pass": k + 1, "episodes": len(got), "rms_mps2": {}}
         for site in (*SITES, *Z_SITES):
             entry["rms_mps2"][site] = [_mean_std([g["rms_mps2"][site][ax] for g in got]) for ax in range(3)]
-        sw = {key: [_mean_std([g["seat_weighted"][key][ax] for g in got]) for ax in range(3)] for key in ("aw_mps2", "vdv", "mtvv_mps2", "crest_factor")}
+        sw = {
+            key: [_mean_std([g["seat_weighted"][key][ax] for g in got]) for ax in range(3)]
+            for key in ("aw_mps2", "vdv", "mtvv_mps2", "crest_factor")
+        }
         sw["a_v_mps2"] = _mean_std([g["seat_weighted"]["a_v_mps2"] for g in got])
         entry["seat_weighted"] = sw
         entry["bed_force_peak_n"] = _mean_std([g["bed_force_peak_n"] for g in got])
@@ -93,15 +122,26 @@ def plot(history: dict, res: dict, path: Path) -> None:
     fig, axes = plt.subplots(3, 1, figsize=(12, 9), sharex=True)
     axes[0].plot(t, seat_z, lw=0.4, color="tab:blue")
     axes[0].set_ylabel("seat z, m/s$^2$")
-    axes[0].set_title(f"{res['policy']['name']}: seat vertical acceleration (unweighted, gravity removed), first episode")
+    axes[0].set_title(
+        f"{res['policy']['name']}: seat vertical acceleration (unweighted, gravity removed), first episode"
+    )
     rr = running_rms(seat_z, fs, 1.0, method="linear")
     rw = running_rms(history["seat_weighted_mps2"][:, 2], fs, 1.0, method="linear")
-    bands = [(lo, hi, name if name in ("not uncomfortable", "uncomfortable") else name.removesuffix(" uncomfortable")) for name, lo, hi in COMFORT_BANDS]
+    bands = [
+        (
+            lo,
+            hi,
+            name if name in ("not uncomfortable", "uncomfortable") else name.removesuffix(" uncomfortable"),
+        )
+        for name, lo, hi in COMFORT_BANDS
+    ]
     colors = plt.cm.RdYlGn_r(np.linspace(0.05, 0.95, len(bands)))
     top = max(3.0, float(np.nanmax(rr)) * 1.1)
     for (lo, hi, name), col in zip(bands, colors, strict=True):
         axes[1].axhspan(lo, min(hi, top), color=col, alpha=0.18, lw=0)
-        axes[1].text(t[-1], min((lo + min(hi, top)) / 2, top * 0.97), f" {name}", va="center", fontsize=7, color="0.3")
+        axes[1].text(
+            t[-1], min((lo + min(hi, top)) / 2, top * 0.97), f" {name}", va="center", fontsize=7, color="0.3"
+        )
     axes[1].plot(t, rr, lw=1.2, label="unweighted z, 1 s running r.m.s.")
     axes[1].plot(t, rw, lw=1.2, label="Wk-weighted z, 1 s running r.m.s.")
     axes[1].set_ylim(0, top)

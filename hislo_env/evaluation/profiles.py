@@ -20,25 +20,40 @@ def profile(actor, seed: int, overrides: dict | None = None) -> dict:
     from hislo_env.envs import OBSERVATION_NAMES, SEAT_TOTAL, make_gentle_dump
     from hislo_env.evaluation.rollout import Step, rollout
 
-    col = {name: OBSERVATION_NAMES.index(name) for name in ("dipper_height_m", "time_in_pass_s", "pile_under_door_m", "seat_vdv_total")}
+    col = {
+        name: OBSERVATION_NAMES.index(name)
+        for name in ("dipper_height_m", "time_in_pass_s", "pile_under_door_m", "seat_vdv_total")
+    }
     env = make_gentle_dump(overrides)
     limits = env.unwrapped.action_limits
     rows = []
 
     def row(step: Step) -> None:
         before = step.obs
-        rows.append({"pass": int(step.info["pass_index"]), "t_in_pass_s": float(before[col["time_in_pass_s"]]),
-                     "rate_cmd_kg_s": limits.rate_kg_per_s(float(np.clip(step.action[0], -1, 1))),
-                     "rate_kg_s": float(step.next_info["release_rate_kg_s"]), "height_m": float(before[col["dipper_height_m"]]),
-                     "pile_under_door_m": float(before[col["pile_under_door_m"]]),
-                     "seat_vdv": float(before[col["seat_vdv_total"]]), "reward": step.reward})  # fmt: skip
+        rows.append(
+            {
+                "pass": int(step.info["pass_index"]),
+                "t_in_pass_s": float(before[col["time_in_pass_s"]]),
+                "rate_cmd_kg_s": limits.rate_kg_per_s(float(np.clip(step.action[0], -1, 1))),
+                "rate_kg_s": float(step.next_info["release_rate_kg_s"]),
+                "height_m": float(before[col["dipper_height_m"]]),
+                "pile_under_door_m": float(before[col["pile_under_door_m"]]),
+                "seat_vdv": float(before[col["seat_vdv_total"]]),
+                "reward": step.reward,
+            }
+        )
 
     try:
         info = rollout(env, actor, seed, on_step=row).final_info
     finally:
         env.close()
-    return {"seed": seed, "rows": rows, "cycle_time_s": float(info["cycle_time_s"]),
-            "seat_vdv_total": float(info["seat_vdv"][SEAT_TOTAL]), "spilled_kg": float(info["mass_spilled_kg"])}  # fmt: skip
+    return {
+        "seed": seed,
+        "rows": rows,
+        "cycle_time_s": float(info["cycle_time_s"]),
+        "seat_vdv_total": float(info["seat_vdv"][SEAT_TOTAL]),
+        "spilled_kg": float(info["mass_spilled_kg"]),
+    }
 
 
 def pass_summary(rows: list[dict]) -> list[dict]:
@@ -54,11 +69,17 @@ def pass_summary(rows: list[dict]) -> list[dict]:
         first = releasing[0]
         t0 = first["t_in_pass_s"]
         early = [r["rate_kg_s"] for r in releasing if r["t_in_pass_s"] < t0 + 1.0]
-        out.append({"pass": p + 1, "release_s": t0, "height_m": first["height_m"],
-                    "above_material_m": first["height_m"] - first["pile_under_door_m"],
-                    "first_second_rate_t_s": float(np.mean(early)) / 1000.0,
-                    "peak_rate_t_s": max(r["rate_kg_s"] for r in releasing) / 1000.0,
-                    "empty_s": rs[-1]["t_in_pass_s"] + 0.1})  # fmt: skip
+        out.append(
+            {
+                "pass": p + 1,
+                "release_s": t0,
+                "height_m": first["height_m"],
+                "above_material_m": first["height_m"] - first["pile_under_door_m"],
+                "first_second_rate_t_s": float(np.mean(early)) / 1000.0,
+                "peak_rate_t_s": max(r["rate_kg_s"] for r in releasing) / 1000.0,
+                "empty_s": rs[-1]["t_in_pass_s"] + 0.1,
+            }
+        )
     return out
 
 
@@ -78,13 +99,28 @@ def plot(results: dict[str, list[dict]], out: Path) -> None:
                 if not rows:
                     continue
                 t = np.array([r["t_in_pass_s"] for r in rows])
-                kw = {"color": color, "alpha": 1.0 if j == 0 else 0.45, "lw": 1.6 if j == 0 else 1.0,
-                      "label": f"{label} (VDV {run['seat_vdv_total']:.2f}, {run['cycle_time_s']:.1f} s)" if p == 0 else None}  # fmt: skip
+                kw = {
+                    "color": color,
+                    "alpha": 1.0 if j == 0 else 0.45,
+                    "lw": 1.6 if j == 0 else 1.0,
+                    "label": f"{label} (VDV {run['seat_vdv_total']:.2f}, {run['cycle_time_s']:.1f} s)"
+                    if p == 0
+                    else None,
+                }
                 axes[0, p].step(t, [r["rate_kg_s"] / 1000 for r in rows], where="post", **kw)
-                axes[0, p].step(t, [r["rate_cmd_kg_s"] / 1000 for r in rows], where="post", color=color, ls=":", lw=0.8,
-                                alpha=kw["alpha"])  # fmt: skip
+                axes[0, p].step(
+                    t,
+                    [r["rate_cmd_kg_s"] / 1000 for r in rows],
+                    where="post",
+                    color=color,
+                    ls=":",
+                    lw=0.8,
+                    alpha=kw["alpha"],
+                )
                 axes[1, p].plot(t, [r["height_m"] for r in rows], **kw)
-                axes[1, p].plot(t, [r["pile_under_door_m"] for r in rows], color=color, ls=":", lw=0.8, alpha=kw["alpha"])
+                axes[1, p].plot(
+                    t, [r["pile_under_door_m"] for r in rows], color=color, ls=":", lw=0.8, alpha=kw["alpha"]
+                )
                 axes[2, p].plot(t, [r["seat_vdv"] for r in rows], **kw)
     axes[0, 0].set_ylabel("release rate, t/s\n(dotted: commanded)")
     axes[1, 0].set_ylabel("door above floor, m\n(dotted: material under the door)")

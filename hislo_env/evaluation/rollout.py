@@ -88,7 +88,11 @@ def rollout(
         action = actor.act(obs, limits)
         next_obs, reward, terminated, truncated, next_info = env.step(action)
         total += float(reward)
-        stop = on_step(Step(steps, obs, info, action, float(reward), next_obs, next_info, terminated, truncated)) if on_step else None
+        stop = (
+            on_step(Step(steps, obs, info, action, float(reward), next_obs, next_info, terminated, truncated))
+            if on_step
+            else None
+        )
         steps += 1
         obs, info = next_obs, next_info
         if stop:

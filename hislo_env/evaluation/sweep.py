@@ -28,7 +28,11 @@ DEFAULT_GRID: dict[str, dict[str, list[float]]] = {
     "impulse": {},
     "constant": {"rate_fraction": [0.1, 0.25, 0.5, 1.0], "height_m": [1.8, 3.0, 4.5, 6.25]},
     "lower-then-release": {"height_m": [1.8, 2.5, 3.5, 4.5], "rate_fraction": [0.25, 0.5, 1.0]},
-    "feathered": {"height_m": [1.8, 3.0, 4.5], "start_fraction": [0.05, 0.15, 0.3], "end_fraction": [0.5, 1.0]},
+    "feathered": {
+        "height_m": [1.8, 3.0, 4.5],
+        "start_fraction": [0.05, 0.15, 0.3],
+        "end_fraction": [0.5, 1.0],
+    },
 }
 QUICK_GRID: dict[str, dict[str, list[float]]] = {
     "impulse": {},
@@ -91,16 +95,31 @@ def run_point(env: Any, point: Point, seed: int) -> Outcome:
     ep = run_episode(env, make_policy(point.policy, **point.params), seed)
     info = ep.final_info
     peak = max(r["bed_force_peak_n"] for r in ep.step_records)
-    return Outcome(point, seed, float(info["seat_vdv"][SEAT_TOTAL]), float(info["cycle_time_s"]), float(info["over_truck_s"]),
-                   ep.total_reward, float(info["mass_spilled_kg"]), peak, ep.steps, ep.wall_s)  # fmt: skip
+    return Outcome(
+        point,
+        seed,
+        float(info["seat_vdv"][SEAT_TOTAL]),
+        float(info["cycle_time_s"]),
+        float(info["over_truck_s"]),
+        ep.total_reward,
+        float(info["mass_spilled_kg"]),
+        peak,
+        ep.steps,
+        ep.wall_s,
+    )
 
 
 def _job(args: tuple[Point, int]) -> Outcome:
     return run_point(_WORKER["env"], *args)
 
 
-def run_local(points: Sequence[Point], seeds: Sequence[int], overrides: dict[str, Any], workers: int,
-              progress: Callable[[Outcome], None] | None = None) -> list[Outcome]:  # fmt: skip
+def run_local(
+    points: Sequence[Point],
+    seeds: Sequence[int],
+    overrides: dict[str, Any],
+    workers: int,
+    progress: Callable[[Outcome], None] | None = None,
+) -> list[Outcome]:
     from hislo_env.envs import make_gentle_dump
 
     jobs = [(p, s) for p in points for s in seeds]
@@ -123,7 +142,9 @@ def run_local(points: Sequence[Point], seeds: Sequence[int], overrides: dict[str
     return out
 
 
-def run_ray(points: Sequence[Point], seeds: Sequence[int], overrides: dict[str, Any], address: str | None = None) -> list[Outcome]:
+def run_ray(
+    points: Sequence[Point], seeds: Sequence[int], overrides: dict[str, Any], address: str | None = None
+) -> list[Outcome]:
     """The same episodes as Ray Tune trials (one trial per grid point, all seeds in it)."""
     import ray
     from ray import tune
@@ -187,9 +208,19 @@ def summarise(outcomes: Iterable[Outcome]) -> list[Summary]:
         vdv = np.array([o.seat_vdv_total for o in items])
         cyc = np.array([o.cycle_time_s for o in items])
         ddof = 1 if len(items) > 1 else 0  # sample standard deviation, as hislo-eval
-        out.append(Summary(items[0].point, len(items), float(vdv.mean()), float(vdv.std(ddof=ddof)), float(cyc.mean()), float(cyc.std(ddof=ddof)),
-                           float(np.mean([o.total_reward for o in items])), float(np.mean([o.spilled_kg for o in items])),
-                           float(np.mean([o.bed_force_peak_n for o in items]))))  # fmt: skip
+        out.append(
+            Summary(
+                items[0].point,
+                len(items),
+                float(vdv.mean()),
+                float(vdv.std(ddof=ddof)),
+                float(cyc.mean()),
+                float(cyc.std(ddof=ddof)),
+                float(np.mean([o.total_reward for o in items])),
+                float(np.mean([o.spilled_kg for o in items])),
+                float(np.mean([o.bed_force_peak_n for o in items])),
+            )
+        )
     mark_pareto(out)
     return sorted(out, key=lambda s: s.cycle_time_s)
 
@@ -205,7 +236,9 @@ def mark_pareto(summaries: list[Summary]) -> None:
         )
 
 
-def savings(summaries: Sequence[Summary], allowances: Sequence[float] = CYCLE_ALLOWANCES, reference: str = "impulse") -> list[dict]:
+def savings(
+    summaries: Sequence[Summary], allowances: Sequence[float] = CYCLE_ALLOWANCES, reference: str = "impulse"
+) -> list[dict]:
     """For each allowance: the lowest-VDV point whose loading time is at most
     (1 + allowance) x the reference's, and its VDV saving against the reference."""
     ref = next((s for s in summaries if s.point.label == reference), None)
@@ -216,11 +249,18 @@ def savings(summaries: Sequence[Summary], allowances: Sequence[float] = CYCLE_AL
         budget = (1.0 + a) * ref.cycle_time_s
         feasible = [s for s in summaries if s.cycle_time_s <= budget]
         best = min(feasible, key=lambda s: s.seat_vdv_total)
-        rows.append({
-            "allowance": a, "cycle_budget_s": budget, "best": best.point.label, "best_params": best.point.params,
-            "best_policy": best.point.policy, "seat_vdv_total": best.seat_vdv_total, "cycle_time_s": best.cycle_time_s,
-            "vdv_saving_fraction": 1.0 - best.seat_vdv_total / ref.seat_vdv_total,
-        })  # fmt: skip
+        rows.append(
+            {
+                "allowance": a,
+                "cycle_budget_s": budget,
+                "best": best.point.label,
+                "best_params": best.point.params,
+                "best_policy": best.point.policy,
+                "seat_vdv_total": best.seat_vdv_total,
+                "cycle_time_s": best.cycle_time_s,
+                "vdv_saving_fraction": 1.0 - best.seat_vdv_total / ref.seat_vdv_total,
+            }
+        )
     return rows
 
 
@@ -255,26 +295,62 @@ def plot_front(summaries: Sequence[Summary], out: str, title: str = "Scripted du
     ref = next((s for s in summaries if s.point.label == "impulse"), None)
     for k, fam in enumerate(families):
         pts = [s for s in summaries if s.point.policy == fam]
-        ax.errorbar([s.cycle_time_s for s in pts], [s.seat_vdv_total for s in pts], yerr=[s.seat_vdv_std for s in pts],
-                    fmt=markers[fam], color=f"C{k}", ms=6, alpha=0.8, capsize=2, ls="none", label=fam)  # fmt: skip
+        ax.errorbar(
+            [s.cycle_time_s for s in pts],
+            [s.seat_vdv_total for s in pts],
+            yerr=[s.seat_vdv_std for s in pts],
+            fmt=markers[fam],
+            color=f"C{k}",
+            ms=6,
+            alpha=0.8,
+            capsize=2,
+            ls="none",
+            label=fam,
+        )
     front = sorted((s for s in summaries if s.pareto), key=lambda s: s.cycle_time_s)
-    ax.step([s.cycle_time_s for s in front], [s.seat_vdv_total for s in front], where="post", color="k", lw=1.5,
-            label="Pareto front")  # fmt: skip
+    ax.step(
+        [s.cycle_time_s for s in front],
+        [s.seat_vdv_total for s in front],
+        where="post",
+        color="k",
+        lw=1.5,
+        label="Pareto front",
+    )
     seen = set()
     for k, s in enumerate(front):
         key = (round(s.cycle_time_s, 1), round(s.seat_vdv_total, 2))
         if key in seen:  # policies that behave identically (e.g. heights the door never reaches)
             continue
         seen.add(key)
-        ax.annotate(short_label(s.point), (s.cycle_time_s, s.seat_vdv_total), fontsize=7, xytext=(6, 8 if k % 2 else -12),
-                    textcoords="offset points", arrowprops={"arrowstyle": "-", "color": "0.5", "lw": 0.5})  # fmt: skip
+        ax.annotate(
+            short_label(s.point),
+            (s.cycle_time_s, s.seat_vdv_total),
+            fontsize=7,
+            xytext=(6, 8 if k % 2 else -12),
+            textcoords="offset points",
+            arrowprops={"arrowstyle": "-", "color": "0.5", "lw": 0.5},
+        )
     if ref is not None:
         for a in CYCLE_ALLOWANCES:
             ax.axvline((1 + a) * ref.cycle_time_s, color="0.6", ls=":", lw=1)
-            ax.text((1 + a) * ref.cycle_time_s, ax.get_ylim()[1], f"+{a:.0%}", fontsize=7, va="top", ha="right", color="0.4")
+            ax.text(
+                (1 + a) * ref.cycle_time_s,
+                ax.get_ylim()[1],
+                f"+{a:.0%}",
+                fontsize=7,
+                va="top",
+                ha="right",
+                color="0.4",
+            )
     ax.set_xlabel("loading time (first arrival to last pass out of the dipper), s")
-    fig.text(0.01, 0.005, "C = constant(rate fraction, height m); LTR = lower-then-release(height, rate); "
-             "F = feathered(height, start -> end rate fraction)", fontsize=7, color="0.35")  # fmt: skip
+    fig.text(
+        0.01,
+        0.005,
+        "C = constant(rate fraction, height m); LTR = lower-then-release(height, rate); "
+        "F = feathered(height, start -> end rate fraction)",
+        fontsize=7,
+        color="0.35",
+    )
     ax.set_ylabel("seat VDV total, health k factors, m/s$^{1.75}$")
     ax.set_title(title)
     ax.grid(alpha=0.3)
@@ -298,4 +374,3 @@ def parse_grid(policy: str, specs: Sequence[str]) -> dict[str, dict[str, list[fl
         if not axes[key]:
             raise ValueError(f"--grid {key}: no values")
     return {policy: axes}
-

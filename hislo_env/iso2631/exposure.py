@@ -220,7 +220,9 @@ def seat_exposure(
     return assemble_exposure(tuple(axes), fs, duration_s, hours, purpose)
 
 
-def assemble_exposure(axes: tuple[AxisExposure, ...], fs: float, duration_s: float, hours: float, purpose: str) -> SeatExposure:
+def assemble_exposure(
+    axes: tuple[AxisExposure, ...], fs: float, duration_s: float, hours: float, purpose: str
+) -> SeatExposure:
     """The whole-record readings from the three axes' results (shared by `seat_exposure`
     and the streaming evaluation of `hislo-wbv`)."""
     k_factors = K_FACTORS[purpose]

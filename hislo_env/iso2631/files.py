@@ -86,7 +86,9 @@ def stream_columns(path: str, names: list[str], delimiter: str = ",", chunk_rows
         header = [cell.strip() for cell in first]
         missing = [name for name in names if name not in header]
         if missing:
-            raise InputError(f"{path}: column {missing[0]!r} not found; the header has {', '.join(map(repr, header))}")
+            raise InputError(
+                f"{path}: column {missing[0]!r} not found; the header has {', '.join(map(repr, header))}"
+            )
         index = [header.index(name) for name in names]
         row, chunk = 1, []
         for cells in reader:
@@ -107,7 +109,9 @@ def stream_columns(path: str, names: list[str], delimiter: str = ",", chunk_rows
         handle.close()
 
 
-def _chunk_columns(path: str, names: list[str], index: list[int], rows: list[list[str]], first_row: int) -> dict:
+def _chunk_columns(
+    path: str, names: list[str], index: list[int], rows: list[list[str]], first_row: int
+) -> dict:
     out = {}
     for name, i in zip(names, index, strict=True):
         try:
@@ -116,8 +120,12 @@ def _chunk_columns(path: str, names: list[str], index: list[int], rows: list[lis
             # _number_column counts rows from 1 within the chunk: shift to the file's rows.
             message = str(exc)
             local = int(message.split("data row ")[1].split(" ")[0])
-            raise InputError(message.replace(f"data row {local} (line {local + 1})",
-                                             f"data row {first_row + local - 1} (line {first_row + local})")) from None  # fmt: skip
+            raise InputError(
+                message.replace(
+                    f"data row {local} (line {local + 1})",
+                    f"data row {first_row + local - 1} (line {first_row + local})",
+                )
+            ) from None
     return out
 
 
@@ -148,9 +156,16 @@ class _Envelope:
         while self.centres.size > 3 * self.points:
             even = self.centres.size // 2 * 2
             tail = slice(even, None)
-            self.centres = np.concatenate([self.centres[:even].reshape(-1, 2).mean(axis=1), self.centres[tail]])
-            self.low = np.concatenate([self.low[:, :even].reshape(self.low.shape[0], -1, 2).min(axis=2), self.low[:, tail]], axis=1)
-            self.high = np.concatenate([self.high[:, :even].reshape(self.high.shape[0], -1, 2).max(axis=2), self.high[:, tail]], axis=1)
+            self.centres = np.concatenate(
+                [self.centres[:even].reshape(-1, 2).mean(axis=1), self.centres[tail]]
+            )
+            self.low = np.concatenate(
+                [self.low[:, :even].reshape(self.low.shape[0], -1, 2).min(axis=2), self.low[:, tail]], axis=1
+            )
+            self.high = np.concatenate(
+                [self.high[:, :even].reshape(self.high.shape[0], -1, 2).max(axis=2), self.high[:, tail]],
+                axis=1,
+            )
             self.size *= 2
 
     def finish(self) -> None:
@@ -192,9 +207,18 @@ class _Evaluation:
         for i, (name, weighting, k) in enumerate(zip("xyz", SEAT_WEIGHTINGS, self.k, strict=True)):
             with np.errstate(invalid="ignore", divide="ignore"):
                 crest = float(self.peak[i] / aw[i]) if aw[i] > 0 else float("nan")
-            axes.append(AxisExposure(axis=name, weighting=weighting, k=k, a_w=float(aw[i]), vdv=float(vdvs[i]),
-                                     mtvv_linear=float(self.running.mtvv_linear[i]),
-                                     mtvv_exponential=float(self.running.mtvv_exponential[i]), crest_factor=crest))  # fmt: skip
+            axes.append(
+                AxisExposure(
+                    axis=name,
+                    weighting=weighting,
+                    k=k,
+                    a_w=float(aw[i]),
+                    vdv=float(vdvs[i]),
+                    mtvv_linear=float(self.running.mtvv_linear[i]),
+                    mtvv_exponential=float(self.running.mtvv_exponential[i]),
+                    crest_factor=crest,
+                )
+            )
         return assemble_exposure(tuple(axes), self.fs_hz, self.weighting.duration_s, hours, self.purpose)
 
 
@@ -213,8 +237,10 @@ class _TimeSteps:
         if steps.size and np.any(steps <= 0.0):
             k = int(np.flatnonzero(steps <= 0.0)[0])
             row = first_row + k + (1 if self.last is None else 0)
-            raise InputError(f"{self.path}: time column {self.name!r} does not increase at data row {row} "
-                             f"(t = {joined[k + 1]!r} s)")  # fmt: skip
+            raise InputError(
+                f"{self.path}: time column {self.name!r} does not increase at data row {row} "
+                f"(t = {joined[k + 1]!r} s)"
+            )
         if steps.size:
             self.min_step, self.max_step = min(self.min_step, steps.min()), max(self.max_step, steps.max())
         self.first = t[0] if self.first is None else self.first
@@ -223,7 +249,9 @@ class _TimeSteps:
 
     def rate_hz(self) -> float:
         if self.n < 2:
-            raise InputError(f"{self.path}: column {self.name!r} needs at least two samples to give a sampling rate")
+            raise InputError(
+                f"{self.path}: column {self.name!r} needs at least two samples to give a sampling rate"
+            )
         mean_step = (self.last - self.first) / (self.n - 1)
         deviation = float(max(self.max_step - mean_step, mean_step - self.min_step) / mean_step)
         if deviation > TIME_STEP_TOLERANCE:
@@ -235,8 +263,16 @@ class _TimeSteps:
         return 1.0 / mean_step
 
 
-def evaluate_file(path: str, axis_columns: list[str], fs_hz: float | None, time_col: str, delimiter: str, purpose: str,
-                  plot: bool, chunk_rows: int = CHUNK_ROWS) -> tuple[_Evaluation, int]:  # fmt: skip
+def evaluate_file(
+    path: str,
+    axis_columns: list[str],
+    fs_hz: float | None,
+    time_col: str,
+    delimiter: str,
+    purpose: str,
+    plot: bool,
+    chunk_rows: int = CHUNK_ROWS,
+) -> tuple[_Evaluation, int]:
     """Stream the file through an `_Evaluation`; returns it and the number of samples."""
     import os
 
@@ -307,7 +343,9 @@ def plot_report(out_path: str, evaluation: _Evaluation) -> None:
     FigureCanvasAgg(figure)
     panels = figure.subplots(4, 1, sharex=True)
     for i, (panel, axis, weighting) in enumerate(zip(panels[:3], "xyz", SEAT_WEIGHTINGS, strict=True)):
-        panel.fill_between(t, trace.low[i], trace.high[i], color="0.6", lw=0, label=f"weighted a_{axis} ({weighting})")
+        panel.fill_between(
+            t, trace.low[i], trace.high[i], color="0.6", lw=0, label=f"weighted a_{axis} ({weighting})"
+        )
         panel.plot(t, trace.high[3 + i], color="C3", label="running r.m.s. (1 s)")
         panel.set_ylabel("m/s$^2$")
         panel.legend(loc="upper right", fontsize="small")

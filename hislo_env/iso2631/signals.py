@@ -6,7 +6,9 @@ from __future__ import annotations
 import numpy as np
 
 
-def shock_record(rng: np.random.Generator, fs_hz: float, duration_s: float = 30.0, n_shocks: int = 20) -> np.ndarray:
+def shock_record(
+    rng: np.random.Generator, fs_hz: float, duration_s: float = 30.0, n_shocks: int = 20
+) -> np.ndarray:
     """Vertical seat acceleration (m/s^2) sampled at ``fs_hz`` for ``duration_s``: white
     noise of 0.3 m/s^2 r.m.s. plus ``n_shocks`` half-sine shocks of random sign, height
     (-10 to 15 m/s^2) and duration (20-150 ms), the kind of record ISO 2631-5 is for."""

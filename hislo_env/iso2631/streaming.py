@@ -246,7 +246,9 @@ class StreamingRunningRms:
         joined = np.concatenate([self._carry, x], axis=1)
         linear = np.sqrt(_trailing_mean_square(joined, self.window)[:, -n:])
         self._carry = joined[:, joined.shape[1] - (self.window - 1) :] if self.window > 1 else self._carry
-        power, self._state = signal.lfilter([self._alpha], [1.0, self._alpha - 1.0], x * x, axis=1, zi=self._state)
+        power, self._state = signal.lfilter(
+            [self._alpha], [1.0, self._alpha - 1.0], x * x, axis=1, zi=self._state
+        )
         exponential = np.sqrt(power)
         self.mtvv_linear = np.maximum(self.mtvv_linear, linear.max(axis=1))
         self.mtvv_exponential = np.maximum(self.mtvv_exponential, exponential.max(axis=1))
@@ -271,8 +273,10 @@ class StreamingFftSpineDose(StreamingSpineDose):
 
         fs = positive_number(fs_hz, "fs_hz")
         if fs < 2.0 * SPINE_BAND_HZ[1]:
-            raise ValueError(f"fs_hz={fs_hz!r} is too low for ISO 2631-5: the band up to {SPINE_BAND_HZ[1]:g} Hz "
-                             f"needs at least {2 * SPINE_BAND_HZ[1]:g} Hz")  # fmt: skip
+            raise ValueError(
+                f"fs_hz={fs_hz!r} is too low for ISO 2631-5: the band up to {SPINE_BAND_HZ[1]:g} Hz "
+                f"needs at least {2 * SPINE_BAND_HZ[1]:g} Hz"
+            )
         self.fs_hz = fs
         n_h = int(np.ceil(_PADDING_S * fs))
         n_fft = fft.next_fast_len(8 * n_h, real=True)

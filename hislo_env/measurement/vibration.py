@@ -68,8 +68,16 @@ class History:
 
     def arrays(self) -> dict[str, np.ndarray]:
         if not self.t_s:
-            return {"t_s": np.zeros(0), "acc_mps2": np.zeros((0, len(SENSOR_SITES), 3)), "seat_weighted_mps2": np.zeros((0, 3)), "bed_force_n": np.zeros(0)}
-        return {k: np.concatenate(getattr(self, k)) for k in ("t_s", "acc_mps2", "seat_weighted_mps2", "bed_force_n")}
+            return {
+                "t_s": np.zeros(0),
+                "acc_mps2": np.zeros((0, len(SENSOR_SITES), 3)),
+                "seat_weighted_mps2": np.zeros((0, 3)),
+                "bed_force_n": np.zeros(0),
+            }
+        return {
+            k: np.concatenate(getattr(self, k))
+            for k in ("t_s", "acc_mps2", "seat_weighted_mps2", "bed_force_n")
+        }
 
 
 class VibrationMeter:
@@ -93,7 +101,9 @@ class VibrationMeter:
     def process(self, t_s: np.ndarray, rows: np.ndarray) -> StepVibration:
         """Take the sensor rows (n, nsensordata) of one control step, sampled at ``t_s``."""
         n = rows.shape[0]
-        acc = gravity_free(rows[:, self._acc_cols].reshape(n, -1, 3), rows[:, self._quat_cols].reshape(n, -1, 4), self.g_mps2)
+        acc = gravity_free(
+            rows[:, self._acc_cols].reshape(n, -1, 3), rows[:, self._quat_cols].reshape(n, -1, 4), self.g_mps2
+        )
         seat = acc[:, SEAT]
         weighted = self.seat.process(seat)
         self.spine.process(seat[:, 2])

@@ -63,7 +63,9 @@ def solve(
     raise EquilibriumError(f"no static equilibrium after {max_iter} Newton steps (residual {residual:.3g} N)")
 
 
-def preload(model: mujoco.MjModel, qpos_design: np.ndarray, joints: list[str], force_tol_n: float = 1e-3) -> np.ndarray:
+def preload(
+    model: mujoco.MjModel, qpos_design: np.ndarray, joints: list[str], force_tol_n: float = 1e-3
+) -> np.ndarray:
     """Set the spring references of ``joints`` so that they carry their static load at
     their design positions, let every other DOF settle, and return that static pose.
 
@@ -73,7 +75,10 @@ def preload(model: mujoco.MjModel, qpos_design: np.ndarray, joints: list[str], f
     """
     ids = [model.joint(j).id for j in joints]
     for jid in ids:
-        if int(model.jnt_type[jid]) not in (int(mujoco.mjtJoint.mjJNT_SLIDE), int(mujoco.mjtJoint.mjJNT_HINGE)):
+        if int(model.jnt_type[jid]) not in (
+            int(mujoco.mjtJoint.mjJNT_SLIDE),
+            int(mujoco.mjtJoint.mjJNT_HINGE),
+        ):
             raise ValueError(f"preload joint {model.joint(jid).name!r} must be a slide or hinge")
         if model.jnt_stiffness[jid] <= 0:
             raise ValueError(f"preload joint {model.joint(jid).name!r} has no stiffness")

@@ -50,7 +50,9 @@ def patch_soil(ground: HalfSpaceGround) -> PatchSoil:
     )
 
 
-def in_series(k1_n_per_m: float, c1_ns_per_m: float, k2_n_per_m: float, c2_ns_per_m: float) -> tuple[float, float]:
+def in_series(
+    k1_n_per_m: float, c1_ns_per_m: float, k2_n_per_m: float, c2_ns_per_m: float
+) -> tuple[float, float]:
     """Low-frequency equivalent of two spring-dashpot pairs in series (see module doc)."""
     k = k1_n_per_m * k2_n_per_m / (k1_n_per_m + k2_n_per_m)
     c = (c1_ns_per_m * k2_n_per_m**2 + c2_ns_per_m * k1_n_per_m**2) / (k1_n_per_m + k2_n_per_m) ** 2

@@ -13,8 +13,12 @@ import mujoco
 import numpy as np
 
 
-def velocity_jump(model: mujoco.MjModel, data: mujoco.MjData, body_id: int,
-                  impulses: Iterable[tuple[np.ndarray, np.ndarray]]) -> np.ndarray:  # fmt: skip
+def velocity_jump(
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    body_id: int,
+    impulses: Iterable[tuple[np.ndarray, np.ndarray]],
+) -> np.ndarray:
     """The joint-velocity change (nv,) of impulses (N s, world frame) applied at world
     points attached to body ``body_id``: M^-1 sum_k J_k^T p_k. Uses the mass matrix
     and kinematics of the last `mj_forward`: call it first."""

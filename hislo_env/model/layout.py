@@ -72,7 +72,9 @@ def point_part(mass_kg: float, position_m) -> RigidPart:
     return RigidPart(mass_kg, np.asarray(position_m, dtype=float), np.zeros((3, 3)))
 
 
-def wheel_part(mass_kg: float, center_m: tuple[float, float, float], radius_m: float, width_m: float) -> RigidPart:
+def wheel_part(
+    mass_kg: float, center_m: tuple[float, float, float], radius_m: float, width_m: float
+) -> RigidPart:
     """Solid cylinder with its axis along y."""
     axial = 0.5 * mass_kg * radius_m**2
     transverse = mass_kg * (3.0 * radius_m**2 + width_m**2) / 12.0
@@ -117,7 +119,9 @@ class TruckLayout:
         return self.g.tire_free_radius_m
 
     def wheel(self, tire: TirePosition) -> RigidPart:
-        return wheel_part(self.m.wheel_assembly_kg, self.hub_m(tire), self.g.tire_free_radius_m, self.g.tire_width_m)
+        return wheel_part(
+            self.m.wheel_assembly_kg, self.hub_m(tire), self.g.tire_free_radius_m, self.g.tire_width_m
+        )
 
     def hub_m(self, tire: TirePosition) -> tuple[float, float, float]:
         return (tire.x_m, tire.y_m, self.hub_height_m)
@@ -140,7 +144,11 @@ class TruckLayout:
             Box("floor", (xc, 0.0, g.body_floor_z_m - t / 2), (length, width + 2 * t, t)),
             Box("side_left", (xc, width / 2 + t / 2, g.body_floor_z_m + side_h / 2), (length, t, side_h)),
             Box("side_right", (xc, -width / 2 - t / 2, g.body_floor_z_m + side_h / 2), (length, t, side_h)),
-            Box("headboard", (g.body_headboard_x_m + t / 2, 0.0, g.body_floor_z_m + head_h / 2), (t, width + 2 * t, head_h)),
+            Box(
+                "headboard",
+                (g.body_headboard_x_m + t / 2, 0.0, g.body_floor_z_m + head_h / 2),
+                (t, width + 2 * t, head_h),
+            ),
             Box(
                 "canopy",
                 (g.body_headboard_x_m + t + canopy_len / 2, 0.0, g.body_canopy_z_m + t / 2),
@@ -152,7 +160,9 @@ class TruckLayout:
     def body(self) -> RigidPart:
         """The empty dump body: its mass spread over the plates by volume."""
         total = sum(b.volume_m3 for b in self.body_plates)
-        return RigidPart.combine([box_part(b, self.m.body_kg * b.volume_m3 / total) for b in self.body_plates])
+        return RigidPart.combine(
+            [box_part(b, self.m.body_kg * b.volume_m3 / total) for b in self.body_plates]
+        )
 
     @property
     def body_pivot_m(self) -> np.ndarray:
@@ -171,7 +181,11 @@ class TruckLayout:
     @cached_property
     def cab_box(self) -> Box:
         g = self.g
-        return Box("cab", (g.cab_mount_x_m, g.cab_mount_y_m, g.cab_mount_z_m + g.cab_height_m / 2), (g.cab_length_m, g.cab_width_m, g.cab_height_m))
+        return Box(
+            "cab",
+            (g.cab_mount_x_m, g.cab_mount_y_m, g.cab_mount_z_m + g.cab_height_m / 2),
+            (g.cab_length_m, g.cab_width_m, g.cab_height_m),
+        )
 
     @cached_property
     def cab(self) -> RigidPart:
@@ -181,7 +195,9 @@ class TruckLayout:
     def seat_m(self) -> np.ndarray:
         """Seat pan reference point (the seat accelerometer), design ride height."""
         g = self.g
-        return self.cab_mount_m + np.array([g.seat_x_in_cab_m, g.seat_y_in_cab_m, g.seat_height_above_floor_m])
+        return self.cab_mount_m + np.array(
+            [g.seat_x_in_cab_m, g.seat_y_in_cab_m, g.seat_height_above_floor_m]
+        )
 
     @property
     def seated_mass_kg(self) -> float:
@@ -190,7 +206,10 @@ class TruckLayout:
 
     # ----------------------------------------------------------------- chassis
     def _others(self) -> list[RigidPart]:
-        op = [point_part(s.mass_kg, self.seat_m + np.array([0.0, 0.0, s.cg_height_m])) for s in self.operator.segments]
+        op = [
+            point_part(s.mass_kg, self.seat_m + np.array([0.0, 0.0, s.cg_height_m]))
+            for s in self.operator.segments
+        ]
         seat = point_part(self.m.seat_kg, self.seat_m)
         return [self.body, self.cab, seat, self.wheels("rear"), self.wheels("front"), *op]
 
@@ -203,7 +222,11 @@ class TruckLayout:
         empty_kg = self.m.chassis_kg + sum(p.mass_kg for p in others)
         moment_kgm = sum(p.mass_kg * p.com_m[0] for p in others)
         x_cg = (self.m.empty_front_axle_share * g.wheelbase_m * empty_kg - moment_kgm) / self.m.chassis_kg
-        box = Box("chassis", (x_cg, 0.0, g.chassis_bottom_z_m + g.chassis_height_m / 2), (g.chassis_length_m, g.chassis_width_m, g.chassis_height_m))
+        box = Box(
+            "chassis",
+            (x_cg, 0.0, g.chassis_bottom_z_m + g.chassis_height_m / 2),
+            (g.chassis_length_m, g.chassis_width_m, g.chassis_height_m),
+        )
         return box_part(box, self.m.chassis_kg)
 
     @cached_property
@@ -232,7 +255,9 @@ class TruckLayout:
         m, L = self.m, self.g.wheelbase_m
         empty = self.empty_mass_kg
         loaded = empty + m.rated_payload_kg
-        return (m.loaded_front_axle_share * L * loaded - m.empty_front_axle_share * L * empty) / m.rated_payload_kg
+        return (
+            m.loaded_front_axle_share * L * loaded - m.empty_front_axle_share * L * empty
+        ) / m.rated_payload_kg
 
     def payload(self, mass_kg: float, bulk_density_kg_per_m3: float = 1700.0) -> RigidPart:
         """A level heap of material centred on `payload_cg_x_m`, as long as the floor
@@ -245,5 +270,7 @@ class TruckLayout:
         if half <= 0:
             raise ValueError(f"payload centre x = {xc:.3f} m lies outside the body floor")
         height = mass_kg / bulk_density_kg_per_m3 / (2 * half * g.body_inside_width_m)
-        box = Box("payload", (xc, 0.0, g.body_floor_z_m + height / 2), (2 * half, g.body_inside_width_m, height))
+        box = Box(
+            "payload", (xc, 0.0, g.body_floor_z_m + height / 2), (2 * half, g.body_inside_width_m, height)
+        )
         return box_part(box, mass_kg)

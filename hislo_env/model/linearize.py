@@ -74,7 +74,9 @@ def linear_modes(
     for i in np.flatnonzero(lam.imag > 1e-9 * np.maximum(1.0, np.abs(lam))):
         omega = abs(lam[i])
         shape = np.abs(vecs[:nv, i]) ** 2 * inertia
-        modes.append(LinearMode(omega / (2 * np.pi), float(-lam[i].real / omega), names[int(np.argmax(shape))]))
+        modes.append(
+            LinearMode(omega / (2 * np.pi), float(-lam[i].real / omega), names[int(np.argmax(shape))])
+        )
     return sorted(modes, key=lambda md: md.frequency_hz)
 
 

@@ -86,30 +86,46 @@ class RuntimeModel:
         self._pristine = {name: arr.copy() for name, arr in numeric_arrays(model)}
         self.compiled = self._pristine  # read-only view for checks: the arrays as compiled
         self._pristine_stat = (float(model.stat.meanmass), float(model.stat.meaninertia))
-        self._twin_pristine = None if self._twin is None else {n: a.copy() for n, a in numeric_arrays(self._twin)}
+        self._twin_pristine = (
+            None if self._twin is None else {n: a.copy() for n, a in numeric_arrays(self._twin)}
+        )
 
     def _check_prefix(self, twin: mujoco.MjModel) -> None:
         m = self.model
-        for kind, n in ((mujoco.mjtObj.mjOBJ_BODY, twin.nbody), (mujoco.mjtObj.mjOBJ_JOINT, twin.njnt), (mujoco.mjtObj.mjOBJ_TENDON, twin.ntendon)):
+        for kind, n in (
+            (mujoco.mjtObj.mjOBJ_BODY, twin.nbody),
+            (mujoco.mjtObj.mjOBJ_JOINT, twin.njnt),
+            (mujoco.mjtObj.mjOBJ_TENDON, twin.ntendon),
+        ):
             for i in range(n):
                 if mujoco.mj_id2name(m, kind, i) != mujoco.mj_id2name(twin, kind, i):
-                    raise ValueError(f"the scene's {kind.name} {i} is not the truck's: the truck must come first in the scene")
+                    raise ValueError(
+                        f"the scene's {kind.name} {i} is not the truck's: the truck must come first in the scene"
+                    )
         if int(m.body_treeid[m.body(PAYLOAD_BODY).id]) != 0:
             raise ValueError("the payload body must belong to the truck's tree (tree 0)")
         if int(m.tree_bodynum[0]) != twin.nbody - 1 or int(m.tree_dofnum[0]) != twin.nv:
             raise ValueError("the scene's first tree is not exactly the truck's bodies and dofs")
         if twin.nu or twin.neq:
             # Their derived constants (actuator_acc0, eq_data) would need copying too.
-            raise ValueError("the truck has actuators or equality constraints: RuntimeModel does not refresh them")
+            raise ValueError(
+                "the truck has actuators or equality constraints: RuntimeModel does not refresh them"
+            )
 
     def _check_twin_constants(self) -> None:
         """The scene's truck slices of the derived arrays are the twin's as compiled."""
         m, t = self.model, self._twin
         nbody, _, nv, ntendon = self._slices
-        for name, sl in (("dof_M0", slice(0, nv)), ("body_subtreemass", slice(1, nbody)),
-                         ("body_invweight0", slice(1, nbody)), ("tendon_invweight0", slice(0, ntendon))):  # fmt: skip
+        for name, sl in (
+            ("dof_M0", slice(0, nv)),
+            ("body_subtreemass", slice(1, nbody)),
+            ("body_invweight0", slice(1, nbody)),
+            ("tendon_invweight0", slice(0, ntendon)),
+        ):
             if not np.allclose(getattr(m, name)[sl], getattr(t, name)[sl], rtol=1e-12, atol=0.0):
-                raise ValueError(f"the scene's {name} differs from the truck's: the scene changed the truck's masses")
+                raise ValueError(
+                    f"the scene's {name} differs from the truck's: the scene changed the truck's masses"
+                )
 
     # ------------------------------------------------------------------ reset
     def restore(self) -> None:
@@ -146,7 +162,9 @@ class RuntimeModel:
         self._refresh_totals()
 
     # ---------------------------------------------------------------- payload
-    def set_payload(self, mass_kg: float, com_m: np.ndarray, iquat: np.ndarray, moments_kg_m2: np.ndarray) -> None:
+    def set_payload(
+        self, mass_kg: float, com_m: np.ndarray, iquat: np.ndarray, moments_kg_m2: np.ndarray
+    ) -> None:
         """The payload body's mass, centre of mass and principal inertia (in the dump
         body's frame), and every constant of the truck's tree derived from them."""
         b = self.payload_body
@@ -184,7 +202,9 @@ class RuntimeModel:
         m.geom_rbound[geoms] = np.linalg.norm(half_sizes_m, axis=-1)
 
     # -------------------------------------------------------------- collision
-    def set_collision(self, geoms: np.ndarray | int, contype: np.ndarray | int, conaffinity: np.ndarray | int) -> None:
+    def set_collision(
+        self, geoms: np.ndarray | int, contype: np.ndarray | int, conaffinity: np.ndarray | int
+    ) -> None:
         """Collision bits of geoms, and of their bodies (the broadphase filters bodies
         by the OR of their geoms' bits)."""
         m = self.model

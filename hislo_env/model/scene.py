@@ -55,7 +55,9 @@ class PileGrid:
         return float((self.x_edges_m[1] - self.x_edges_m[0]) * (self.y_edges_m[1] - self.y_edges_m[0]))
 
     def centers(self) -> tuple[np.ndarray, np.ndarray]:
-        return 0.5 * (self.x_edges_m[1:] + self.x_edges_m[:-1]), 0.5 * (self.y_edges_m[1:] + self.y_edges_m[:-1])
+        return 0.5 * (self.x_edges_m[1:] + self.x_edges_m[:-1]), 0.5 * (
+            self.y_edges_m[1:] + self.y_edges_m[:-1]
+        )
 
 
 def _look_at(eye: np.ndarray, target: np.ndarray) -> list[float]:
@@ -115,10 +117,16 @@ class LoadingScene:
         for i, x in enumerate(xc):
             for j, y in enumerate(yc):
                 geom = body.add_geom(
-                    name=f"pile_{i}_{j}", type=mujoco.mjtGeom.mjGEOM_BOX,
-                    size=[dx / 2, dy / 2, hmax / 2], pos=[x - pivot[0], y, g.body_floor_z_m + hmax / 2 - pivot[2]],
-                    rgba=[0.25, 0.2, 0.15, 1.0], contype=truck_mjcf.SURFACE_CONTYPE, conaffinity=0, mass=0.0, density=0.0,
-                )  # fmt: skip
+                    name=f"pile_{i}_{j}",
+                    type=mujoco.mjtGeom.mjGEOM_BOX,
+                    size=[dx / 2, dy / 2, hmax / 2],
+                    pos=[x - pivot[0], y, g.body_floor_z_m + hmax / 2 - pivot[2]],
+                    rgba=[0.25, 0.2, 0.15, 1.0],
+                    contype=truck_mjcf.SURFACE_CONTYPE,
+                    conaffinity=0,
+                    mass=0.0,
+                    density=0.0,
+                )
                 _apply_contact(geom, material.on_pile, priority=1)
                 self.pile_geom_names.append(geom.name)
 
@@ -132,9 +140,15 @@ class LoadingScene:
             lump.add_freejoint(name=f"lump_{k}")
             set_inertial(lump, m_max, [0.0, 0.0, 0.0], [sphere_inertia_kg_m2(m_max, r_max)] * 3)
             geom = lump.add_geom(
-                name=f"lump_{k}", type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[r_max, 0, 0],
-                rgba=[0.55, 0.45, 0.3, 1.0], contype=0, conaffinity=0, mass=0.0, density=0.0,
-            )  # fmt: skip
+                name=f"lump_{k}",
+                type=mujoco.mjtGeom.mjGEOM_SPHERE,
+                size=[r_max, 0, 0],
+                rgba=[0.55, 0.45, 0.3, 1.0],
+                contype=0,
+                conaffinity=0,
+                mass=0.0,
+                density=0.0,
+            )
             _apply_contact(geom, material.on_material, priority=0)
             self.lump_names.append(lump.name)
 
@@ -142,15 +156,29 @@ class LoadingScene:
         dipper = spec.worldbody.add_body(name="dipper", mocap=True, pos=[lay.payload_cg_x_m, 0.0, 30.0])
         door_l, door_w = shovel.door_length_m, shovel.door_width_m
         dipper.add_geom(
-            type=mujoco.mjtGeom.mjGEOM_BOX, size=[door_l / 2 + 0.3, door_w / 2 + 0.2, 1.6], pos=[0, 0, 1.6],
-            rgba=[0.55, 0.55, 0.6, 1.0], contype=0, conaffinity=0,
-        )  # fmt: skip
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            size=[door_l / 2 + 0.3, door_w / 2 + 0.2, 1.6],
+            pos=[0, 0, 1.6],
+            rgba=[0.55, 0.55, 0.6, 1.0],
+            contype=0,
+            conaffinity=0,
+        )
         dipper.add_site(name="dipper_door", pos=[0, 0, 0], size=[0.1, 0, 0])
 
         # -------------------------------------------------------------- sensors
         for site in truck_mjcf.SENSOR_SITES:
-            spec.add_sensor(name=f"{site}_quat", type=mujoco.mjtSensor.mjSENS_FRAMEQUAT, objtype=mujoco.mjtObj.mjOBJ_SITE, objname=site)
-        bed = spec.add_sensor(name="bed_force", type=mujoco.mjtSensor.mjSENS_CONTACT, objtype=mujoco.mjtObj.mjOBJ_BODY, objname="dump_body")
+            spec.add_sensor(
+                name=f"{site}_quat",
+                type=mujoco.mjtSensor.mjSENS_FRAMEQUAT,
+                objtype=mujoco.mjtObj.mjOBJ_SITE,
+                objname=site,
+            )
+        bed = spec.add_sensor(
+            name="bed_force",
+            type=mujoco.mjtSensor.mjSENS_CONTACT,
+            objtype=mujoco.mjtObj.mjOBJ_BODY,
+            objname="dump_body",
+        )
         # contact sensor: report the net force (data bit for "force", reduce = net force, one slot)
         bed.intprm = [1 << int(mujoco.mjtConDataField.mjCONDATA_FORCE), 3, 1]
         target = np.array([lay.payload_cg_x_m + 1.0, 0.0, 5.0])
@@ -162,7 +190,9 @@ class LoadingScene:
         self.spec = spec
         self.model = spec.compile()
         if truck.payload is not None:
-            raise ValueError("build the loading scene on an empty truck: material settles into it at run time")
+            raise ValueError(
+                "build the loading scene on an empty truck: material settles into it at run time"
+            )
         # Every run-time change of the scene's parameters goes through here (and reset restores them).
         self.runtime = RuntimeModel(self.model, truck.model)
         self._index()

@@ -7,7 +7,9 @@ from collections.abc import Sequence
 import mujoco
 
 
-def set_inertial(body: mujoco.MjsBody, mass_kg: float, com_m: Sequence[float], inertia_kg_m2: Sequence[float]) -> None:
+def set_inertial(
+    body: mujoco.MjsBody, mass_kg: float, com_m: Sequence[float], inertia_kg_m2: Sequence[float]
+) -> None:
     """Give a body an explicit inertial frame (centre of mass in body coordinates,
     principal moments along the body axes), independent of its geoms."""
     body.explicitinertial = True

@@ -33,12 +33,19 @@ class TruckSetup:
     simulation: SimulationConfig
 
     @staticmethod
-    def default(truck: str = "cat793d", ground: str = "frozen", operator: str = "two_mass", simulation: str = "default") -> TruckSetup:
+    def default(
+        truck: str = "cat793d",
+        ground: str = "frozen",
+        operator: str = "two_mass",
+        simulation: str = "default",
+    ) -> TruckSetup:
         """Embedded configurations by name (or YAML paths)."""
         return TruckSetup(
-            loader.load("truck", truck), loader.load("ground", ground),
-            loader.load("operator", operator), loader.load("simulation", simulation),
-        )  # fmt: skip
+            loader.load("truck", truck),
+            loader.load("ground", ground),
+            loader.load("operator", operator),
+            loader.load("simulation", simulation),
+        )
 
 
 @dataclass(frozen=True)
@@ -76,7 +83,9 @@ class TruckModel:
         self.empty_qpos = equilibrium.preload(self.model, self.design_qpos, self.names.preloaded_joints)
         # Keep the spec in step with the compiled model, so an exported MJCF is the same model.
         for name in self.names.preloaded_joints:
-            self.spec.joint(name).springref = float(self.model.qpos_spring[self.model.jnt_qposadr[self.model.joint(name).id]])
+            self.spec.joint(name).springref = float(
+                self.model.qpos_spring[self.model.jnt_qposadr[self.model.joint(name).id]]
+            )
         self.spec.add_key(name="empty_static", qpos=self.empty_qpos.tolist())
         self.runtime = RuntimeModel(self.model)
 
@@ -129,7 +138,9 @@ class TruckModel:
         return StaticSag(
             tire_deflection_m={t: c * k_s / (k_t + k_s) for t, c in compression.items()},
             soil_settlement_m={t: c * k_t / (k_t + k_s) for t, c in compression.items()},
-            strut_compression_m={j: q(j, data) - q(j, ref) for j in self.names.strut_joints if j.endswith("strut")},
+            strut_compression_m={
+                j: q(j, data) - q(j, ref) for j in self.names.strut_joints if j.endswith("strut")
+            },
             seat_compression_m=q(self.names.seat_joint, ref) - q(self.names.seat_joint, data),
             site_drop_m={s: drop(s) for s in (*truck_mjcf.SENSOR_SITES, "body_floor_center")},
         )

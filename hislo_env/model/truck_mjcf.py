@@ -71,16 +71,22 @@ class TruckNames:
 
 
 def _slide(body: mujoco.MjsBody, name: str, axis, k: float, c: float) -> mujoco.MjsJoint:
-    return body.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=list(axis), stiffness=linear(k), damping=linear(c))
+    return body.add_joint(
+        name=name, type=mujoco.mjtJoint.mjJNT_SLIDE, axis=list(axis), stiffness=linear(k), damping=linear(c)
+    )
 
 
 def _hinge(body: mujoco.MjsBody, name: str, axis, k: float, c: float) -> mujoco.MjsJoint:
-    return body.add_joint(name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(axis), stiffness=linear(k), damping=linear(c))
+    return body.add_joint(
+        name=name, type=mujoco.mjtJoint.mjJNT_HINGE, axis=list(axis), stiffness=linear(k), damping=linear(c)
+    )
 
 
 def _inertial(body: mujoco.MjsBody, part: RigidPart, frame_origin_m: np.ndarray) -> None:
     moments, axes = part.principal()
-    set_inertial(body, part.mass_kg, part.com_m - frame_origin_m, np.maximum(moments, 1e-6 * max(part.mass_kg, 1.0)))
+    set_inertial(
+        body, part.mass_kg, part.com_m - frame_origin_m, np.maximum(moments, 1e-6 * max(part.mass_kg, 1.0))
+    )
     quat = np.zeros(4)
     mujoco.mju_mat2Quat(quat, axes.flatten())
     body.iquat = quat.tolist()
@@ -89,9 +95,16 @@ def _inertial(body: mujoco.MjsBody, part: RigidPart, frame_origin_m: np.ndarray)
 def _visual_box(body, name, center_m, size_m, origin_m, rgba, contype=0, conaffinity=0):
     half = [s / 2 for s in size_m]
     return body.add_geom(
-        name=name, type=mujoco.mjtGeom.mjGEOM_BOX, size=half, pos=list(np.asarray(center_m) - origin_m),
-        rgba=rgba, contype=contype, conaffinity=conaffinity, mass=0.0, density=0.0,
-    )  # fmt: skip
+        name=name,
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=half,
+        pos=list(np.asarray(center_m) - origin_m),
+        rgba=rgba,
+        contype=contype,
+        conaffinity=conaffinity,
+        mass=0.0,
+        density=0.0,
+    )
 
 
 def build_spec(
@@ -109,9 +122,13 @@ def build_spec(
     spec.visual.global_.offheight = 720
     world = spec.worldbody
     world.add_geom(
-        name="ground", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[60.0, 60.0, 0.1], rgba=[0.45, 0.40, 0.33, 1],
-        contype=SURFACE_CONTYPE, conaffinity=0,
-    )  # fmt: skip
+        name="ground",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[60.0, 60.0, 0.1],
+        rgba=[0.45, 0.40, 0.33, 1],
+        contype=SURFACE_CONTYPE,
+        conaffinity=0,
+    )
     world.add_light(pos=[2.0, -15.0, 25.0], dir=[0.0, 0.5, -1.0], diffuse=[0.8, 0.8, 0.8])
 
     # -------------------------------------------------------------- chassis
@@ -120,7 +137,14 @@ def build_spec(
     chassis.add_freejoint(name="chassis_free")
     _inertial(chassis, ch, ch.com_m)
     origin = ch.com_m
-    _visual_box(chassis, "chassis_frame", lay.chassis_box.center_m, lay.chassis_box.size_m, origin, [0.85, 0.65, 0.1, 1])
+    _visual_box(
+        chassis,
+        "chassis_frame",
+        lay.chassis_box.center_m,
+        lay.chassis_box.size_m,
+        origin,
+        [0.85, 0.65, 0.1, 1],
+    )
     chassis.add_site(name="chassis", pos=[0, 0, 0], size=[0.1, 0, 0])
 
     tire, susp = truck.tire, truck.suspension
@@ -133,17 +157,39 @@ def build_spec(
         parent.add_site(name=site, pos=(contact - parent_origin).tolist(), size=[0.05, 0, 0])
         tendons = []
         for axis_name, direction, (k_t, c_t), (k_s, c_s) in (
-            ("z", (0, 0, -1), (tire.vertical_stiffness_n_per_m, tire.vertical_damping_ns_per_m), (soil.vertical_stiffness_n_per_m, soil.vertical_damping_ns_per_m)),
-            ("x", (1, 0, 0), (tire.longitudinal_stiffness_n_per_m, tire.longitudinal_damping_ns_per_m), (soil.horizontal_stiffness_n_per_m, soil.horizontal_damping_ns_per_m)),
-            ("y", (0, 1, 0), (tire.lateral_stiffness_n_per_m, tire.lateral_damping_ns_per_m), (soil.horizontal_stiffness_n_per_m, soil.horizontal_damping_ns_per_m)),
+            (
+                "z",
+                (0, 0, -1),
+                (tire.vertical_stiffness_n_per_m, tire.vertical_damping_ns_per_m),
+                (soil.vertical_stiffness_n_per_m, soil.vertical_damping_ns_per_m),
+            ),
+            (
+                "x",
+                (1, 0, 0),
+                (tire.longitudinal_stiffness_n_per_m, tire.longitudinal_damping_ns_per_m),
+                (soil.horizontal_stiffness_n_per_m, soil.horizontal_damping_ns_per_m),
+            ),
+            (
+                "y",
+                (0, 1, 0),
+                (tire.lateral_stiffness_n_per_m, tire.lateral_damping_ns_per_m),
+                (soil.horizontal_stiffness_n_per_m, soil.horizontal_damping_ns_per_m),
+            ),
         ):
             k, c = in_series(k_t, c_t, k_s, c_s)
             anchor = f"anchor_{t.name}_{axis_name}"
             # The anchor lives in a frame at the contact point: an exported MJCF keeps the
             # offset exact instead of rounding 1005.905 m to six digits.
             frame = world.add_frame(pos=contact.tolist())
-            frame.add_site(name=anchor, pos=(SOIL_ANCHOR_DISTANCE_M * np.array(direction)).tolist(), size=[0.01, 0, 0])
-            ten = spec.add_tendon(name=f"tire_{t.name}_{axis_name}", stiffness=linear(k), damping=linear(c), springlength=[SOIL_ANCHOR_DISTANCE_M] * 2)
+            frame.add_site(
+                name=anchor, pos=(SOIL_ANCHOR_DISTANCE_M * np.array(direction)).tolist(), size=[0.01, 0, 0]
+            )
+            ten = spec.add_tendon(
+                name=f"tire_{t.name}_{axis_name}",
+                stiffness=linear(k),
+                damping=linear(c),
+                springlength=[SOIL_ANCHOR_DISTANCE_M] * 2,
+            )
             ten.wrap_site(anchor)
             ten.wrap_site(site)
             tendons.append(ten.name)
@@ -151,17 +197,27 @@ def build_spec(
 
     def add_wheel_geom(body, body_origin, t) -> None:
         body.add_geom(
-            type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[R, truck.geometry.tire_width_m / 2, 0],
-            pos=(np.array(lay.hub_m(t)) - body_origin).tolist(), quat=[0.7071068, 0.7071068, 0, 0],
-            rgba=[0.12, 0.12, 0.12, 1], contype=0, conaffinity=0,
-        )  # fmt: skip
+            type=mujoco.mjtGeom.mjGEOM_CYLINDER,
+            size=[R, truck.geometry.tire_width_m / 2, 0],
+            pos=(np.array(lay.hub_m(t)) - body_origin).tolist(),
+            quat=[0.7071068, 0.7071068, 0, 0],
+            rgba=[0.12, 0.12, 0.12, 1],
+            contype=0,
+            conaffinity=0,
+        )
 
     # ------------------------------------------------------------ rear axle
     rear_origin = np.array([0.0, 0.0, R])
     rear = chassis.add_body(name="rear_axle", pos=(rear_origin - origin).tolist())
     half_spacing2 = (truck.geometry.rear_strut_spacing_m / 2) ** 2
     _slide(rear, "rear_strut", (0, 0, 1), susp.rear_stiffness_n_per_m, susp.rear_damping_ns_per_m)
-    _hinge(rear, "rear_axle_roll", (1, 0, 0), susp.rear_stiffness_n_per_m * half_spacing2, susp.rear_damping_ns_per_m * half_spacing2)
+    _hinge(
+        rear,
+        "rear_axle_roll",
+        (1, 0, 0),
+        susp.rear_stiffness_n_per_m * half_spacing2,
+        susp.rear_damping_ns_per_m * half_spacing2,
+    )
     names.strut_joints += ["rear_strut", "rear_axle_roll"]
     _inertial(rear, lay.wheels("rear"), rear_origin)
     for t in lay.tires:
@@ -176,7 +232,13 @@ def build_spec(
         side = "left" if t.y_m > 0 else "right"
         w_origin = np.array([t.x_m, t.y_m, R])
         wheel = chassis.add_body(name=f"front_{side}_wheel", pos=(w_origin - origin).tolist())
-        _slide(wheel, f"front_{side}_strut", (0, 0, 1), susp.front_stiffness_n_per_m / 2, susp.front_damping_ns_per_m / 2)
+        _slide(
+            wheel,
+            f"front_{side}_strut",
+            (0, 0, 1),
+            susp.front_stiffness_n_per_m / 2,
+            susp.front_damping_ns_per_m / 2,
+        )
         names.strut_joints.append(f"front_{side}_strut")
         _inertial(wheel, lay.wheel(t), w_origin)
         add_wheel_geom(wheel, w_origin, t)
@@ -186,12 +248,33 @@ def build_spec(
     pivot = lay.body_pivot_m
     body = chassis.add_body(name="dump_body", pos=(pivot - origin).tolist())
     lever2 = lay.body_pad_lever_m**2
-    _hinge(body, names.body_hinge, (0, 1, 0), truck.body_mount.stiffness_n_per_m * lever2, truck.body_mount.damping_ns_per_m * lever2)
+    _hinge(
+        body,
+        names.body_hinge,
+        (0, 1, 0),
+        truck.body_mount.stiffness_n_per_m * lever2,
+        truck.body_mount.damping_ns_per_m * lever2,
+    )
     _inertial(body, lay.body, pivot)
     for plate in lay.body_plates:
-        geom = _visual_box(body, f"body_{plate.name}", plate.center_m, plate.size_m, pivot, [0.9, 0.72, 0.15, 1], SURFACE_CONTYPE, 0)
+        geom = _visual_box(
+            body,
+            f"body_{plate.name}",
+            plate.center_m,
+            plate.size_m,
+            pivot,
+            [0.9, 0.72, 0.15, 1],
+            SURFACE_CONTYPE,
+            0,
+        )
         names.body_geoms.append(geom.name)
-    floor_center = np.array([0.5 * (truck.geometry.body_tail_x_m + truck.geometry.body_headboard_x_m), 0.0, truck.geometry.body_floor_z_m])
+    floor_center = np.array(
+        [
+            0.5 * (truck.geometry.body_tail_x_m + truck.geometry.body_headboard_x_m),
+            0.0,
+            truck.geometry.body_floor_z_m,
+        ]
+    )
     body.add_site(name="body", pos=(floor_center - pivot).tolist(), size=[0.1, 0, 0])
     body.add_site(name="body_floor_center", pos=(floor_center - pivot).tolist(), size=[0.05, 0, 0])
     # The material carried rigidly: a massless body welded to the dump body (same frame)
@@ -215,7 +298,11 @@ def build_spec(
     _hinge(cab, "cab_yaw", (0, 0, 1), k_s * (hx2 + hy2), c_s * (hx2 + hy2))
     _inertial(cab, lay.cab, mount)
     _visual_box(cab, "cab_shell", lay.cab_box.center_m, lay.cab_box.size_m, mount, [0.95, 0.85, 0.3, 0.6])
-    cab.add_site(name="cab_floor", pos=[truck.geometry.seat_x_in_cab_m, truck.geometry.seat_y_in_cab_m, 0.0], size=[0.05, 0, 0])
+    cab.add_site(
+        name="cab_floor",
+        pos=[truck.geometry.seat_x_in_cab_m, truck.geometry.seat_y_in_cab_m, 0.0],
+        size=[0.05, 0, 0],
+    )
 
     # ------------------------------------------------------------------ seat
     seat_pos = lay.seat_m
@@ -229,7 +316,13 @@ def build_spec(
     timeconst = 1.0 / (2 * np.pi * st.end_stop_frequency_hz * st.end_stop_damping_ratio)
     joint.solref_limit = [timeconst, st.end_stop_damping_ratio]
     set_inertial(seat, truck.masses.seat_kg, [0, 0, 0], [0.3, 0.3, 0.3])
-    seat.add_geom(type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.25, 0.25, 0.04], rgba=[0.2, 0.2, 0.25, 1], contype=0, conaffinity=0)
+    seat.add_geom(
+        type=mujoco.mjtGeom.mjGEOM_BOX,
+        size=[0.25, 0.25, 0.04],
+        rgba=[0.2, 0.2, 0.25, 1],
+        contype=0,
+        conaffinity=0,
+    )
     seat.add_site(name="seat", pos=[0, 0, 0], size=[0.05, 0, 0])
 
     # -------------------------------------------------------------- operator
@@ -242,7 +335,13 @@ def build_spec(
         _slide(b, f"{seg.name}_z", (0, 0, 1), ln.vertical_stiffness_n_per_m, ln.vertical_damping_ns_per_m)
         radius = 0.12 if seg is operator.segments[-1] else 0.18
         set_inertial(b, seg.mass_kg, [0, 0, 0], [0.4 * seg.mass_kg * radius**2] * 3)
-        b.add_geom(type=mujoco.mjtGeom.mjGEOM_SPHERE, size=[radius, 0, 0], rgba=[0.8, 0.6, 0.5, 1], contype=0, conaffinity=0)
+        b.add_geom(
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[radius, 0, 0],
+            rgba=[0.8, 0.6, 0.5, 1],
+            contype=0,
+            conaffinity=0,
+        )
         names.operator_bodies.append(seg.name)
         parent, parent_z = b, seg.cg_height_m
     for site, seg_name, height in (
@@ -253,7 +352,12 @@ def build_spec(
         spec.body(seg_name).add_site(name=site, pos=[0.0, 0.0, height - seg.cg_height_m], size=[0.04, 0, 0])
 
     for site in SENSOR_SITES:
-        spec.add_sensor(name=f"{site}_acc", type=mujoco.mjtSensor.mjSENS_ACCELEROMETER, objtype=mujoco.mjtObj.mjOBJ_SITE, objname=site)
+        spec.add_sensor(
+            name=f"{site}_acc",
+            type=mujoco.mjtSensor.mjSENS_ACCELEROMETER,
+            objtype=mujoco.mjtObj.mjOBJ_SITE,
+            objname=site,
+        )
 
     spec.worldbody.add_camera(name="side", pos=[3.0, -32.0, 12.0], xyaxes=[1, 0, 0, 0, 0.35, 0.94])
     return spec, names

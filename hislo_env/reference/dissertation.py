@@ -11,9 +11,17 @@ import numpy as np
 
 # Appendix A, eq. A.5: characteristic polynomial of A.3 as printed (highest power first).
 A5_COEFFICIENTS = (
-    1.7049713, 2928.7522, -2.37234865e6, 1.6169668e8, -3.7467623e9,
-    3.9889147e10, -2.1268393e11, 5.61871701e11, -6.7073249e11, 2.7104164e11,
-)  # fmt: skip
+    1.7049713,
+    2928.7522,
+    -2.37234865e6,
+    1.6169668e8,
+    -3.7467623e9,
+    3.9889147e10,
+    -2.1268393e11,
+    5.61871701e11,
+    -6.7073249e11,
+    2.7104164e11,
+)
 
 # Appendix A, eq. A.6: the nine natural frequencies reported (rad/s and Hz).
 A6_OMEGA_RAD_S = (0.89608, 1.37140, 1.78896, 2.50771, 2.90139, 3.52073, 6.29975, 23.27224, 48.29122)

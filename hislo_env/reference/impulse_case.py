@@ -32,7 +32,9 @@ class PassWindow:
         return self.start_s + self.length_s
 
 
-def pass_windows(pass_times_s: tuple[float, ...], length_s: float = diss.KUMAR_FIRST_PASS_WINDOW_S) -> list[PassWindow]:
+def pass_windows(
+    pass_times_s: tuple[float, ...], length_s: float = diss.KUMAR_FIRST_PASS_WINDOW_S
+) -> list[PassWindow]:
     return [PassWindow(t, length_s) for t in pass_times_s]
 
 
@@ -60,4 +62,7 @@ def run_3d(setup: TruckSetup, case: nd.ImpulseCase) -> tuple[Recording, TruckMod
 def window_rms(rec: Recording, window: PassWindow) -> dict[str, np.ndarray]:
     """Unweighted r.m.s. per site and axis over one window (m/s^2), as the dissertation
     and Kumar report them."""
-    return {site: np.sqrt(np.mean(acc**2, axis=0)) for site, acc in rec.window(window.start_s, window.end_s).items()}
+    return {
+        site: np.sqrt(np.mean(acc**2, axis=0))
+        for site, acc in rec.window(window.start_s, window.end_s).items()
+    }

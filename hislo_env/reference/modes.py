@@ -16,6 +16,7 @@ from hislo_env.reference import ninedof_mjcf
 
 N_3D_MODES = 14  # 3D truck modes listed
 
+
 def _ninedof_columns(p: nd.NineDofParams) -> dict:
     M, _, _ = nd.matrices(p)
     md = nd.modes(p)

@@ -32,7 +32,17 @@ from hislo_env.model.ground import patch_soil
 from hislo_env.model.layout import TruckLayout
 from hislo_env.reference import dissertation as diss
 
-COORDINATES = ("z1_body", "z2_chassis", "z3_rear_unsprung", "z4_front_unsprung", "z5_cab", "z6_seat", "z0r_ground", "z0f_ground", "theta2_pitch")
+COORDINATES = (
+    "z1_body",
+    "z2_chassis",
+    "z3_rear_unsprung",
+    "z4_front_unsprung",
+    "z5_cab",
+    "z6_seat",
+    "z0r_ground",
+    "z0f_ground",
+    "theta2_pitch",
+)
 BODY, CHASSIS, REAR, FRONT, CAB, SEAT, GROUND_R, GROUND_F, PITCH = range(9)
 
 
@@ -82,21 +92,38 @@ def from_printed(cfg: NineDofConfig) -> NineDofParams:
     """The dissertation's parameter set (one ground stiffness for both axles)."""
     return NineDofParams(
         name=cfg.name,
-        m0r_kg=cfg.m0_rear_kg, m0f_kg=cfg.m0_front_kg,
-        m1_kg=cfg.m1_body_kg, m2_kg=cfg.m2_chassis_kg, m3_kg=cfg.m3_rear_unsprung_kg,
-        m4_kg=cfg.m4_front_unsprung_kg, m5_kg=cfg.m5_cab_kg, m6_kg=cfg.m6_seat_kg,
+        m0r_kg=cfg.m0_rear_kg,
+        m0f_kg=cfg.m0_front_kg,
+        m1_kg=cfg.m1_body_kg,
+        m2_kg=cfg.m2_chassis_kg,
+        m3_kg=cfg.m3_rear_unsprung_kg,
+        m4_kg=cfg.m4_front_unsprung_kg,
+        m5_kg=cfg.m5_cab_kg,
+        m6_kg=cfg.m6_seat_kg,
         i2_kg_m2=cfg.i2_chassis_pitch_kg_m2,
-        k0r_n_per_m=cfg.k0_ground_n_per_m, k0f_n_per_m=cfg.k0_ground_n_per_m,
-        c0r_ns_per_m=cfg.c0_ground_ns_per_m, c0f_ns_per_m=cfg.c0_ground_ns_per_m,
-        k1_n_per_m=cfg.k1_body_n_per_m, c1_ns_per_m=cfg.c1_body_ns_per_m,
-        k2r_n_per_m=cfg.k2r_rear_suspension_n_per_m, c2r_ns_per_m=cfg.c2r_rear_suspension_ns_per_m,
-        k2f_n_per_m=cfg.k2f_front_suspension_n_per_m, c2f_ns_per_m=cfg.c2f_front_suspension_ns_per_m,
-        k3r_n_per_m=cfg.k3r_rear_tires_n_per_m, c3r_ns_per_m=cfg.c3r_rear_tires_ns_per_m,
-        k3f_n_per_m=cfg.k3f_front_tires_n_per_m, c3f_ns_per_m=cfg.c3f_front_tires_ns_per_m,
-        k4_n_per_m=cfg.k4_cab_n_per_m, c4_ns_per_m=cfg.c4_cab_ns_per_m,
-        k5_n_per_m=cfg.k5_seat_n_per_m, c5_ns_per_m=cfg.c5_seat_ns_per_m,
-        a_m=cfg.a_body_offset_m, d_m=cfg.d_rear_axle_offset_m, e_m=cfg.e_front_axle_offset_m, f_m=cfg.f_cab_offset_m,
-    )  # fmt: skip
+        k0r_n_per_m=cfg.k0_ground_n_per_m,
+        k0f_n_per_m=cfg.k0_ground_n_per_m,
+        c0r_ns_per_m=cfg.c0_ground_ns_per_m,
+        c0f_ns_per_m=cfg.c0_ground_ns_per_m,
+        k1_n_per_m=cfg.k1_body_n_per_m,
+        c1_ns_per_m=cfg.c1_body_ns_per_m,
+        k2r_n_per_m=cfg.k2r_rear_suspension_n_per_m,
+        c2r_ns_per_m=cfg.c2r_rear_suspension_ns_per_m,
+        k2f_n_per_m=cfg.k2f_front_suspension_n_per_m,
+        c2f_ns_per_m=cfg.c2f_front_suspension_ns_per_m,
+        k3r_n_per_m=cfg.k3r_rear_tires_n_per_m,
+        c3r_ns_per_m=cfg.c3r_rear_tires_ns_per_m,
+        k3f_n_per_m=cfg.k3f_front_tires_n_per_m,
+        c3f_ns_per_m=cfg.c3f_front_tires_ns_per_m,
+        k4_n_per_m=cfg.k4_cab_n_per_m,
+        c4_ns_per_m=cfg.c4_cab_ns_per_m,
+        k5_n_per_m=cfg.k5_seat_n_per_m,
+        c5_ns_per_m=cfg.c5_seat_ns_per_m,
+        a_m=cfg.a_body_offset_m,
+        d_m=cfg.d_rear_axle_offset_m,
+        e_m=cfg.e_front_axle_offset_m,
+        f_m=cfg.f_cab_offset_m,
+    )
 
 
 def from_truck(truck: TruckConfig, ground: HalfSpaceGround, operator: OperatorConfig) -> NineDofParams:
@@ -121,24 +148,38 @@ def from_truck(truck: TruckConfig, ground: HalfSpaceGround, operator: OperatorCo
     tire, susp, bm, cab, seat = truck.tire, truck.suspension, truck.body_mount, truck.cab_mount, truck.seat
     return NineDofParams(
         name=f"{truck.name}, {ground.name} (9-DOF projection)",
-        m0r_kg=n_rear * truck.masses.tire_patch_kg, m0f_kg=n_front * truck.masses.tire_patch_kg,
-        m1_kg=layout.body.mass_kg, m2_kg=layout.chassis.mass_kg,
+        m0r_kg=n_rear * truck.masses.tire_patch_kg,
+        m0f_kg=n_front * truck.masses.tire_patch_kg,
+        m1_kg=layout.body.mass_kg,
+        m2_kg=layout.chassis.mass_kg,
         m3_kg=layout.wheels("rear").mass_kg - n_rear * truck.masses.tire_patch_kg,
         m4_kg=layout.wheels("front").mass_kg - n_front * truck.masses.tire_patch_kg,
-        m5_kg=layout.cab.mass_kg, m6_kg=layout.seated_mass_kg,
+        m5_kg=layout.cab.mass_kg,
+        m6_kg=layout.seated_mass_kg,
         i2_kg_m2=float(layout.chassis.inertia_kg_m2[1, 1]),
-        k0r_n_per_m=n_rear * soil.vertical_stiffness_n_per_m, k0f_n_per_m=n_front * soil.vertical_stiffness_n_per_m,
-        c0r_ns_per_m=n_rear * soil.vertical_damping_ns_per_m, c0f_ns_per_m=n_front * soil.vertical_damping_ns_per_m,
-        k1_n_per_m=bm.stiffness_n_per_m / lever**2, c1_ns_per_m=bm.damping_ns_per_m / lever**2,
-        k2r_n_per_m=susp.rear_stiffness_n_per_m, c2r_ns_per_m=susp.rear_damping_ns_per_m,
-        k2f_n_per_m=susp.front_stiffness_n_per_m, c2f_ns_per_m=susp.front_damping_ns_per_m,
-        k3r_n_per_m=n_rear * tire.vertical_stiffness_n_per_m, c3r_ns_per_m=n_rear * tire.vertical_damping_ns_per_m,
-        k3f_n_per_m=n_front * tire.vertical_stiffness_n_per_m, c3f_ns_per_m=n_front * tire.vertical_damping_ns_per_m,
-        k4_n_per_m=cab.vertical_stiffness_n_per_m, c4_ns_per_m=cab.vertical_damping_ns_per_m,
-        k5_n_per_m=seat.stiffness_n_per_m, c5_ns_per_m=seat.damping_ns_per_m,
-        a_m=float(x_cg - layout.body.com_m[0]), d_m=float(x_cg), e_m=float(truck.geometry.wheelbase_m - x_cg),
+        k0r_n_per_m=n_rear * soil.vertical_stiffness_n_per_m,
+        k0f_n_per_m=n_front * soil.vertical_stiffness_n_per_m,
+        c0r_ns_per_m=n_rear * soil.vertical_damping_ns_per_m,
+        c0f_ns_per_m=n_front * soil.vertical_damping_ns_per_m,
+        k1_n_per_m=bm.stiffness_n_per_m / lever**2,
+        c1_ns_per_m=bm.damping_ns_per_m / lever**2,
+        k2r_n_per_m=susp.rear_stiffness_n_per_m,
+        c2r_ns_per_m=susp.rear_damping_ns_per_m,
+        k2f_n_per_m=susp.front_stiffness_n_per_m,
+        c2f_ns_per_m=susp.front_damping_ns_per_m,
+        k3r_n_per_m=n_rear * tire.vertical_stiffness_n_per_m,
+        c3r_ns_per_m=n_rear * tire.vertical_damping_ns_per_m,
+        k3f_n_per_m=n_front * tire.vertical_stiffness_n_per_m,
+        c3f_ns_per_m=n_front * tire.vertical_damping_ns_per_m,
+        k4_n_per_m=cab.vertical_stiffness_n_per_m,
+        c4_ns_per_m=cab.vertical_damping_ns_per_m,
+        k5_n_per_m=seat.stiffness_n_per_m,
+        c5_ns_per_m=seat.damping_ns_per_m,
+        a_m=float(x_cg - layout.body.com_m[0]),
+        d_m=float(x_cg),
+        e_m=float(truck.geometry.wheelbase_m - x_cg),
         f_m=float(layout.cab.com_m[0] - x_cg),
-    )  # fmt: skip
+    )
 
 
 # ------------------------------------------------------------------------ matrices
@@ -259,7 +300,9 @@ def impact_speed_mps(drop_height_m: float) -> float:
     return float(np.sqrt(2 * 9.81 * drop_height_m))
 
 
-def dissertation_case(pass_mass_kg: float = 1.0e5, drop_height_m: float = 5.0, retained_weight: bool = True) -> ImpulseCase:
+def dissertation_case(
+    pass_mass_kg: float = 1.0e5, drop_height_m: float = 5.0, retained_weight: bool = True
+) -> ImpulseCase:
     """The two-pass impulse case: passes at 0.1 s and 38 s, simulated to 100 s.
 
     The impulse F0 of eq. 3.1 is never given as a number in the dissertation; here it is
@@ -267,7 +310,9 @@ def dissertation_case(pass_mass_kg: float = 1.0e5, drop_height_m: float = 5.0, r
     J = m sqrt(2 g h); with ``retained_weight`` the pass weight then stays on the body.
     """
     speed = impact_speed_mps(drop_height_m)
-    return ImpulseCase(tuple(Pass(t, pass_mass_kg, speed, retained_weight) for t in diss.PASS_TIMES_S), diss.SIMULATION_END_S)
+    return ImpulseCase(
+        tuple(Pass(t, pass_mass_kg, speed, retained_weight) for t in diss.PASS_TIMES_S), diss.SIMULATION_END_S
+    )
 
 
 def spread(case: ImpulseCase, duration_s: float, timestep_s: float) -> ImpulseCase:
@@ -292,7 +337,6 @@ class Response:
     displacement_m: np.ndarray  # (n, 9)
     velocity_mps: np.ndarray
     acceleration_mps2: np.ndarray
-
 
 
 def _accelerations(M, C, K, case: ImpulseCase, t, z, v) -> np.ndarray:
@@ -395,7 +439,12 @@ def exact_response(p: NineDofParams, case: ImpulseCase, t_s: np.ndarray, damping
 
 
 def rk45_response(
-    p: NineDofParams, case: ImpulseCase, t_s: np.ndarray, damping: str = "actual", rtol: float = 1e-6, atol: float = 1e-7
+    p: NineDofParams,
+    case: ImpulseCase,
+    t_s: np.ndarray,
+    damping: str = "actual",
+    rtol: float = 1e-6,
+    atol: float = 1e-7,
 ) -> Response:
     """Adaptive Runge-Kutta (Dormand-Prince 4(5), scipy's RK45; the dissertation used
     Fehlberg's RKF45 with the same default tolerances 1e-6 relative, 1e-7 absolute).

@@ -22,21 +22,44 @@ from hislo_env.reference import ninedof as nd
 
 # x positions along the truck (relative to the chassis centre of mass) used only for
 # drawing; the dynamics do not depend on them.
-_DRAW_X = {nd.BODY: "body", nd.REAR: "rear", nd.FRONT: "front", nd.CAB: "cab", nd.SEAT: "cab", nd.GROUND_R: "rear", nd.GROUND_F: "front"}
+_DRAW_X = {
+    nd.BODY: "body",
+    nd.REAR: "rear",
+    nd.FRONT: "front",
+    nd.CAB: "cab",
+    nd.SEAT: "cab",
+    nd.GROUND_R: "rear",
+    nd.GROUND_F: "front",
+}
 
 
-def build_spec(p: nd.NineDofParams, timestep_s: float = 1e-3, integrator: str = "implicitfast") -> mujoco.MjSpec:
+def build_spec(
+    p: nd.NineDofParams, timestep_s: float = 1e-3, integrator: str = "implicitfast"
+) -> mujoco.MjSpec:
     spec = mujoco.MjSpec()
     spec.modelname = "ninedof"
     spec.option.gravity = [0.0, 0.0, 0.0]
     spec.option.timestep = timestep_s
     spec.option.integrator = integrator_enum(integrator)
     x_of = {"body": -p.a_m, "rear": -p.d_m, "front": p.e_m, "cab": p.f_m}
-    heights = {nd.GROUND_R: 0.0, nd.GROUND_F: 0.0, nd.REAR: 1.0, nd.FRONT: 1.0, nd.CAB: 3.0, nd.SEAT: 3.6, nd.BODY: 4.0}
+    heights = {
+        nd.GROUND_R: 0.0,
+        nd.GROUND_F: 0.0,
+        nd.REAR: 1.0,
+        nd.FRONT: 1.0,
+        nd.CAB: 3.0,
+        nd.SEAT: 3.6,
+        nd.BODY: 4.0,
+    }
     masses = {
-        nd.BODY: p.m1_kg, nd.REAR: p.m3_kg, nd.FRONT: p.m4_kg, nd.CAB: p.m5_kg,
-        nd.SEAT: p.m6_kg, nd.GROUND_R: p.m0r_kg, nd.GROUND_F: p.m0f_kg,
-    }  # fmt: skip
+        nd.BODY: p.m1_kg,
+        nd.REAR: p.m3_kg,
+        nd.FRONT: p.m4_kg,
+        nd.CAB: p.m5_kg,
+        nd.SEAT: p.m6_kg,
+        nd.GROUND_R: p.m0r_kg,
+        nd.GROUND_F: p.m0f_kg,
+    }
     for idx, mass in masses.items():
         body = spec.worldbody.add_body(name=nd.COORDINATES[idx], pos=[x_of[_DRAW_X[idx]], 0.0, heights[idx]])
         set_inertial(body, mass, [0, 0, 0], [1.0, 1.0, 1.0])  # no rotational freedom: moments immaterial

@@ -9,7 +9,9 @@ from hislo_env.reference import ninedof as nd
 from hislo_env.reference import ninedof_mjcf
 
 
-def mujoco_response(p: nd.NineDofParams, case: nd.ImpulseCase, timestep_s: float = 1e-3, integrator: str = "implicitfast") -> nd.Response:
+def mujoco_response(
+    p: nd.NineDofParams, case: nd.ImpulseCase, timestep_s: float = 1e-3, integrator: str = "implicitfast"
+) -> nd.Response:
     """Step the MuJoCo 9-DOF model from rest through ``case``, one sample per step.
 
     An impulse J is applied as the exact velocity jump M^-1 J of the body coordinate

@@ -47,7 +47,9 @@ class TruckSim:
         self.model = truck.model
         self.data = mujoco.MjData(self.model)
         self._site_ids = np.array([self.model.site(s).id for s in SENSOR_SITES])
-        self._sensor_adr = np.array([self.model.sensor_adr[self.model.sensor(f"{s}_acc").id] for s in SENSOR_SITES])
+        self._sensor_adr = np.array(
+            [self.model.sensor_adr[self.model.sensor(f"{s}_acc").id] for s in SENSOR_SITES]
+        )
         if np.any(self.model.opt.gravity[:2] != 0.0):
             raise ValueError(f"gravity must point along -z, got {self.model.opt.gravity.tolist()}")
         self._g_mps2 = float(-self.model.opt.gravity[2])
@@ -76,7 +78,9 @@ class TruckSim:
         The mass matrix is refreshed first, so a payload change made just before (the
         material that brings the impulse) is part of the impact."""
         mujoco.mj_forward(self.model, self.data)
-        self.data.qvel[:] += velocity_jump(self.model, self.data, self.model.body(body).id, [(impulse_ns, point_m)])
+        self.data.qvel[:] += velocity_jump(
+            self.model, self.data, self.model.body(body).id, [(impulse_ns, point_m)]
+        )
         mujoco.mj_forward(self.model, self.data)
 
     def body_point(self, point_truck_m: np.ndarray) -> np.ndarray:

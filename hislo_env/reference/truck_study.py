@@ -53,15 +53,28 @@ def impulse_report(setup: TruckSetup, case: nd.ImpulseCase, spread_s: float = 0.
     for k, w in enumerate(windows):
         rms3d = impulse_case.window_rms(rec, w)
         mask = (t9 >= w.start_s) & (t9 < w.end_s)
-        rms9 = {site: float(np.sqrt(np.mean(r9.acceleration_mps2[mask, i] ** 2))) for site, i in coord.items()}
-        entry = {"pass": k + 1, "window_s": [w.start_s, w.end_s], "model_3d": {s: v.tolist() for s, v in rms3d.items()}, "ninedof_z": rms9}
+        rms9 = {
+            site: float(np.sqrt(np.mean(r9.acceleration_mps2[mask, i] ** 2))) for site, i in coord.items()
+        }
+        entry = {
+            "pass": k + 1,
+            "window_s": [w.start_s, w.end_s],
+            "model_3d": {s: v.tolist() for s, v in rms3d.items()},
+            "ninedof_z": rms9,
+        }
         entry["adams_table_6_8"] = {s: list(diss.ADAMS_RMS_MPS2[s][k]) for s in SITES_XYZ} if k < 2 else {}
         entry["kumar_table_6_6"] = {s: list(diss.KUMAR_RMS_MPS2[s][k]) for s in SITES_XYZ}
         if k == 0:
             entry["adams_z_first_pass"] = dict(diss.ADAMS_FIRST_PASS_Z_RMS_MPS2)
         passes.append(entry)
-    series = {"t_s": rec.t_s, "seat_z": rec.acc_mps2["seat"][:, 2], "lumbar_z": rec.acc_mps2["lumbar"][:, 2],
-              "cervical_z": rec.acc_mps2["cervical"][:, 2], "t9_s": t9, "seat_z_9dof": r9.acceleration_mps2[:, nd.SEAT]}  # fmt: skip
+    series = {
+        "t_s": rec.t_s,
+        "seat_z": rec.acc_mps2["seat"][:, 2],
+        "lumbar_z": rec.acc_mps2["lumbar"][:, 2],
+        "cervical_z": rec.acc_mps2["cervical"][:, 2],
+        "t9_s": t9,
+        "seat_z_9dof": r9.acceleration_mps2[:, nd.SEAT],
+    }
     report = {"spread_s": spread_s, "windows": passes}
     return report, series
 
@@ -77,7 +90,9 @@ def plot(series: dict, path: Path, spread_s: float) -> None:
     from hislo_env.iso2631 import running_rms
 
     fig, axes = plt.subplots(2, 2, figsize=(13, 7), sharex=True)
-    for col, (key, label) in enumerate((("dirac", "Dirac impulse (eq. 3.1)"), ("streamed", f"streamed over {spread_s:.1f} s"))):
+    for col, (key, label) in enumerate(
+        (("dirac", "Dirac impulse (eq. 3.1)"), ("streamed", f"streamed over {spread_s:.1f} s"))
+    ):
         s = series[key]
         t = s["t_s"]
         fs = 1.0 / (t[1] - t[0])

@@ -89,20 +89,28 @@ class Dipper:
         self.released_kg = 0.0
         self.pending = None
 
-    def plan(self, rate_cmd: float, height_cmd: float, floor_limit_m: float, remaining_kg: float, n: int, dt: float) -> DoorPlan:
+    def plan(
+        self, rate_cmd: float, height_cmd: float, floor_limit_m: float, remaining_kg: float, n: int, dt: float
+    ) -> DoorPlan:
         """Door flow and height over the next ``n`` substeps of ``dt`` s, and advance
         the dipper's state to the end of them. ``floor_limit_m`` is the lowest door
         height the material under the door allows; ``remaining_kg`` what the dipper
         still holds (not yet emitted as lumps)."""
         slew = self.shovel.max_release_rate_kg_per_s / max(self.shovel.door_opening_time_s, dt)
         steps = np.arange(1, n + 1)
-        rate = self.rate_kg_per_s + np.clip(rate_cmd - self.rate_kg_per_s, -slew * dt * steps, slew * dt * steps)
+        rate = self.rate_kg_per_s + np.clip(
+            rate_cmd - self.rate_kg_per_s, -slew * dt * steps, slew * dt * steps
+        )
         # The dipper holds what it holds: no flow beyond the remaining mass.
         room = max(remaining_kg - self.released_kg, 0.0)
         cum = np.cumsum(rate) * dt
         rate = np.where(cum <= room, rate, np.maximum(0.0, room - (cum - rate * dt)) / dt)
         target = float(np.clip(max(height_cmd, floor_limit_m), self.min_height_m, self.max_height_m))
-        move = np.clip(target - self.height_m, -self.shovel.hoist_speed_mps * dt * steps, self.shovel.hoist_speed_mps * dt * steps)
+        move = np.clip(
+            target - self.height_m,
+            -self.shovel.hoist_speed_mps * dt * steps,
+            self.shovel.hoist_speed_mps * dt * steps,
+        )
         heights_end = self.height_m + move
         heights_start = np.concatenate(([self.height_m], heights_end[:-1]))
         speed = (heights_end - heights_start) / dt

@@ -86,7 +86,9 @@ class LoadingSim:
         self.dt = float(self.model.opt.timestep)
         self.n_sub = max(1, int(round(cfg.control_period_s / self.dt)))
         self.pile = Pile(self.scene)
-        self.material = MaterialModel(self.scene, self.data, self.pile, cfg.absorb_settled, cfg.settle_speed_mps)
+        self.material = MaterialModel(
+            self.scene, self.data, self.pile, cfg.absorb_settled, cfg.settle_speed_mps
+        )
         self.sizer = LumpSizer(self.material_cfg)
         self.meter = VibrationMeter(self.scene, record)
         self.qpos0 = self.model.qpos0.copy()
@@ -133,7 +135,9 @@ class LoadingSim:
         mujoco.mj_kinematics(self.model, self.data)
 
     def _arrive(self) -> None:
-        spot = np.array([self.truck.layout.payload_cg_x_m, 0.0]) + self.shovel.spot_noise_m * self.rng.uniform(-1, 1, size=2)
+        spot = np.array(
+            [self.truck.layout.payload_cg_x_m, 0.0]
+        ) + self.shovel.spot_noise_m * self.rng.uniform(-1, 1, size=2)
         self.material.load_pass(self.shovel.pass_mass_kg)
         self.dipper.arrive(spot)
         self.pass_arrival_s = float(self.data.time)
@@ -175,7 +179,9 @@ class LoadingSim:
         forced = float(self.data.time) - self.pass_arrival_s >= self.cfg.pass_time_limit_s
         if forced:
             rate_kg_per_s = self.shovel.max_release_rate_kg_per_s
-        plan = self.dipper.plan(rate_kg_per_s, height_m, self.door_floor_limit_m(), self.dipper_remaining_kg, self.n_sub, self.dt)
+        plan = self.dipper.plan(
+            rate_kg_per_s, height_m, self.door_floor_limit_m(), self.dipper_remaining_kg, self.n_sub, self.dt
+        )
         start = float(self.data.time)
         vib, waits = self._advance(plan)
         over = self.n_sub * self.dt
@@ -204,10 +210,15 @@ class LoadingSim:
                 terminated = True
         self._last_vibration, self._last_peak_n = vib, peak
         return StepReport(
-            duration_s=float(self.data.time) - start, over_truck_s=over, vibration=vib, bed_force_peak_n=peak,
-            spilled_kg=self.material.ledger.spilled_kg - spilled_before, terminated=terminated, pool_waits=waits,
+            duration_s=float(self.data.time) - start,
+            over_truck_s=over,
+            vibration=vib,
+            bed_force_peak_n=peak,
+            spilled_kg=self.material.ledger.spilled_kg - spilled_before,
+            terminated=terminated,
+            pool_waits=waits,
             forced_release=forced,
-        )  # fmt: skip
+        )
 
     def snapshot(self) -> Snapshot:
         """The state after the last step (or the reset), as the env reads it."""
@@ -249,9 +260,15 @@ class LoadingSim:
         if self.material.active:
             slots = np.fromiter(self.material.active, dtype=int)
             pos = self.material.positions(slots)
-            if np.max(np.linalg.norm(self.material._velocity_relative_to_body(slots, pos), axis=1)) >= self.cfg.settle_speed_mps:
+            if (
+                np.max(np.linalg.norm(self.material._velocity_relative_to_body(slots, pos), axis=1))
+                >= self.cfg.settle_speed_mps
+            ):
                 return False
-        return len(self._recent_seat) == self._recent_seat.maxlen and float(np.sqrt(np.mean(self._recent_seat))) < self.cfg.settled_seat_rms_mps2
+        return (
+            len(self._recent_seat) == self._recent_seat.maxlen
+            and float(np.sqrt(np.mean(self._recent_seat))) < self.cfg.settled_seat_rms_mps2
+        )
 
     def _idle_until(self, done, until_s: float | None = None) -> tuple[StepVibration, float]:
         """Run control periods with the door shut until ``done()``; returns the last
@@ -378,7 +395,10 @@ class LoadingSim:
         xy = self.dipper.candidate_positions(self.rng, radius, DOOR_CANDIDATES)
         centres = np.column_stack((xy, np.full(len(xy), z)))
         if radii.size:
-            clear = np.all(np.linalg.norm(centres[:, None, :] - pos[None, :, :], axis=2) > radii + radius + LUMP_GAP_M, axis=1)
+            clear = np.all(
+                np.linalg.norm(centres[:, None, :] - pos[None, :, :], axis=2) > radii + radius + LUMP_GAP_M,
+                axis=1,
+            )
             if not clear.any():
                 return False
             centre = centres[int(np.argmax(clear))]
@@ -403,9 +423,17 @@ class LoadingSim:
             return pa, ra
         slots = np.fromiter(self.material.active, dtype=int)
         acc = self.data.qacc[self.scene.lump_dof[slots][:, None] + np.arange(3)] - self.model.opt.gravity
-        fresh = np.array([self.material.active[int(k)].emitted_s for k in slots]) >= float(self.data.time) - 0.5 * self.dt
+        fresh = (
+            np.array([self.material.active[int(k)].emitted_s for k in slots])
+            >= float(self.data.time) - 0.5 * self.dt
+        )
         la = self.material.to_truck_frame(pa)
-        ground = np.array([self.pile.height_under(x, y, 0.0, 0.0) for x, y in zip(la[:, 0].tolist(), la[:, 1].tolist(), strict=True)])
+        ground = np.array(
+            [
+                self.pile.height_under(x, y, 0.0, 0.0)
+                for x, y in zip(la[:, 0].tolist(), la[:, 1].tolist(), strict=True)
+            ]
+        )
         on_heap = la[:, 2] - ra - (self.truck.setup.truck.geometry.body_floor_z_m + ground) < HEAP_LAYER_M
         keep = (np.linalg.norm(acc, axis=1) > FREE_FALL_TOLERANCE_MPS2) & ~fresh & on_heap
         return pa[keep], ra[keep]
@@ -414,12 +442,19 @@ class LoadingSim:
         """Height (world z) of the highest material under falling lumps at ``points``:
         the pile columns under each and the heap's loose lumps near its path."""
         local = self.material.to_truck_frame(points)
-        tops = np.array([self.pile.height_under(x, y, r, r) for (x, y, _), r in zip(local.tolist(), radii.tolist(), strict=True)])
+        tops = np.array(
+            [
+                self.pile.height_under(x, y, r, r)
+                for (x, y, _), r in zip(local.tolist(), radii.tolist(), strict=True)
+            ]
+        )
         tops = self.floor_z_m + tops
         pa, ra = self._heap_lumps()
         if ra.size:
             horizontal = np.linalg.norm(points[:, None, :2] - pa[None, :, :2], axis=2)
-            near = (pa[None, :, 2] < points[:, None, 2]) & (horizontal < ra[None, :] + radii[:, None] + BOUNCE_ALLOWANCE_M)
+            near = (pa[None, :, 2] < points[:, None, 2]) & (
+                horizontal < ra[None, :] + radii[:, None] + BOUNCE_ALLOWANCE_M
+            )
             lump_top = np.where(near, pa[None, :, 2] + ra[None, :] + BOUNCE_ALLOWANCE_M, -np.inf).max(axis=1)
             tops = np.maximum(tops, lump_top)
         return tops

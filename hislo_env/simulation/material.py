@@ -60,7 +60,13 @@ class LumpSizer:
     def draw(self, rng: np.random.Generator, remaining_kg: float) -> tuple[float, float]:
         """(mass_kg, radius_m) of the next lump out of ``remaining_kg``."""
         mat = self.material
-        d = float(np.clip(mat.median_diameter_m * mat.geometric_std ** rng.standard_normal(), mat.min_diameter_m, mat.max_diameter_m))
+        d = float(
+            np.clip(
+                mat.median_diameter_m * mat.geometric_std ** rng.standard_normal(),
+                mat.min_diameter_m,
+                mat.max_diameter_m,
+            )
+        )
         mass = float(sphere_mass_kg(d, mat.particle_density_kg_per_m3))
         if remaining_kg - mass < self.min_mass_kg:
             mass = remaining_kg
@@ -106,8 +112,8 @@ class Ledger:
     absorbed_kg: float = 0.0
     spilled_kg: float = 0.0
     pile_overflow_m3: float = 0.0  # bulk volume that found no pile column
-    insert_lifts: int = 0          # insertions raised out of the pile's height field
-    insert_lift_m: float = 0.0     # their summed lift
+    insert_lifts: int = 0  # insertions raised out of the pile's height field
+    insert_lift_m: float = 0.0  # their summed lift
     absorbed_count: int = 0
     spilled_count: int = 0
     emitted_count: int = 0
@@ -117,8 +123,15 @@ class Ledger:
 class MaterialModel:
     """The lump pool of one scene and the bookkeeping of the material."""
 
-    def __init__(self, scene: LoadingScene, data: mujoco.MjData, pile: Pile, absorb: bool = True,
-                 settle_speed_mps: float = 0.3, settle_checks: int = 1):  # fmt: skip
+    def __init__(
+        self,
+        scene: LoadingScene,
+        data: mujoco.MjData,
+        pile: Pile,
+        absorb: bool = True,
+        settle_speed_mps: float = 0.3,
+        settle_checks: int = 1,
+    ):
         self.scene = scene
         self.model = scene.model
         self.data = data
@@ -164,7 +177,9 @@ class MaterialModel:
         if not self.flying:
             return np.zeros((0, 3)), np.zeros(0)
         g = float(-self.model.opt.gravity[2])
-        return np.array([f.state(t_s, g)[0] for f in self.flying]), np.array([f.radius_m for f in self.flying])
+        return np.array([f.state(t_s, g)[0] for f in self.flying]), np.array(
+            [f.radius_m for f in self.flying]
+        )
 
     def insert(self, flying: FlyingLump, t_s: float) -> bool:
         """Hand a flying lump to the physics at time ``t_s``; False if no pool body is free."""
@@ -194,8 +209,14 @@ class MaterialModel:
         lift = self.pile.grid.floor_z_m + column + radius + LUMP_GAP_M - float(local[2])
         return lift if column > 0.0 and lift > 0.0 else 0.0
 
-    def emit(self, position_m: np.ndarray, velocity_mps: np.ndarray, mass_kg: float, radius_m: float,
-             pass_index: int) -> bool:  # fmt: skip
+    def emit(
+        self,
+        position_m: np.ndarray,
+        velocity_mps: np.ndarray,
+        mass_kg: float,
+        radius_m: float,
+        pass_index: int,
+    ) -> bool:
         """Wake a parked lump as a free body; False if the pool is exhausted. (Lumps
         launched at the door reach this through `insert`; their mass left the dipper
         at launch.)"""
@@ -235,7 +256,9 @@ class MaterialModel:
 
     def _inside(self, local: np.ndarray) -> np.ndarray:
         return (
-            (local[:, 0] > self._inside_x[0]) & (local[:, 0] < self._inside_x[1]) & (np.abs(local[:, 1]) < self._inside_y)
+            (local[:, 0] > self._inside_x[0])
+            & (local[:, 0] < self._inside_x[1])
+            & (np.abs(local[:, 1]) < self._inside_y)
         )
 
     # ---------------------------------------------------------------- checks
@@ -255,7 +278,9 @@ class MaterialModel:
             lump = self.active.pop(int(s))
             self.ledger.spilled_kg += lump.mass_kg
             self.ledger.spilled_count += 1
-            self.ledger.by_pass_spilled_kg[lump.pass_index] = self.ledger.by_pass_spilled_kg.get(lump.pass_index, 0.0) + lump.mass_kg
+            self.ledger.by_pass_spilled_kg[lump.pass_index] = (
+                self.ledger.by_pass_spilled_kg.get(lump.pass_index, 0.0) + lump.mass_kg
+            )
             self._park(int(s))
         keep = ~spilled
         if not self.absorb:
@@ -299,7 +324,12 @@ class MaterialModel:
             lump = self.active.pop(int(s))
             inertia = sphere_inertia_kg_m2(lump.mass_kg, lump.radius_m) * np.eye(3)
             parts.append(RigidPart(lump.mass_kg, p_local.copy(), inertia))
-            overflow = self.pile.add(float(p_local[0]), float(p_local[1]), lump.radius_m, lump.mass_kg / self.material.bulk_density_kg_per_m3)
+            overflow = self.pile.add(
+                float(p_local[0]),
+                float(p_local[1]),
+                lump.radius_m,
+                lump.mass_kg / self.material.bulk_density_kg_per_m3,
+            )
             self.ledger.pile_overflow_m3 += overflow
             self.ledger.absorbed_kg += lump.mass_kg
             self.ledger.absorbed_count += 1

@@ -26,7 +26,9 @@ ACTIVE_HEIGHT_M = 0.05
 def _disc_stencil() -> np.ndarray:
     """16 points spread over the unit disc (centre, a ring of 6, a ring of 9)."""
     rings = [(0.5, 6), (0.9, 9)]
-    pts = [(0.0, 0.0)] + [(r * np.cos(a), r * np.sin(a)) for r, n in rings for a in np.linspace(0, 2 * np.pi, n, endpoint=False)]
+    pts = [(0.0, 0.0)] + [
+        (r * np.cos(a), r * np.sin(a)) for r, n in rings for a in np.linspace(0, 2 * np.pi, n, endpoint=False)
+    ]
     return np.array(pts)
 
 
@@ -100,7 +102,9 @@ class Pile:
         target = self._slumped(self.heights_m + self.pending_m3 / area)
         # Columns may sink freely (the heap spreads) but rise only up to the ceiling;
         # what the ceiling holds back stays queued in its cell.
-        new = np.where(target < self.heights_m, target, np.minimum(target, np.maximum(ceiling, self.heights_m)))
+        new = np.where(
+            target < self.heights_m, target, np.minimum(target, np.maximum(ceiling, self.heights_m))
+        )
         changed = new != self.heights_m
         self.pending_m3 = np.maximum(target - new, 0.0) * area
         if np.any(changed):
