@@ -2,9 +2,10 @@
 
 `LearnedPolicy.load("runs/ppo/best_model.zip")` finds the algorithm from the zip itself
 and the observation normalisation (``vecnormalize.json``) next to it, as `hislo-train`
-saves them, without unpickling anything (`hislo_env.agents.sb3_files`), so `hislo-eval --policy model.zip` evaluates a trained
-agent exactly like a scripted one. Actions are the deterministic ones (the mean of the
-Gaussian policy), so evaluation is reproducible.
+saves them, without unpickling anything (`hislo_env.agents.sb3_files`), so
+`hislo-eval --policy model.zip` evaluates a trained agent exactly like a scripted one.
+Actions are the deterministic ones (the mean of the Gaussian policy), so evaluation is
+reproducible.
 """
 
 from __future__ import annotations
@@ -57,7 +58,8 @@ def algorithm_of(path: str | Path) -> str:
     if "n_steps" in data:
         return "PPO"
     raise ValueError(
-        f"{path}: cannot tell which algorithm saved it (policy module {module!r}); write a {sidecar.name} with 'algo'"
+        f"{path}: cannot tell which algorithm saved it (policy module {module!r}); "
+        f"write a {sidecar.name} with 'algo'"
     )
 
 
@@ -151,9 +153,9 @@ class LearnedPolicy:
             )
         if not trust_pickle:
             raise sb3_files.UnsafeModelError(
-                f"{norm_path}: the normalisation statistics are a pickle, which can run code when loaded; pass "
-                "--trust-pickle (trust_pickle=True) for a file from a trusted source, or convert it once with "
-                "`python -m hislo_env.agents.sb3_files PKL` (writes vecnormalize.json)"
+                f"{norm_path}: the normalisation statistics are a pickle, which can run code when loaded; "
+                "pass --trust-pickle (trust_pickle=True) for a file from a trusted source, or convert "
+                "it once with `python -m hislo_env.agents.sb3_files PKL` (writes vecnormalize.json)"
             )
         with open(norm_path, "rb") as fh:
             vec_norm = pickle.load(fh)  # noqa: S301 - explicit opt-in above

@@ -354,6 +354,7 @@ if __name__ == "__main__":
 
     if len(sys.argv) != 2 or not sys.argv[1].endswith(".pkl"):
         sys.exit(
-            "usage: python -m hislo_env.agents.sb3_files TRUSTED_VECNORMALIZE.pkl  (writes the .json beside it)"
+            "usage: python -m hislo_env.agents.sb3_files "
+            "TRUSTED_VECNORMALIZE.pkl  (writes the .json beside it)"
         )
     print(f"wrote {convert_pickle(sys.argv[1])}")

@@ -181,7 +181,8 @@ def parse_hyperparameters(
         normalize = None
     if normalize is not None and not isinstance(normalize, dict):
         raise ValueError(
-            f"{path}: normalize = {raw['normalize']!r}: must be true, false or a mapping of VecNormalize arguments"
+            f"{path}: normalize = {raw['normalize']!r}: must be true, "
+            "false or a mapping of VecNormalize arguments"
         )
     if normalize:
         import inspect

@@ -6,9 +6,9 @@ lump a free body with contacts to the end (``absorb_settled=False``, a pool big 
 for every lump). Both run the same policies and seeds; compared per episode:
 seat a_w and VDV (z and total, health factors), the ISO 2631-5 spine dose, the peak
 bed force, and the wall time. A third variant steps the quiet truck between passes
-instead of fast-forwarding it (that shortcut should change nothing). The material is chaotic (a lump's path depends on every
-contact before it), so single episodes differ either way; the comparison is of the
-means and spreads over seeds.
+instead of fast-forwarding it (that shortcut should change nothing). The material is
+chaotic (a lump's path depends on every contact before it), so single episodes differ
+either way; the comparison is of the means and spreads over seeds.
 
     python bench/absorption_validation.py [--seeds 4] [--passes 2] [--json out.json]
 """
@@ -101,8 +101,9 @@ def main() -> None:
         # Episodes as they finish (a full-contact two-pass episode takes minutes).
         for row in tqdm(pool.imap_unordered(one, jobs), total=len(jobs), unit="episode", file=sys.stderr):
             tqdm.write(
-                f"{row['policy']:10s} {row['model']:16s} seed {row['seed']}: seat VDV {row['seat_vdv_total']:.3f}, a_w {row['seat_aw_total']:.3f}, "
-                f"peak {row['bed_force_peak_mn']:.2f} MN, {row['wall_s']:.0f} s",
+                f"{row['policy']:10s} {row['model']:16s} seed {row['seed']}: "
+                f"seat VDV {row['seat_vdv_total']:.3f}, a_w {row['seat_aw_total']:.3f}, peak "
+                f"{row['bed_force_peak_mn']:.2f} MN, {row['wall_s']:.0f} s",
                 file=sys.stderr,
             )
             rows.append(row)
@@ -150,7 +151,8 @@ def main() -> None:
                     f"{f'[{100 * min(ratios[m]):+.0f}, {100 * max(ratios[m]):+.0f}] %':>17s}" for m in METRICS
                 )
             )
-            # The standard error of the mean bias: the episodes are chaotic, so this is what the seeds can resolve.
+            # The standard error of the mean bias: the episodes are chaotic, so this is what the
+            # seeds can resolve.
             sem = {
                 m: float(np.std(ratios[m], ddof=1) / np.sqrt(len(ratios[m])))
                 if len(ratios[m]) > 1
@@ -171,7 +173,8 @@ def main() -> None:
                 abs(a["seat_vdv_total"] / b["seat_vdv_total"] - 1) for a, b in zip(ff, nf, strict=True)
             )
             print(
-                f"{label:10s} fast-forward vs stepping, same seeds: largest seat VDV difference {100 * worst:.2e} %"
+                f"{label:10s} fast-forward vs stepping, same seeds: "
+                f"largest seat VDV difference {100 * worst:.2e} %"
             )
     if args.json:
         write_json(args.json, {"episodes": rows, "summary": summary, "paired": paired})

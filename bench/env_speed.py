@@ -150,15 +150,19 @@ def main() -> None:
         r["truck_alone_us_per_step"] = truck_alone_us_per_step(env_cfg, r["physics_steps"])
         r["cost_vs_truck_alone"] = (1e6 * r["wall_s"] / r["physics_steps"]) / r["truck_alone_us_per_step"]
     print(
-        f"{'case':26s} {'sim s':>6s} {'wall s':>7s} {'RTF':>6s} {'RTF stepped':>11s} {'steps/s':>8s} {'mj_step us':>10s} {'overhead':>9s} {'truck us':>9s} {'x truck':>8s}"
+        f"{'case':26s} {'sim s':>6s} {'wall s':>7s} {'RTF':>6s} {'RTF stepped':>11s} "
+        f"{'steps/s':>8s} {'mj_step us':>10s} {'overhead':>9s} {'truck us':>9s} {'x truck':>8s}"
     )
     for r in rows:
         print(
-            f"{r['case']:26s} {r['simulated_s']:6.1f} {r['wall_s']:7.2f} {r['real_time_factor']:6.1f} {r['stepped_real_time_factor']:11.1f} "
-            f"{r['env_steps_per_s']:8.1f} {r['mj_step_us']:10.1f} {100 * r['env_overhead']:8.1f}% {r['truck_alone_us_per_step']:9.1f} {r['cost_vs_truck_alone']:8.2f}"
+            f"{r['case']:26s} {r['simulated_s']:6.1f} {r['wall_s']:7.2f} "
+            f"{r['real_time_factor']:6.1f} {r['stepped_real_time_factor']:11.1f} "
+            f"{r['env_steps_per_s']:8.1f} {r['mj_step_us']:10.1f} {100 * r['env_overhead']:8.1f}% "
+            f"{r['truck_alone_us_per_step']:9.1f} {r['cost_vs_truck_alone']:8.2f}"
         )
     print(
-        "x truck: env wall time per stepped physics step / the truck alone's bare mj_step (same integrator and timestep, same run)"
+        "x truck: env wall time per stepped physics step / the truck "
+        "alone's bare mj_step (same integrator and timestep, same run)"
     )
     for r in rows:
         stages = ", ".join(

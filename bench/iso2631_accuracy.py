@@ -129,12 +129,14 @@ def print_table(results):
     print(f"ISO 2631-5 recursive filter (lowest accepted fs {results['spine_minimum_sos_fs_hz']:.1f} Hz):")
     print()
     print(
-        "| fs (Hz) | gain error 0.5-80 Hz (%) | lead (samples) | dose difference to FFT, max of 5 shock records (%) |"
+        "| fs (Hz) | gain error 0.5-80 Hz (%) | lead (samples) "
+        "| dose difference to FFT, max of 5 shock records (%) |"
     )
     print("|---|---|---|---|")
     for fs, row in results["spine"].items():
         print(
-            f"| {fs:g} | {100 * row['gain_error']:.3f} | {row['lead_samples'][0]:.2f} | {100 * row['dose_difference_max']:.4f} |"
+            f"| {fs:g} | {100 * row['gain_error']:.3f} | "
+            f"{row['lead_samples'][0]:.2f} | {100 * row['dose_difference_max']:.4f} |"
         )
 
 

@@ -99,12 +99,14 @@ def main():
     print(f"  seat_exposure (all):  {o['seat_exposure_s']:.2f} s")
     print("streaming process() cost (best of 3):")
     print(
-        f"  {'chunk':>5}  {'weighting us/call':>17}  {'us/sample':>9}  {'spine us/call':>13}  {'us/sample':>9}"
+        f"  {'chunk':>5}  {'weighting us/call':>17}  "
+        f"{'us/sample':>9}  {'spine us/call':>13}  {'us/sample':>9}"
     )
     for row in results["streaming"]:
         print(
-            f"  {row['chunk']:>5}  {row['weighting_us_per_call']:>17.1f}  {row['weighting_us_per_sample']:>9.2f}"
-            f"  {row['spine_us_per_call']:>13.1f}  {row['spine_us_per_sample']:>9.2f}"
+            f"  {row['chunk']:>5}  {row['weighting_us_per_call']:>17.1f}  "
+            f"{row['weighting_us_per_sample']:>9.2f}  "
+            f"{row['spine_us_per_call']:>13.1f}  {row['spine_us_per_sample']:>9.2f}"
         )
 
 

@@ -95,12 +95,14 @@ def main() -> None:
         measure(integ, loaded, args.seconds) for integ in ("RK4", "implicitfast") for loaded in (False, True)
     ]
     print(
-        f"{'integrator':>13} {'payload t':>9} {'dt ms':>6} {'nv':>3} {'steps/s raw':>12} {'RTF raw':>8} {'RTF recorded':>13} {'RTF rollout':>12}"
+        f"{'integrator':>13} {'payload t':>9} {'dt ms':>6} {'nv':>3} "
+        f"{'steps/s raw':>12} {'RTF raw':>8} {'RTF recorded':>13} {'RTF rollout':>12}"
     )
     for r in rows:
         print(
-            f"{r['integrator']:>13} {r['payload_t']:9.0f} {1e3 * r['timestep_s']:6.2f} {r['nv']:3d} {r['raw_steps_per_s']:12.0f} "
-            f"{r['raw_real_time_factor']:8.1f} {r['recorded_real_time_factor']:13.1f} {r['rollout_real_time_factor']:12.1f}"
+            f"{r['integrator']:>13} {r['payload_t']:9.0f} {1e3 * r['timestep_s']:6.2f} "
+            f"{r['nv']:3d} {r['raw_steps_per_s']:12.0f} {r['raw_real_time_factor']:8.1f} "
+            f"{r['recorded_real_time_factor']:13.1f} {r['rollout_real_time_factor']:12.1f}"
         )
     if args.json:
         write_json(args.json, rows)

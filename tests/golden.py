@@ -2,7 +2,8 @@
 compared bit for bit after it (tests/test_golden.py).
 
     python tests/golden.py            # compare the installed code with the fixtures, print a table
-    python tests/golden.py --write    # (re)write tests/fixtures/golden/ (only on purpose: say why in the commit)
+    python tests/golden.py --write    # (re)write tests/fixtures/golden/ (only on purpose: say why
+                                        in the commit)
 
 The fixtures are what the code computed at the commit that wrote them, on the MuJoCo
 version they record; the test refuses to compare across MuJoCo versions (the physics is

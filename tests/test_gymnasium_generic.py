@@ -38,7 +38,8 @@ CHECK_ENV_IGNORE_WARNINGS = [
     ]
 ]
 PASSIVE_CHECK_IGNORE_WARNING = [
-    r"\x1b\[33mWARN: The environment (.*?) is out of date\. You should consider upgrading to version `v(\d)`\.\x1b\[0m",
+    r"\x1b\[33mWARN: The environment (.*?) is out of date\. "
+    r"You should consider upgrading to version `v(\d)`\.\x1b\[0m",
 ]
 
 

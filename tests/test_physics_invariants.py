@@ -19,7 +19,8 @@ def sim():
 
 def _assert(result: pc.CheckResult) -> None:
     assert result.passed, (
-        f"{result.name}: {result.quantity} = {result.measured:.6g}, expected {result.expected:.6g} (error {result.error:.2e} > {result.tolerance:g})"
+        f"{result.name}: {result.quantity} = {result.measured:.6g}, expected "
+        f"{result.expected:.6g} (error {result.error:.2e} > {result.tolerance:g})"
     )
 
 
@@ -87,7 +88,8 @@ def test_damping_free_contact_returns_the_drop_height(sim):
 
 
 def test_rebound_check_sees_contact_damping(sim):
-    """30 % of critical damping: a linear spring-dashpot would rebound to exp(-2 pi 0.3 / sqrt(0.91)) = 14 %."""
+    """30 % of critical damping: a linear spring-dashpot would rebound to
+    exp(-2 pi 0.3 / sqrt(0.91)) = 14 %."""
     damped = pc.rebound(sim, damping_ratio=0.3)
     assert not damped.passed
     assert 0.05 < damped.measured / damped.expected < 0.3

@@ -106,8 +106,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"trials written to {args.json}")
     if args.write and not args.evaluate_only:
         provenance = (
-            f"hislo-calibrate {datetime.date.today().isoformat()}, fitted to Kumar Table 6.6 first-pass z at seat, "
-            f"lumbar, cervical, mean of seeds 0-{args.seeds - 1}, loss {initial.loss:.3f} -> {best.loss:.3f}"
+            f"hislo-calibrate {datetime.date.today().isoformat()}, fitted "
+            "to Kumar Table 6.6 first-pass z at seat, lumbar, cervical, "
+            f"mean of seeds 0-{args.seeds - 1}, loss {initial.loss:.3f} -> {best.loss:.3f}"
         )
         for path in cal.record_in_configs(best.values, provenance, params):
             print(f"recorded in {path}")

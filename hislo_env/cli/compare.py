@@ -88,7 +88,8 @@ def markdown(table: list[dict]) -> str:
         f"savings against {ref['policy']}; bars: seat VDV at least {VDV_SAVING_BAR:.0%} lower with at most "
         f"{TIME_BAR:.0%} more loading time.",
         "",
-        "| policy | seat VDV, m/s^1.75 | VDV saved | loading time, s | time added | return | spilled, t | peak force, MN | bars |",
+        "| policy | seat VDV, m/s^1.75 | VDV saved | loading time, s | "
+        "time added | return | spilled, t | peak force, MN | bars |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in table:
@@ -121,7 +122,10 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     table = rows(results)
     out = Table(
-        title=f"Against {table[0]['policy']} ({table[0]['episodes']} episodes from seed {table[0]['first_seed']})"
+        title=(
+            f"Against {table[0]['policy']} ({table[0]['episodes']} episodes "
+            f"from seed {table[0]['first_seed']})"
+        )
     )
     for col in (
         "policy",

@@ -19,7 +19,7 @@ that of the pinned MuJoCo version).
 Datasets are written to Minari's folder (``MINARI_DATASETS_PATH``, by default
 ``~/.minari/datasets``), or under ``--root``. Needs the datasets extra
 (``pip install -e ".[datasets]"``).
-"""
+"""  # noqa: E501
 
 from __future__ import annotations
 

@@ -1,9 +1,10 @@
 """`hislo-dump-physics`: impact force and seat acceleration of a fast and a slow dump.
 
 One 100 t pass into the empty truck, twice: at the full rate from the top dumping
-height, and slowly (20 % of the rate) from 1.8 m above the floor (the lowest door position). The figure shows, for
-each, the vertical force of the loose material on the body and the seat's vertical
-acceleration with its 1 s running r.m.s.; the table gives the numbers.
+height, and slowly (20 % of the rate) from 1.8 m above the floor (the lowest door
+position). The figure shows, for each, the vertical force of the loose material on the
+body and the seat's vertical acceleration with its 1 s running r.m.s.; the table gives
+the numbers.
 """
 
 from __future__ import annotations
@@ -37,7 +38,8 @@ def main(argv: list[str] | None = None) -> int:
 
     fig, axes = plt.subplots(2, 2, figsize=(13, 7), sharex="col")
     print(
-        f"{'case':32s} {'dump s':>7s} {'peak force MN':>14s} {'seat VDV z':>11s} {'seat a_w z':>11s} {'spilled t':>10s}"
+        f"{'case':32s} {'dump s':>7s} {'peak force MN':>14s} "
+        f"{'seat VDV z':>11s} {'seat a_w z':>11s} {'spilled t':>10s}"
     )
     for col, (label, name, params) in enumerate(CASES):
         env = GentleDumpEnv(n_passes=1, record=True)
@@ -59,7 +61,8 @@ def main(argv: list[str] | None = None) -> int:
         axes[1, col].legend(loc="upper right", fontsize=8)
         info = ep.final_info
         print(
-            f"{label:32s} {info['over_truck_s']:7.1f} {h['bed_force_n'].max() / 1e6:14.2f} {info['seat_vdv'][2]:11.2f} "
+            f"{label:32s} {info['over_truck_s']:7.1f} "
+            f"{h['bed_force_n'].max() / 1e6:14.2f} {info['seat_vdv'][2]:11.2f} "
             f"{info['seat_aw_mps2'][2]:11.3f} {info['mass_spilled_kg'] / 1e3:10.1f}"
         )
     ymax = max(a.get_ylim()[1] for a in axes[0])

@@ -42,7 +42,8 @@ def render(res: dict) -> str:
     pol = res["policy"]
     params = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in pol["params"].items())
     console.print(
-        f"[bold]Policy {pol['name']}[/bold] {('(' + params + ')') if params else ''}: {n} episode(s), mean ± std"
+        f"[bold]Policy {pol['name']}[/bold] {('(' + params + ')') if params else ''}: "
+        f"{n} episode(s), mean ± std"
     )
     for p in s["passes"]:
         k = p["pass"] - 1
@@ -50,7 +51,8 @@ def render(res: dict) -> str:
             console.print(f"pass {p['pass']}: material never hit the body")
             continue
         t = site_rms_table(
-            f"Pass {p['pass']}: unweighted r.m.s., m/s^2 ({res['reference']['window_s']} s from the first impact)",
+            f"Pass {p['pass']}: unweighted r.m.s., "
+            f"m/s^2 ({res['reference']['window_s']} s from the first impact)",
             "vs Kumar x/y/z",
         )
         for site in SITES:
@@ -74,10 +76,16 @@ def render(res: dict) -> str:
         console.print(
             "  ISO 2631-1 seat, health weighting: a_w x/y/z = "
             + "/".join(f"{v['mean']:.2f}" for v in sw["aw_mps2"])
-            + f" m/s^2, a_v = {sw['a_v_mps2']['mean']:.2f} m/s^2 ({', '.join(comfort_reactions(sw['a_v_mps2']['mean']))}); VDV x/y/z = "
+            + (
+                f" m/s^2, a_v = {sw['a_v_mps2']['mean']:.2f} m/s^2 "
+                f"({', '.join(comfort_reactions(sw['a_v_mps2']['mean']))}); VDV x/y/z = "
+            )
             + "/".join(f"{v['mean']:.2f}" for v in sw["vdv"])
             + " m/s^1.75; MTVV z = "
-            + f"{sw['mtvv_mps2'][2]['mean']:.2f} m/s^2; crest factor z = {sw['crest_factor'][2]['mean']:.1f}; "
+            + (
+                f"{sw['mtvv_mps2'][2]['mean']:.2f} m/s^2; "
+                f"crest factor z = {sw['crest_factor'][2]['mean']:.1f}; "
+            )
             + f"peak impact force {p['bed_force_peak_n']['mean'] / 1e6:.2f} MN"
         )
     c = Table(title="Whole cycle")
@@ -101,9 +109,10 @@ def render(res: dict) -> str:
     console.print(c)
     first = res["episodes"][0]["seat_exposure"]
     console.print(
-        f"First episode, {first['exposure_hours']:g} h of this cycle: A(8) = {first['a8']:.2f} m/s^2 ({first['a8_axis']}), "
-        f"caution zone: {first['caution_zone_a8']}, Directive 2002/44/EC: {first['directive_a8']}; daily VDV = "
-        f"{first['vdv_daily']:.1f} m/s^1.75, caution zone: {first['caution_zone_vdv']}, Directive: {first['directive_vdv']}"
+        f"First episode, {first['exposure_hours']:g} h of this cycle: A(8) = {first['a8']:.2f} m/s^2 "
+        f"({first['a8_axis']}), caution zone: {first['caution_zone_a8']}, Directive 2002/44/EC: "
+        f"{first['directive_a8']}; daily VDV = {first['vdv_daily']:.1f} m/s^1.75, "
+        f"caution zone: {first['caution_zone_vdv']}, Directive: {first['directive_vdv']}"
     )
     return console.export_text()
 

@@ -74,10 +74,12 @@ def render_text(res: dict) -> str:
     nine_p = res["ninedof_project_parameters"]["mujoco_max_relative_difference"]
     nine_d = res["ninedof_dissertation_parameters"]["mujoco_max_relative_difference"]
     console.print(
-        f"* negative root lambda = {res['A5_negative_roots'][0]:.1f} (rad/s)^2: A.6 reports sqrt(|lambda|) as a frequency.\n"
+        f"* negative root lambda = {res['A5_negative_roots'][0]:.1f} (rad/s)^2: "
+        "A.6 reports sqrt(|lambda|) as a frequency.\n"
         f"MuJoCo 9-DOF vs 9-DOF matrices, largest frequency difference: {100 * nine_d:.2e} % (dissertation "
         f"parameters), {100 * nine_p:.2e} % (project parameters).\n"
-        f"3D model: {res['configs']['truck']}, {res['configs']['ground']}, loaded = {res['loaded_payload_kg'] / 1000:.0f} t payload; "
+        f"3D model: {res['configs']['truck']}, {res['configs']['ground']}, "
+        f"loaded = {res['loaded_payload_kg'] / 1000:.0f} t payload; "
         "see docs/truck_model.md for what every column means and why they differ."
     )
     return console.export_text()

@@ -48,9 +48,10 @@ def main(argv: list[str] | None = None) -> int:
             r["passes"] = pass_summary(r["rows"])
             for p in r["passes"]:
                 print(
-                    f"    pass {p['pass']}: releases at {p['release_s']:.1f} s from {p['height_m']:.2f} m above the floor "
-                    f"({p['above_material_m']:.2f} m above the material), {p['first_second_rate_t_s']:.1f} t/s in the "
-                    f"first second, peak {p['peak_rate_t_s']:.1f} t/s, empty at {p['empty_s']:.1f} s"
+                    f"    pass {p['pass']}: releases at {p['release_s']:.1f} s from {p['height_m']:.2f} m "
+                    f"above the floor ({p['above_material_m']:.2f} m above the material), "
+                    f"{p['first_second_rate_t_s']:.1f} t/s in the first second, "
+                    f"peak {p['peak_rate_t_s']:.1f} t/s, empty at {p['empty_s']:.1f} s"
                 )
     plot(results, args.out)
     print(f"profiles plotted to {args.out}")

@@ -56,10 +56,11 @@ def env_section(res: dict) -> list[str]:
     lines = [
         "## 1. Impulse baseline on GentleDump-v1 (falling lumps)",
         "",
-        f"Policy `impulse` (each pass released at the maximum rate from the top dumping height on arrival), "
-        f"{n} episode(s) on seeds {res['episodes'][0]['seed']}..{res['episodes'][-1]['seed']}, default configuration. "
-        f"Unweighted r.m.s. over {res['reference']['window_s']} s from 0.1 s before each pass's first impact (Kumar's window length), "
-        "mean ± standard deviation over the episodes. The bar: first pass within 10 % of Kumar in z and 25 % in x, y; "
+        "Policy `impulse` (each pass released at the maximum rate from the top dumping height on arrival), "
+        f"{n} episode(s) on seeds {res['episodes'][0]['seed']}..{res['episodes'][-1]['seed']}, default "
+        f"configuration. Unweighted r.m.s. over {res['reference']['window_s']} s from 0.1 s before "
+        "each pass's first impact (Kumar's window length), mean ± standard deviation over the episodes. "
+        "The bar: first pass within 10 % of Kumar in z and 25 % in x, y; "
         "second pass within 25 % of the dissertation's ADAMS values.",
         "",
     ]
@@ -71,7 +72,8 @@ def env_section(res: dict) -> list[str]:
         lines += [
             f"### Pass {p['pass']}",
             "",
-            "| site | axis | model | ADAMS (Table 6.8) | model vs ADAMS | Kumar (Table 6.6) | model vs Kumar |",
+            "| site | axis | model | ADAMS (Table 6.8) | "
+            "model vs ADAMS | Kumar (Table 6.6) | model vs Kumar |",
             "|---|---|---|---|---|---|---|",
         ]
         for site in SITES:
@@ -82,15 +84,18 @@ def env_section(res: dict) -> list[str]:
                 bar_adams = SECOND_PASS_BAR if k == 1 else None
                 bar_kumar = FIELD_BAR[name] if k == 0 else None
                 lines.append(
-                    f"| {site} | {name} | {m['mean']:.2f} ± {m['std']:.2f} | {adams if adams is not None else ''} | "
-                    f"{_fmt_pct(_pct(m['mean'], adams), bar_adams) if adams else ''} | {kumar if kumar is not None else ''} | "
+                    f"| {site} | {name} | {m['mean']:.2f} ± {m['std']:.2f} | "
+                    f"{adams if adams is not None else ''} | "
+                    f"{_fmt_pct(_pct(m['mean'], adams), bar_adams) if adams else ''} | "
+                    f"{kumar if kumar is not None else ''} | "
                     f"{_fmt_pct(_pct(m['mean'], kumar), bar_kumar) if kumar else ''} |"
                 )
         if k == 0:
             for site, ref in diss.ADAMS_FIRST_PASS_Z_RMS_MPS2.items():
                 m = p["rms_mps2"][site][2]
                 lines.append(
-                    f"| {site} | z | {m['mean']:.2f} ± {m['std']:.2f} | {ref} | {_fmt_pct(_pct(m['mean'], ref))} |  |  |"
+                    f"| {site} | z | {m['mean']:.2f} ± {m['std']:.2f} | "
+                    f"{ref} | {_fmt_pct(_pct(m['mean'], ref))} |  |  |"
                 )
         sw = p["seat_weighted"]
         lines += [
@@ -100,7 +105,8 @@ def env_section(res: dict) -> list[str]:
             + f" m/s², a_v = {sw['a_v_mps2']['mean']:.2f} m/s², "
             f"VDV x/y/z = " + " / ".join(f"{v['mean']:.2f}" for v in sw["vdv"]) + " m/s^1.75, MTVV z = "
             f"{sw['mtvv_mps2'][2]['mean']:.2f} m/s², crest factor z = {sw['crest_factor'][2]['mean']:.1f}; "
-            f"peak impact force {p['bed_force_peak_n']['mean'] / 1e6:.2f} ± {p['bed_force_peak_n']['std'] / 1e6:.2f} MN.",
+            f"peak impact force {p['bed_force_peak_n']['mean'] / 1e6:.2f} ± "
+            f"{p['bed_force_peak_n']['std'] / 1e6:.2f} MN.",
             "",
         ]
     lines += ["### Whole cycle", "", "| quantity | mean | std |", "|---|---|---|"]
@@ -138,7 +144,8 @@ def bar_check(res: dict) -> list[str]:
             met += ok
             total += 1
             rows.append(
-                f"| pass 1 {site} {name} vs Kumar | {m:.2f} | {ref} | {d:+.0f} % | ±{FIELD_BAR[name]:.0%} | {'yes' if ok else 'no'} |"
+                f"| pass 1 {site} {name} vs Kumar | {m:.2f} | {ref} | "
+                f"{d:+.0f} % | ±{FIELD_BAR[name]:.0%} | {'yes' if ok else 'no'} |"
             )
     if len(res["summary"]["passes"]) > 1 and res["summary"]["passes"][1].get("episodes"):
         p2 = res["summary"]["passes"][1]
@@ -151,7 +158,8 @@ def bar_check(res: dict) -> list[str]:
                 met += ok
                 total += 1
                 rows.append(
-                    f"| pass 2 {site} {name} vs ADAMS | {m:.2f} | {ref} | {d:+.0f} % | ±{SECOND_PASS_BAR:.0%} | {'yes' if ok else 'no'} |"
+                    f"| pass 2 {site} {name} vs ADAMS | {m:.2f} | {ref} | "
+                    f"{d:+.0f} % | ±{SECOND_PASS_BAR:.0%} | {'yes' if ok else 'no'} |"
                 )
     return rows + ["", f"**{met} of {total} checks met.**", ""]
 
@@ -161,9 +169,10 @@ def scripted_load_section(report_dirac: dict, report_streamed: dict) -> list[str
         "## 2. The same truck under the dissertation's scripted load, and the 9-DOF reference",
         "",
         "The dissertation's load case on the 3D MuJoCo truck without lumps (forces applied to the body: "
-        "a Dirac impulse of pass mass × impact speed plus the weight that stays, at 0.1 s and 38 s; and the same "
-        "momentum and weight streamed in over 3 s) next to the project's 9-DOF model (eq. 3.35, corrected "
-        "parameters, exact solution) under the same load. z r.m.s., m/s², Kumar's window from each pass time.",
+        "a Dirac impulse of pass mass × impact speed plus the weight that stays, "
+        "at 0.1 s and 38 s; and the same momentum and weight streamed in over 3 s) "
+        "next to the project's 9-DOF model (eq. 3.35, corrected parameters, exact solution) "
+        "under the same load. z r.m.s., m/s², Kumar's window from each pass time.",
         "",
         "| load | pass | model | seat | cab floor | chassis | body |",
         "|---|---|---|---|---|---|---|",
@@ -172,15 +181,18 @@ def scripted_load_section(report_dirac: dict, report_streamed: dict) -> list[str
         for w in rep["windows"]:
             m3 = w["model_3d"]
             lines.append(
-                f"| {name} | {w['pass']} | 3D MuJoCo | {m3['seat'][2]:.2f} | {m3['cab_floor'][2]:.2f} | {m3['chassis'][2]:.2f} | {m3['body'][2]:.2f} |"
+                f"| {name} | {w['pass']} | 3D MuJoCo | {m3['seat'][2]:.2f} | "
+                f"{m3['cab_floor'][2]:.2f} | {m3['chassis'][2]:.2f} | {m3['body'][2]:.2f} |"
             )
             n9 = w["ninedof_z"]
             lines.append(
-                f"| {name} | {w['pass']} | 9-DOF | {n9['seat']:.2f} | {n9['cab_floor']:.2f} | {n9['chassis']:.2f} | {n9['body']:.2f} |"
+                f"| {name} | {w['pass']} | 9-DOF | {n9['seat']:.2f} | "
+                f"{n9['cab_floor']:.2f} | {n9['chassis']:.2f} | {n9['body']:.2f} |"
             )
     adams = diss.ADAMS_FIRST_PASS_Z_RMS_MPS2
     lines.append(
-        f"| ADAMS (seat: Table 6.8; cab, chassis, body: section 7.1) | 1 | 38-DOF | {diss.ADAMS_RMS_MPS2['seat'][0][2]} | {adams['cab_floor']} | {adams['chassis']} | {adams['body']} |"
+        "| ADAMS (seat: Table 6.8; cab, chassis, body: section 7.1) | 1 | 38-DOF | "
+        f"{diss.ADAMS_RMS_MPS2['seat'][0][2]} | {adams['cab_floor']} | {adams['chassis']} | {adams['body']} |"
     )
     return lines + [""]
 
@@ -218,31 +230,34 @@ def discussion(res: dict, split: dict[str, list[float]], dirac: dict, streamed: 
     lines = [
         "## 4. What the differences say",
         "",
-        f"- **Seat z** is {zs['seat']['mean']:.2f} ± {zs['seat']['std']:.2f} m/s² against Kumar's {kumar['seat']} "
-        f"({_pct(zs['seat']['mean'], kumar['seat']):+.0f} %). Single episodes range from {min(per_ep):.2f} to {max(per_ep):.2f} m/s²: "
-        "which lumps hit first, and where, is chaotic, so a single measured dump (Kumar's) is one draw from such a spread.",
+        f"- **Seat z** is {zs['seat']['mean']:.2f} ± {zs['seat']['std']:.2f} m/s² against "
+        f"Kumar's {kumar['seat']} ({_pct(zs['seat']['mean'], kumar['seat']):+.0f} %). "
+        f"Single episodes range from {min(per_ep):.2f} to {max(per_ep):.2f} m/s²: which lumps hit first, "
+        "and where, is chaotic, so a single measured dump (Kumar's) is one draw from such a spread.",
         f"- **Lumbar and cervical z** are {zs['lumbar']['mean'] / kumar['lumbar']:.1f}x and "
-        f"{zs['cervical']['mean'] / kumar['cervical']:.1f}x Kumar's. In the first episode the seat's z motion below 2 Hz "
-        f"(the truck's bounce and pitch after the load's weight and momentum arrive) alone has an r.m.s. of "
-        f"{split['seat'][0]:.2f} m/s² (above 2 Hz: {split['seat'][1]:.2f}); a seated body follows motion that slow one to one "
-        f"(lumbar below 2 Hz: {split['lumbar'][0]:.2f}), so no seat-to-torso link with a resonance in the physical 4-6 Hz range "
-        f"can bring the lumbar value down to {kumar['lumbar']} m/s². Kumar's lumbar-to-seat ratio "
-        f"({kumar['lumbar'] / kumar['seat']:.2f}) is at the bottom of the seat-to-body transmissibilities measured on "
-        "haul trucks (0.31-1.17, hislo-facts.md section 5); it points at skin-mounted sensors, posture and backrest "
-        "support that a two-mass operator does not have, and at a truck whose low-frequency response to a pass is "
-        f"smaller than this model's (chassis z: ADAMS {diss.ADAMS_FIRST_PASS_Z_RMS_MPS2['chassis']}, this model "
-        f"{p1['rms_mps2']['chassis'][2]['mean']:.2f} m/s²). The fit minimises the squared log ratios of all three z values, "
-        "so it gives up some seat accuracy for lumbar and cervical; "
+        f"{zs['cervical']['mean'] / kumar['cervical']:.1f}x Kumar's. In the first episode the seat's z "
+        "motion below 2 Hz (the truck's bounce and pitch after the load's weight and momentum arrive) "
+        f"alone has an r.m.s. of {split['seat'][0]:.2f} m/s² (above 2 Hz: {split['seat'][1]:.2f}); a seated "
+        f"body follows motion that slow one to one (lumbar below 2 Hz: {split['lumbar'][0]:.2f}), so no "
+        "seat-to-torso link with a resonance in the physical 4-6 Hz range can bring the lumbar value down "
+        f"to {kumar['lumbar']} m/s². Kumar's lumbar-to-seat ratio ({kumar['lumbar'] / kumar['seat']:.2f}) "
+        "is at the bottom of the seat-to-body transmissibilities measured on haul trucks (0.31-1.17, "
+        "hislo-facts.md section 5); it points at skin-mounted sensors, posture and backrest support that "
+        "a two-mass operator does not have, and at a truck whose low-frequency response to a pass is "
+        f"smaller than this model's (chassis z: ADAMS {diss.ADAMS_FIRST_PASS_Z_RMS_MPS2['chassis']}, this "
+        f"model {p1['rms_mps2']['chassis'][2]['mean']:.2f} m/s²). The fit minimises the squared log "
+        "ratios of all three z values, so it gives up some seat accuracy for lumbar and cervical; "
         + (
             "lumbar and cervical z stay outside the 10 % bar."
             if any(abs(_pct(zs[s]["mean"], kumar[s])) > 10 for s in ("lumbar", "cervical"))
             else "all three z values are within the 10 % bar."
         ),
-        "- **The calibration predates the lump-inertia fix** (section 0): the three parameters of section 3 were fitted "
-        "when every lump hit the body with the inertia of the largest one, a harder load (section 0 compares the two); "
-        f"on the corrected physics the first-pass seat z is {_pct(zs['seat']['mean'], kumar['seat']):+.0f} % "
-        "from Kumar's with the same parameters. They are kept until the fidelity work refits them on many seeds, so "
-        "that this report shows the effect of the physics fix alone.",
+        "- **The calibration predates the lump-inertia fix** (section 0): the three parameters of "
+        "section 3 were fitted when every lump hit the body with the inertia of the largest one, "
+        "a harder load (section 0 compares the two); on the corrected physics the first-pass seat z "
+        f"is {_pct(zs['seat']['mean'], kumar['seat']):+.0f} % from Kumar's with the same parameters. "
+        "They are kept until the fidelity work refits them on many seeds, "
+        "so that this report shows the effect of the physics fix alone.",
         "- **x and y** are predictions (no horizontal parameter was fitted): seat x/y "
         + " / ".join(
             f"{_pct(p1['rms_mps2']['seat'][a]['mean'], diss.KUMAR_RMS_MPS2['seat'][0][a]):+.0f} %"
@@ -258,17 +273,22 @@ def discussion(res: dict, split: dict[str, list[float]], dirac: dict, streamed: 
             f"{_pct(p1['rms_mps2']['cervical'][a]['mean'], diss.KUMAR_RMS_MPS2['cervical'][0][a]):+.0f} %"
             for a in (0, 1)
         )
-        + " against Kumar; the operator's horizontal values suffer from the same low-frequency following as z.",
+        + (
+            " against Kumar; the operator's horizontal values "
+            "suffer from the same low-frequency following as z."
+        ),
         second_pass_sentence(res),
-        f"- **Scripted load (section 2)**: on the same truck, the dissertation's input (a Dirac impulse of pass mass × "
-        f"impact speed) gives a first-pass seat z of {dirac['windows'][0]['model_3d']['seat'][2]:.2f} m/s², the same momentum "
-        f"streamed over 3 s {streamed['windows'][0]['model_3d']['seat'][2]:.2f}, and {res['pass_mass_kg'] / 1000:.0f} t of lumps {zs['seat']['mean']:.2f}: "
-        "how the load arrives matters more than any truck parameter. The 9-DOF model (vertical and pitch only, operator "
-        f"on the cab) gives {dirac['windows'][0]['ninedof_z']['seat']:.2f} m/s² under the Dirac load.",
+        "- **Scripted load (section 2)**: on the same truck, "
+        "the dissertation's input (a Dirac impulse of pass mass × impact speed) "
+        f"gives a first-pass seat z of {dirac['windows'][0]['model_3d']['seat'][2]:.2f} m/s², "
+        f"the same momentum streamed over 3 s {streamed['windows'][0]['model_3d']['seat'][2]:.2f}, and "
+        f"{res['pass_mass_kg'] / 1000:.0f} t of lumps {zs['seat']['mean']:.2f}: how the load arrives matters "
+        "more than any truck parameter. The 9-DOF model (vertical and pitch only, operator on the cab) "
+        f"gives {dirac['windows'][0]['ninedof_z']['seat']:.2f} m/s² under the Dirac load.",
         "",
-        "What would close the gap: a validated richer seated-human model (e.g. Boileau & Rakheja's 4-DOF with a backrest), "
-        "the body's structural flexibility, and field records of the truck's own response (chassis and body "
-        "accelerations) to calibrate the truck rather than the operator.",
+        "What would close the gap: a validated richer seated-human model (e.g. Boileau & Rakheja's "
+        "4-DOF with a backrest), the body's structural flexibility, and field records of the truck's "
+        "own response (chassis and body accelerations) to calibrate the truck rather than the operator.",
         "",
     ]
     return lines
@@ -281,12 +301,12 @@ def second_pass_sentence(res: dict) -> str:
     z1, z2 = passes[0]["rms_mps2"]["seat"][2]["mean"], passes[1]["rms_mps2"]["seat"][2]["mean"]
     f1, f2 = passes[0]["bed_force_peak_n"]["mean"], passes[1]["bed_force_peak_n"]["mean"]
     return (
-        f"- **Second pass**: seat z {z2:.2f} against {z1:.2f} m/s² in the first pass, peak impact force {f2 / 1e6:.2f} "
-        f"against {f1 / 1e6:.2f} MN: the pile of the first pass (30 ms contact instead of steel's 8 ms) "
-        f"{'cushions' if z2 < z1 else 'does not cushion'} the second, "
-        f"{'as' if z2 < z1 else 'unlike'} the dissertation (ADAMS {diss.ADAMS_RMS_MPS2['seat'][1][2]} against "
-        f"{diss.ADAMS_RMS_MPS2['seat'][0][2]}) and the field (Kumar {diss.KUMAR_RMS_MPS2['seat'][1][2]} against "
-        f"{diss.KUMAR_RMS_MPS2['seat'][0][2]})."
+        f"- **Second pass**: seat z {z2:.2f} against {z1:.2f} m/s² in the first pass, "
+        f"peak impact force {f2 / 1e6:.2f} against {f1 / 1e6:.2f} MN: the pile of the first pass (30 ms "
+        f"contact instead of steel's 8 ms) {'cushions' if z2 < z1 else 'does not cushion'} the second, "
+        f"{'as' if z2 < z1 else 'unlike'} the dissertation (ADAMS "
+        f"{diss.ADAMS_RMS_MPS2['seat'][1][2]} against {diss.ADAMS_RMS_MPS2['seat'][0][2]}) and the "
+        f"field (Kumar {diss.KUMAR_RMS_MPS2['seat'][1][2]} against {diss.KUMAR_RMS_MPS2['seat'][0][2]})."
     )
 
 
@@ -330,9 +350,9 @@ def before_after_section(before: dict, before_path: Path, res: dict, label: str 
     lines = [
         "## 0. Before and after the lump-inertia fix",
         "",
-        f"`{before_path}` ({origin}; {n_before} episodes) against this run, the impulse policy on the same seeds. "
-        "Until hislo_env 0.2 every lump carried the inertia of the largest one (3,622 kg) while gravity pulled on its real mass "
-        "(docs/environment.md, run-time changes of the model).",
+        f"`{before_path}` ({origin}; {n_before} episodes) against this run, the impulse policy on the "
+        "same seeds. Until hislo_env 0.2 every lump carried the inertia of the largest one (3,622 kg) "
+        "while gravity pulled on its real mass (docs/environment.md, run-time changes of the model).",
         "",
         "| quantity (mean over the episodes) | before | after | change |",
         "|---|---|---|---|",
@@ -402,11 +422,17 @@ def main(argv: list[str] | None = None) -> int:
         "--before",
         type=Path,
         default=Path("docs/results/impulse_v0.json"),
-        help="an earlier hislo-eval --json of the impulse policy on the same seeds, shown before/after (skipped if absent)",
+        help=(
+            "an earlier hislo-eval --json of the impulse policy on the same seeds, "
+            "shown before/after (skipped if absent)"
+        ),
     )
     ap.add_argument(
         "--before-label",
-        default="hislo_env 0.1.0 at commit 6c95e93, mujoco 4.1.0: `hislo-eval --policy impulse --episodes 20 --json` on that commit",
+        default=(
+            "hislo_env 0.1.0 at commit 6c95e93, mujoco 4.1.0: "
+            "`hislo-eval --policy impulse --episodes 20 --json` on that commit"
+        ),
         help="what made --before, for a file without provenance",
     )
     args = ap.parse_args(argv)
@@ -458,10 +484,11 @@ def main(argv: list[str] | None = None) -> int:
         + (f" --config {args.config}" if args.config else "")
         + (f" --scripted-end-s {args.scripted_end_s:g}" if args.scripted_end_s != 60.0 else "")
         + f"` on {datetime.date.today().isoformat()} "
-        f"(hislo_env {md.version('hislo_env')}, mujoco {md.version('mujoco')}). Do not edit by hand: re-run the command.",
+        f"(hislo_env {md.version('hislo_env')}, mujoco {md.version('mujoco')}). "
+        "Do not edit by hand: re-run the command.",
         "",
-        "References: the dissertation's ADAMS 38-DOF model (Table 6.8) and Kumar's field measurements on a CAT 793 in "
-        "the oil sands (Table 6.6, seat pan, L3 and C7, 5.6 s window for the first pass).",
+        "References: the dissertation's ADAMS 38-DOF model (Table 6.8) and Kumar's field measurements on "
+        "a CAT 793 in the oil sands (Table 6.6, seat pan, L3 and C7, 5.6 s window for the first pass).",
         "",
     ]
     if args.before.is_file():
@@ -472,7 +499,8 @@ def main(argv: list[str] | None = None) -> int:
     lines += [
         "![r.m.s. by site and axis](figures/validation_rms_bars.png)",
         "",
-        "![seat z, running r.m.s. against the comfort bands, impact force](figures/validation_impulse_episode.png)",
+        "![seat z, running r.m.s. against the comfort bands, "
+        "impact force](figures/validation_impulse_episode.png)",
         "",
     ]
     lines += scripted_load_section(dirac, streamed)
@@ -480,8 +508,8 @@ def main(argv: list[str] | None = None) -> int:
     lines += [
         "## 3. Calibrated parameters",
         "",
-        "At most three physical parameters are fitted, to Kumar's three first-pass z values only, by `hislo-calibrate` "
-        "(hislo_env/evaluation/calibration.py); every other number above is a prediction.",
+        "At most three physical parameters are fitted, to Kumar's three first-pass z values only, by "
+        "`hislo-calibrate` (hislo_env/evaluation/calibration.py); every other number above is a prediction.",
         "",
         "| parameter | provenance |",
         "|---|---|",

@@ -91,7 +91,10 @@ def main(argv: list[str] | None = None) -> int:
 
     console = Console(width=max(Console().width, 150))
     table = Table(
-        title=f"{len(points)} policies x {len(seeds)} seeds ({n} episodes, {wall / 60:.1f} min on {args.workers} workers)"
+        title=(
+            f"{len(points)} policies x {len(seeds)} seeds ({n} episodes, "
+            f"{wall / 60:.1f} min on {args.workers} workers)"
+        )
     )
     for col in ("policy", "seat VDV", "loading time, s", "return", "spilled, t", "peak force, MN", "front"):
         table.add_column(col, justify="right" if col != "policy" else "left")
@@ -202,26 +205,29 @@ def markdown(
 ) -> str:
     ref = next(s for s in summaries if s.point.label == "impulse")
     out = [
-        f"Mean ± standard deviation over seeds {seeds[0]}-{seeds[-1]}; loading time from the first arrival until the last pass "
-        "left the dipper; * = on the Pareto front of seat VDV vs loading time.",
+        f"Mean ± standard deviation over seeds {seeds[0]}-{seeds[-1]}; loading time from the first "
+        "arrival until the last pass left the dipper; * = on the Pareto front of seat VDV vs loading time.",
         "",
-        "| policy | seat VDV, m/s^1.75 | loading time, s | vs impulse | return | spilled, t | peak force, MN | front |",
+        "| policy | seat VDV, m/s^1.75 | loading time, s | "
+        "vs impulse | return | spilled, t | peak force, MN | front |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for s in sorted(summaries, key=lambda s: -s.total_reward):
         out.append(
             f"| {s.point.label} | {s.seat_vdv_total:.2f} ± {s.seat_vdv_std:.2f} | {s.cycle_time_s:.1f} | "
-            f"{100 * (s.cycle_time_s / ref.cycle_time_s - 1):+.0f} % | {s.total_reward:.2f} | {s.spilled_kg / 1000:.1f} | "
-            f"{s.bed_force_peak_n / 1e6:.2f} | {'*' if s.pareto else ''} |"
+            f"{100 * (s.cycle_time_s / ref.cycle_time_s - 1):+.0f} % | {s.total_reward:.2f} | "
+            f"{s.spilled_kg / 1000:.1f} | {s.bed_force_peak_n / 1e6:.2f} | {'*' if s.pareto else ''} |"
         )
     out += [
         "",
-        "| loading-time allowance | budget, s | lowest-VDV policy within it | seat VDV | saved against impulse |",
+        "| loading-time allowance | budget, s | "
+        "lowest-VDV policy within it | seat VDV | saved against impulse |",
         "|---|---|---|---|---|",
     ]
     for r in rows:
         out.append(
-            f"| +{r['allowance']:.0%} | {r['cycle_budget_s']:.1f} | {r['best']} | {r['seat_vdv_total']:.2f} | {r['vdv_saving_fraction']:.0%} |"
+            f"| +{r['allowance']:.0%} | {r['cycle_budget_s']:.1f} | {r['best']} | "
+            f"{r['seat_vdv_total']:.2f} | {r['vdv_saving_fraction']:.0%} |"
         )
     best = sw.best_by_reward(summaries)
     out += [

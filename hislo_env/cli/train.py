@@ -90,14 +90,15 @@ def main(argv: list[str] | None = None) -> int:
     if run.exists() and any(run.iterdir()):
         if not args.overwrite:
             print(
-                f"hislo-train: {run} already holds a run; continue it with --resume {run}, choose another --run, "
-                "or pass --overwrite to delete it",
+                f"hislo-train: {run} already holds a run; continue it with --resume "
+                f"{run}, choose another --run, or pass --overwrite to delete it",
                 file=sys.stderr,
             )
             return 2
         if not ((run / "config.yaml").is_file() or (run / training.STATE_DIR).is_dir()):
             print(
-                f"hislo-train: --overwrite: {run} is not a hislo-train run folder (no config.yaml): not deleting it",
+                f"hislo-train: --overwrite: {run} is not a hislo-train "
+                "run folder (no config.yaml): not deleting it",
                 file=sys.stderr,
             )
             return 2
@@ -177,14 +178,15 @@ def _run(args: argparse.Namespace, run: Path, hp, **kwargs) -> int:
     wall = time.perf_counter() - t0
     if result.interrupted_by is not None:
         print(
-            f"hislo-train: {result.interrupted_by} after {wall / 60:.1f} min: state at step {result.num_timesteps} saved "
-            f"in {run / training.STATE_DIR}/; continue with: hislo-train --resume {run}",
+            f"hislo-train: {result.interrupted_by} after {wall / 60:.1f} min: "
+            f"state at step {result.num_timesteps} saved in {run / training.STATE_DIR}/; "
+            f"continue with: hislo-train --resume {run}",
             file=sys.stderr,
         )
         return 130 if result.interrupted_by == "SIGINT" else 143
     print(
-        f"done in {wall / 60:.1f} min ({result.num_timesteps} steps): final model {result.model}, best on held-out seeds "
-        f"{run / 'best' / 'best_model.zip'}, learning curves {run / 'learning_curves.png'}"
+        f"done in {wall / 60:.1f} min ({result.num_timesteps} steps): final model {result.model}, best on "
+        f"held-out seeds {run / 'best' / 'best_model.zip'}, learning curves {run / 'learning_curves.png'}"
     )
     # The test seeds (hislo-eval's default 1000-1019) are disjoint from the model-selection
     # seeds of the EvalCallback (EVAL_SEED_OFFSET + seed + i), so the score is not biased.

@@ -82,8 +82,9 @@ def render(static: dict, impulse: dict) -> str:
 
     p = impulse["pass"]
     console.print(
-        f"\nTwo-pass case: passes of {p['mass_kg'] / 1e3:.0f} t landing at {p['impact_speed_mps']:.2f} m/s "
-        f"({p['drop_height_m']:.1f} m fall, momentum {p['impulse_ns'] / 1e3:.0f} kN s each); the material stays in the body."
+        f"\nTwo-pass case: passes of {p['mass_kg'] / 1e3:.0f} t landing at "
+        f"{p['impact_speed_mps']:.2f} m/s ({p['drop_height_m']:.1f} m fall, "
+        f"momentum {p['impulse_ns'] / 1e3:.0f} kN s each); the material stays in the body."
     )
     for case in impulse["cases"]:
         title = (
@@ -93,8 +94,8 @@ def render(static: dict, impulse: dict) -> str:
         )
         _pass_tables(console, case, title)
     console.print(
-        "The Dirac impulse of eq. 3.1 is the dissertation's idealisation: the whole pass arrives at once. A steady "
-        "stream is the other limit. Real passes fall as lumps: the GentleDump environment."
+        "The Dirac impulse of eq. 3.1 is the dissertation's idealisation: the whole pass arrives at once. "
+        "A steady stream is the other limit. Real passes fall as lumps: the GentleDump environment."
     )
     return console.export_text()
 

@@ -40,7 +40,9 @@ from hislo_env.iso2631.spine import daily_dose
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hislo-wbv",
-        description="ISO 2631-1 / ISO 2631-5 / Directive 2002/44/EC report of seat-pan accelerations in a CSV file.",
+        description=(
+            "ISO 2631-1 / ISO 2631-5 / Directive 2002/44/EC report of seat-pan accelerations in a CSV file."
+        ),
     )
     parser.add_argument("file", help="CSV file with a header row")
     parser.add_argument("--fs", type=float, help="sampling rate in Hz (otherwise taken from the time column)")

@@ -96,7 +96,8 @@ def env_config(*overrides: Mapping[str, Any] | None, where: str = "GentleDump co
     for override in overrides:
         if override is not None and not isinstance(override, Mapping):
             raise ConfigError(
-                f"{where}: expected a mapping of GentleDump settings, got {type(override).__name__} {override!r:.80}"
+                f"{where}: expected a mapping of GentleDump settings, "
+                f"got {type(override).__name__} {override!r:.80}"
             )
         merged = _deep_merge(merged, override or {})
     return validate("env", merged, where=where)
@@ -111,7 +112,8 @@ def validate(kind: str, data: Mapping[str, Any], where: str = "<dict>") -> BaseM
     _check_kind(kind)
     if not isinstance(data, Mapping):
         raise ConfigError(
-            f"{where}: the {kind} config must be a mapping of field names to values, got {type(data).__name__} {data!r:.80}"
+            f"{where}: the {kind} config must be a mapping of field names to values, "
+            f"got {type(data).__name__} {data!r:.80}"
         )
     try:
         model = TypeAdapter(KINDS[kind]).validate_python(dict(data))

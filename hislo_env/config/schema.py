@@ -81,11 +81,13 @@ class TruckGeometry(_Strict):
             )
         if not self.body_floor_z_m < self.body_side_top_z_m:
             raise ValueError(
-                f"body_side_top_z_m ({self.body_side_top_z_m}) must be above body_floor_z_m ({self.body_floor_z_m})"
+                f"body_side_top_z_m ({self.body_side_top_z_m}) "
+                f"must be above body_floor_z_m ({self.body_floor_z_m})"
             )
         if not self.body_pivot_z_m < self.body_floor_z_m:
             raise ValueError(
-                f"body_pivot_z_m ({self.body_pivot_z_m}) must lie below the body floor ({self.body_floor_z_m})"
+                f"body_pivot_z_m ({self.body_pivot_z_m}) "
+                f"must lie below the body floor ({self.body_floor_z_m})"
             )
         if self.rear_dual_spacing_m + self.tire_width_m > self.rear_dual_outer_width_m / 2:
             raise ValueError(
@@ -130,9 +132,9 @@ class TruckMasses(_Strict):
         empty = self.gross_machine_mass_kg - self.rated_payload_kg
         if abs(parts - empty) > 0.1 * empty:
             raise ValueError(
-                f"chassis_kg + body_kg + cab_kg + 6 wheel_assembly_kg + seat_kg = {parts:.6g} kg must be within 10 % of "
-                f"the empty machine mass gross_machine_mass_kg - rated_payload_kg = {empty:.6g} kg "
-                f"(seat_kg = {self.seat_kg!r}, cab_kg = {self.cab_kg!r})"
+                f"chassis_kg + body_kg + cab_kg + 6 wheel_assembly_kg + seat_kg = {parts:.6g} kg must "
+                "be within 10 % of the empty machine mass gross_machine_mass_kg - rated_payload_kg = "
+                f"{empty:.6g} kg (seat_kg = {self.seat_kg!r}, cab_kg = {self.cab_kg!r})"
             )
         return self
 
@@ -331,8 +333,8 @@ class MaterialConfig(_Strict):
             )
         if self.bulk_density_kg_per_m3 > self.particle_density_kg_per_m3:
             raise ValueError(
-                f"bulk_density_kg_per_m3 ({self.bulk_density_kg_per_m3}) cannot exceed particle_density_kg_per_m3 "
-                f"({self.particle_density_kg_per_m3})"
+                f"bulk_density_kg_per_m3 ({self.bulk_density_kg_per_m3}) "
+                f"cannot exceed particle_density_kg_per_m3 ({self.particle_density_kg_per_m3})"
             )
         return self
 

@@ -35,8 +35,8 @@ def _check_display() -> None:
         os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
     ):
         raise gym.error.DependencyNotInstalled(
-            "render_mode='human' needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set); on a headless machine "
-            "use render_mode='rgb_array' with MUJOCO_GL=egl (or osmesa), e.g. hislo-video"
+            "render_mode='human' needs a display (neither DISPLAY nor WAYLAND_DISPLAY is set); on a "
+            "headless machine use render_mode='rgb_array' with MUJOCO_GL=egl (or osmesa), e.g. hislo-video"
         )
 
 
@@ -146,7 +146,8 @@ class GentleDumpEnv(gym.Env, EzPickle):
             _check_display()
         if config is not None and not isinstance(config, Mapping):
             raise TypeError(
-                f"GentleDump config must be a mapping of EnvConfig fields (e.g. {{'n_passes': 1}}), got {type(config).__name__} {config!r:.80}"
+                "GentleDump config must be a mapping of EnvConfig fields (e.g. "
+                f"{{'n_passes': 1}}), got {type(config).__name__} {config!r:.80}"
             )
         if not isinstance(record, bool):
             raise TypeError(f"record must be True or False, got {record!r}")
@@ -205,7 +206,8 @@ class GentleDumpEnv(gym.Env, EzPickle):
             ) from None
         if a.shape != (2,):
             raise ValueError(
-                f"Action dimension mismatch: the action must have shape (2,) (release rate, height), got shape {a.shape}"
+                "Action dimension mismatch: the action must have shape (2,) "
+                f"(release rate, height), got shape {a.shape}"
             )
         if not np.all(np.isfinite(a)):
             raise ValueError(f"action must be finite, got {a.tolist()}")

@@ -69,7 +69,8 @@ PARAMETERS: tuple[Parameter, ...] = (
         "segments.0.link.vertical_stiffness_n_per_m",
         TORSO_KG * (2 * math.pi * 4.0) ** 2,
         TORSO_KG * (2 * math.pi * 6.0) ** 2,
-        "hislo-facts.md section 6: seated apparent-mass resonance 4-6 Hz, i.e. 44-99 kN/m for the 70 kg torso",
+        "hislo-facts.md section 6: seated apparent-mass resonance 4-6 Hz, "
+        "i.e. 44-99 kN/m for the 70 kg torso",
     ),
     Parameter(
         "operator",
@@ -77,7 +78,8 @@ PARAMETERS: tuple[Parameter, ...] = (
         "segments.0.link.vertical_damping_ns_per_m",
         710.0,
         4200.0,
-        "a bracket from half to three times the dissertation's 1,360 Ns/m; over the stiffness range it spans damping ratios 0.13-1.2 of the 70 kg torso",
+        "a bracket from half to three times the dissertation's 1,360 Ns/m; "
+        "over the stiffness range it spans damping ratios 0.13-1.2 of the 70 kg torso",
     ),
 )
 

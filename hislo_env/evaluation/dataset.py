@@ -108,7 +108,10 @@ def build_dataset(
         f"GentleDump-v1 episodes (hislo_env {hislo_version}, MuJoCo {prov.get('mujoco')}): "
         f"{episodes} episodes each of "
         + ", ".join(spec for spec, _ in actors)
-        + f", in this order, on seeds {seed}-{seed + episodes - 1}. Env config overrides: {json.dumps(overrides)}."
+        + (
+            f", in this order, on seeds {seed}-{seed + episodes - 1}. "
+            f"Env config overrides: {json.dumps(overrides)}."
+        )
     )
     dataset = minari.create_dataset_from_buffers(
         dataset_id=dataset_id,

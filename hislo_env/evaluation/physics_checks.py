@@ -188,7 +188,8 @@ def rebound(
         peak,
         drop_m,
         5e-3,
-        "a conservative contact returns all energy; the contact switches on and off between time steps (O(dt) of the 30-step contact)",
+        "a conservative contact returns all energy; "
+        "the contact switches on and off between time steps (O(dt) of the 30-step contact)",
     )
 
 
@@ -242,7 +243,8 @@ def pass_momentum(seed: int = 3, pass_mass_kg: float = 30e3, rate_fraction: floa
         impulse,
         expected,
         0.01,
-        "the sensor samples the contact force at the start of each step while RK4 weights four stages; over impacts of 8-30 ms this left Riemann sum differs by well under 1 %",
+        "the sensor samples the contact force at the start of each step while RK4 weights four stages; "
+        "over impacts of 8-30 ms this left Riemann sum differs by well under 1 %",
     )
 
 
@@ -287,7 +289,8 @@ def momentum_by_mass(
         (j_large / j_small) / (m_large / m_small),
         1.0,
         1e-6,
-        "MuJoCo's contact law is defined per unit of effective mass, so both impacts are the same motion scaled by mass",
+        "MuJoCo's contact law is defined per unit of effective mass, "
+        "so both impacts are the same motion scaled by mass",
     )
 
 
@@ -328,7 +331,8 @@ def absorption_equilibrium(n_lumps: int = 6, diameter_m: float = 0.9) -> CheckRe
         jump,
         0.0,
         1e-3,
-        "the resting lumps' contact forces balance their weight to the solver's tolerance; the payload carries the same weight at the same place",
+        "the resting lumps' contact forces balance their weight to the solver's tolerance; "
+        "the payload carries the same weight at the same place",
         relative=False,
     )
 
@@ -461,7 +465,8 @@ def pile_contact(
         bottom if touching else float("nan"),
         height_m,
         0.01,
-        "a resting lump sinks (1 - d) g / (d k), under 1 mm, into the 30 ms pile contact; NaN if it does not touch that column",
+        "a resting lump sinks (1 - d) g / (d k), under 1 mm, "
+        "into the 30 ms pile contact; NaN if it does not touch that column",
     )
 
 

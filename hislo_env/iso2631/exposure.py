@@ -6,8 +6,9 @@
 Readings and conventions used:
 
 - Multiplying factors: ``purpose="health"`` uses kx = ky = 1.4, kz = 1, ``purpose="comfort"``
-  1, 1, 1. They set each axis' ``k``, the total value ``a_v`` and the total VDV. The health guidance and the Directive always use 1.4, 1.4, 1, whatever the
-  purpose, and are assessed on the highest of ``1.4 a_wx, 1.4 a_wy, a_wz`` (not the vector sum).
+  1, 1, 1. They set each axis' ``k``, the total value ``a_v`` and the total VDV. The health
+  guidance and the Directive always use 1.4, 1.4, 1, whatever the purpose, and are assessed
+  on the highest of ``1.4 a_wx, 1.4 a_wy, a_wz`` (not the vector sum).
 - Daily exposure: the record stands for the whole daily exposure ``exposure_hours``, so
   ``A(8) = a_w sqrt(T / 8 h)`` and ``VDV_day = VDV (T / T_record)^(1/4)``.
 - Health guidance caution zone (ISO 2631-1 Annex B, read off its figure): 0.45-0.9 m/s^2 at
@@ -177,7 +178,8 @@ class SeatExposure:
             f"A(8) = {self.a8:.4f} m/s2 (axis {self.a8_axis}): {self.caution_zone_a8} the caution zone "
             f"{low}-{high} m/s2; Directive: {self.directive_a8}",
             f"VDV({self.exposure_hours:g} h) = {self.vdv_daily:.4f} m/s1.75 (axis {self.vdv_axis}): "
-            f"{self.caution_zone_vdv} the caution zone {vdv_low}-{vdv_high} m/s1.75; Directive: {self.directive_vdv}",
+            f"{self.caution_zone_vdv} the caution zone {vdv_low}-{vdv_high} m/s1.75; "
+            f"Directive: {self.directive_vdv}",
         ]
         return "\n".join(lines)
 

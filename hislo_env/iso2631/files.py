@@ -56,7 +56,8 @@ def _number_column(path: str, name: str, cells: list[str]) -> np.ndarray:
     if bad.size:
         row = int(bad[0]) + 1
         raise InputError(
-            f"{path}: data row {row} (line {row + 1}), column {name!r}: {cells[row - 1].strip()!r} is not a finite number"
+            f"{path}: data row {row} (line {row + 1}), column {name!r}: "
+            f"{cells[row - 1].strip()!r} is not a finite number"
         )
     return values
 
@@ -66,8 +67,9 @@ def _check_magnitude(path: str, name: str, values: np.ndarray, first_row: int) -
     if big.size:
         row = first_row + int(big[0])
         raise InputError(
-            f"{path}: data row {row} (line {row + 1}), column {name!r}: {values[big[0]]!r} m/s^2 is beyond "
-            f"+-{MAX_ABS_ACCELERATION_MPS2:g} m/s^2 (10,000 g): not a seat acceleration (wrong unit or column?)"
+            f"{path}: data row {row} (line {row + 1}), column {name!r}: "
+            f"{values[big[0]]!r} m/s^2 is beyond +-{MAX_ABS_ACCELERATION_MPS2:g} m/s^2 (10,000 g): "
+            "not a seat acceleration (wrong unit or column?)"
         )
 
 
@@ -94,8 +96,8 @@ def stream_columns(path: str, names: list[str], delimiter: str = ",", chunk_rows
         for cells in reader:
             if len(cells) != len(header):
                 raise InputError(
-                    f"{path}: data row {row + len(chunk)} (line {row + len(chunk) + 1}) has {len(cells)} fields, "
-                    f"the header has {len(header)}"
+                    f"{path}: data row {row + len(chunk)} (line {row + len(chunk) + 1}) "
+                    f"has {len(cells)} fields, the header has {len(header)}"
                 )
             chunk.append(cells)
             if len(chunk) == chunk_rows:
@@ -256,9 +258,9 @@ class _TimeSteps:
         deviation = float(max(self.max_step - mean_step, mean_step - self.min_step) / mean_step)
         if deviation > TIME_STEP_TOLERANCE:
             raise InputError(
-                f"{self.path}: time steps in column {self.name!r} are not uniform: they range from {self.min_step:.6g} s "
-                f"to {self.max_step:.6g} s around the mean {mean_step:.6g} s, a deviation of {deviation:.1%} "
-                f"(at most {TIME_STEP_TOLERANCE:.0%} is accepted)"
+                f"{self.path}: time steps in column {self.name!r} are not uniform: they range from "
+                f"{self.min_step:.6g} s to {self.max_step:.6g} s around the mean {mean_step:.6g} s, "
+                f"a deviation of {deviation:.1%} (at most {TIME_STEP_TOLERANCE:.0%} is accepted)"
             )
         return 1.0 / mean_step
 

@@ -8,7 +8,8 @@ compressing the spine). The chain is
    (one zero pair, six pole pairs, w in rad/s; |H| = 1 at DC, peak about 1.59 near 4.7 Hz);
 2. :func:`response_peaks`: the positive peaks, the maximum of each excursion above zero
    between consecutive zero crossings; negative excursions do not count;
-3. :func:`dose_from_peaks`, :func:`dose_from_response`, :func:`acceleration_dose`: ``D_z = 1.07 (sum A_i^6)^(1/6)``;
+3. :func:`dose_from_peaks`, :func:`dose_from_response`, :func:`acceleration_dose`:
+   ``D_z = 1.07 (sum A_i^6)^(1/6)``;
 4. :func:`daily_dose`: ``D_zd = D_z (t_d / t_m)^(1/6)``;
 5. :func:`risk_factor`: the informative health assessment, factor R and injury probability.
 
@@ -82,8 +83,9 @@ def spine_sos(fs_hz: float) -> np.ndarray:
     fs = positive_number(fs_hz, "fs_hz")
     if fs < minimum_sos_fs_hz():
         raise ValueError(
-            f"fs_hz={fs_hz!r} is too low for the recursive ISO 2631-5 filter: below {minimum_sos_fs_hz():.0f} Hz "
-            f"its gain deviates by more than {_MAX_GAIN_ERROR:.0%} somewhere in {SPINE_BAND_HZ[0]:g}-{SPINE_BAND_HZ[1]:g} Hz"
+            f"fs_hz={fs_hz!r} is too low for the recursive ISO 2631-5 filter: "
+            f"below {minimum_sos_fs_hz():.0f} Hz its gain deviates by more than "
+            f"{_MAX_GAIN_ERROR:.0%} somewhere in {SPINE_BAND_HZ[0]:g}-{SPINE_BAND_HZ[1]:g} Hz"
         )
     return digital_sos(SPINE_SECTIONS, fs, SPINE_BAND_HZ[1])
 
@@ -103,7 +105,8 @@ def spine_response(az, fs_hz: float, method: str = "fft") -> np.ndarray:
         return signal.sosfilt(spine_sos(fs), samples)
     if fs < 2.0 * SPINE_BAND_HZ[1]:
         raise ValueError(
-            f"fs_hz={fs_hz!r} is too low for ISO 2631-5: the band up to {SPINE_BAND_HZ[1]:g} Hz needs at least {2 * SPINE_BAND_HZ[1]:g} Hz"
+            f"fs_hz={fs_hz!r} is too low for ISO 2631-5: "
+            f"the band up to {SPINE_BAND_HZ[1]:g} Hz needs at least {2 * SPINE_BAND_HZ[1]:g} Hz"
         )
     n = samples.size
     n_fft = fft.next_fast_len(n + math.ceil(_PADDING_S * fs), real=True)

@@ -4,8 +4,10 @@ The patch is treated as a rigid circular footing of radius a on an elastic half-
 the classical lumped analogs of foundation dynamics (Richart, Hall & Woods, "Vibrations
 of Soils and Foundations", 1970):
 
-- vertical (Lysmer's analog):  k_z = 4 G a / (1 - nu),            c_z = 3.4 a^2 sqrt(rho G) / (1 - nu)
-- horizontal (Hall's analog):  k_x = 32 (1 - nu) G a / (7 - 8 nu), c_x = 18.4 (1 - nu) a^2 sqrt(rho G) / (7 - 8 nu)
+- vertical (Lysmer's analog):  k_z = 4 G a / (1 - nu),
+                               c_z = 3.4 a^2 sqrt(rho G) / (1 - nu)
+- horizontal (Hall's analog):  k_x = 32 (1 - nu) G a / (7 - 8 nu),
+                               c_x = 18.4 (1 - nu) a^2 sqrt(rho G) / (7 - 8 nu)
 
 with shear modulus G = E / (2 (1 + nu)). The dashpots are the radiation damping of waves
 leaving the footing, so even a perfectly elastic soil dissipates. No soil mass is

@@ -100,7 +100,8 @@ class RuntimeModel:
             for i in range(n):
                 if mujoco.mj_id2name(m, kind, i) != mujoco.mj_id2name(twin, kind, i):
                     raise ValueError(
-                        f"the scene's {kind.name} {i} is not the truck's: the truck must come first in the scene"
+                        f"the scene's {kind.name} {i} is not the truck's: "
+                        "the truck must come first in the scene"
                     )
         if int(m.body_treeid[m.body(PAYLOAD_BODY).id]) != 0:
             raise ValueError("the payload body must belong to the truck's tree (tree 0)")

@@ -50,8 +50,8 @@ class Dipper:
         self.min_height_m = shovel.min_height_above_floor_m
         if self.max_height_m <= self.min_height_m:
             raise ValueError(
-                f"max_door_height_above_ground_m = {shovel.max_door_height_above_ground_m} leaves no room above the "
-                f"floor at {floor_z_m:.2f} m for min_height_above_floor_m = {self.min_height_m}"
+                f"max_door_height_above_ground_m = {shovel.max_door_height_above_ground_m} leaves no room "
+                f"above the floor at {floor_z_m:.2f} m for min_height_above_floor_m = {self.min_height_m}"
             )
         # A lump leaves the door with its top at the door: the door must stay a lump's
         # diameter above whatever is under it, or lumps would start inside it.
@@ -59,9 +59,9 @@ class Dipper:
             value = getattr(shovel, name)
             if value < material.max_diameter_m + LUMP_GAP_M:
                 raise ValueError(
-                    f"shovel {name} = {value} m is less than the largest lump (material max_diameter_m = "
-                    f"{material.max_diameter_m} m) plus the {LUMP_GAP_M} m launch gap: lumps could not leave the door "
-                    "without starting inside the material"
+                    f"shovel {name} = {value} m is less than the largest lump (material "
+                    f"max_diameter_m = {material.max_diameter_m} m) plus the {LUMP_GAP_M} m launch gap: "
+                    "lumps could not leave the door without starting inside the material"
                 )
         self.door_area_m2 = shovel.door_length_m * shovel.door_width_m
         self.reset()
