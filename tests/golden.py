@@ -6,8 +6,13 @@ compared bit for bit after it (tests/test_golden.py).
                                         in the commit)
 
 The fixtures are what the code computed at the commit that wrote them, on the MuJoCo
-version they record; the test refuses to compare across MuJoCo versions (the physics is
-that version's, see pyproject.toml) instead of reporting a false difference.
+version and the kind of CPU they record. The test refuses to compare across MuJoCo
+versions (the physics is that version's, see pyproject.toml). Across CPUs with other
+vector instructions the same code rounds differently (measured: the physics checks'
+pass momentum differs by 1e-13 relative between two machines of this project, and the
+20-seed impulse evaluation by up to 0.1 % per seed, because the lumps' contacts amplify
+rounding), so on another CPU the episodes are not compared (skipped, saying why) and the
+CLI outputs, which involve no lumps, are compared to ``CROSS_MACHINE_RTOL``.
 
 An episode is played through the public interface only (``gymnasium.make`` and the
 scripted policies acting on the observation, with the action scaling written out here), so
@@ -123,10 +128,29 @@ def run_command(argv: list[str]) -> Any:
     return data
 
 
+CROSS_MACHINE_RTOL = 1e-6
+
+
 def mujoco_version() -> str:
     import mujoco
 
     return mujoco.__version__
+
+
+def machine() -> dict[str, Any]:
+    """What decides the rounding besides the code: the architecture and the vector
+    instructions numpy dispatches to on this CPU."""
+    import platform
+
+    try:
+        from numpy._core._multiarray_umath import __cpu_features__ as features
+    except ImportError:  # numpy < 2
+        from numpy.core._multiarray_umath import __cpu_features__ as features
+    return {"arch": platform.machine(), "cpu_features": sorted(k for k, v in features.items() if v)}
+
+
+def is_episode(name: str) -> bool:
+    return any(case == name for case, *_ in EPISODES)
 
 
 def compute(name: str) -> Any:
@@ -147,22 +171,26 @@ def load(name: str) -> dict[str, Any]:
     return json.loads((FIXTURES / f"{name}.json").read_text())
 
 
-def differences(expected: Any, actual: Any, path: str = "") -> list[str]:
-    """Every place where two JSON values differ (floats compared exactly)."""
+def differences(expected: Any, actual: Any, path: str = "", rtol: float = 0.0) -> list[str]:
+    """Every place where two JSON values differ (floats exactly, or to ``rtol``)."""
     if isinstance(expected, dict) and isinstance(actual, dict):
         out = [f"{path}/{k}: missing" for k in expected if k not in actual]
         out += [f"{path}/{k}: unexpected" for k in actual if k not in expected]
         for k in expected:
             if k in actual:
-                out += differences(expected[k], actual[k], f"{path}/{k}")
+                out += differences(expected[k], actual[k], f"{path}/{k}", rtol)
         return out
     if isinstance(expected, list) and isinstance(actual, list):
         if len(expected) != len(actual):
             return [f"{path}: length {len(expected)} -> {len(actual)}"]
         out = []
         for i, (e, a) in enumerate(zip(expected, actual, strict=True)):
-            out += differences(e, a, f"{path}[{i}]")
+            out += differences(e, a, f"{path}[{i}]", rtol)
         return out
+    if rtol and isinstance(expected, float) and isinstance(actual, float):
+        if abs(actual - expected) > rtol * max(abs(expected), abs(actual)):
+            return [f"{path}: {expected!r} -> {actual!r} (beyond rtol {rtol:g})"]
+        return []
     if expected != actual or type(expected) is not type(actual):
         return [f"{path}: {expected!r} -> {actual!r}"]
     return []
@@ -178,11 +206,16 @@ def main(argv: list[str] | None = None) -> int:
     for name in args.cases or names():
         result = compute(name)
         if args.write:
-            payload = {"mujoco": mujoco_version(), "result": result}
+            payload = {"mujoco": mujoco_version(), "machine": machine(), "result": result}
             (FIXTURES / f"{name}.json").write_text(json.dumps(payload, indent=1) + "\n")
             print(f"{name:28s} written")
             continue
-        diff = differences(load(name)["result"], result)
+        fixture = load(name)
+        same = fixture.get("machine") == machine()
+        if not same and is_episode(name):
+            print(f"{name:28s} not compared: recorded on another CPU ({fixture.get('machine')})")
+            continue
+        diff = differences(fixture["result"], result, rtol=0.0 if same else CROSS_MACHINE_RTOL)
         failed += bool(diff)
         print(f"{name:28s} {'identical' if not diff else f'{len(diff)} differences, first: ' + diff[0]}")
     return 1 if failed else 0
