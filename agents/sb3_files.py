@@ -114,27 +114,31 @@ def _box_from_readable(entry: dict[str, Any], key: str, path: Path, bounded: boo
     except (KeyError, TypeError, ValueError):
         # Gymnasium >= 1.4 leaves low_repr / high_repr None on a space that crossed a
         # process boundary (SubprocVecEnv); the bounds are also stored as numpy's text.
-        low, high = _bounds_from_text(entry.get("low"), shape), _bounds_from_text(entry.get("high"), shape)
+        low, high = (_bounds_from_text(entry.get(k), shape, dtype) for k in ("low", "high"))
         if low is None or high is None:
             raise UnsafeModelError(
-                f"{path}: '{key}' has bounds that its readable part does not hold"
+                f"{path}: '{key}' has bounds that its readable part does not hold exactly"
             ) from None
-        low, high = low.astype(dtype), high.astype(dtype)  # numpy printed them from this dtype: exact
     return gym.spaces.Box(low, high, shape=shape, dtype=dtype)
 
 
-def _bounds_from_text(text: Any, shape: tuple[int, ...]) -> np.ndarray | None:
+def _bounds_from_text(text: Any, shape: tuple[int, ...], dtype: np.dtype) -> np.ndarray | None:
     """numpy's text of a bounds array ('[-1. -1.]', wrapped over lines) as an array of
-    ``shape``, or None if it is not exactly that (no '...' summaries, only numbers)."""
+    ``shape`` and ``dtype``, or None unless the text gives it exactly: numpy prints at
+    most 8 decimals, so a value the text rounds (0.0123456789) is refused, not guessed;
+    round bounds such as the env's action box (-1, 1) pass."""
     if not isinstance(text, str) or "..." in text:
         return None
     try:
         values = np.array(text.replace("[", " ").replace("]", " ").split(), dtype=np.float64)
     except ValueError:
         return None
-    return (
-        values.reshape(shape) if values.size == int(np.prod(shape)) else None
-    )  # cast to the space's dtype by Box
+    if values.size != int(np.prod(shape)):
+        return None
+    typed = values.astype(dtype)
+    if not np.array_equal(typed.astype(np.float64), values, equal_nan=True):
+        return None  # the printed decimals are not a value of this dtype: rounded
+    return typed.reshape(shape)
 
 
 def safe_custom_objects(

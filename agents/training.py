@@ -215,7 +215,7 @@ def parse_hyperparameters(
     env_kwargs = raw.get("env_kwargs") or {}
     if not isinstance(env_kwargs, dict):
         raise ValueError(f"{path}: env_kwargs = {env_kwargs!r:.80}: must be a mapping of GentleDump settings")
-    loader.env_config(env_kwargs, where=f"{path}: env_kwargs")
+    loader.check_env_config(env_kwargs, where=f"{path}: env_kwargs")
     return Hyperparameters(
         algo,
         n_envs,

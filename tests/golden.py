@@ -14,9 +14,9 @@ pass momentum differs by 1e-13 relative between two machines of this project, an
 rounding), so on another CPU the episodes are not compared (skipped, saying why) and the
 CLI outputs, which involve no lumps, are compared to ``CROSS_MACHINE_RTOL``.
 
-An episode is played through the public interface only (``gymnasium.make`` and the
-scripted policies acting on the observation, with the action scaling written out here), so
-that the fixtures do not depend on the internals being moved. Every float is stored as
+An episode is played through the public interface (``gymnasium.make``, the scripted
+policies acting on the observation and the env's published action limits); the harness
+follows the public names if they move, the fixtures stay as written. Every float is stored as
 JSON, whose repr round-trips float64 exactly; the observations of every step are stored as
 a SHA-256 of their float32 bytes.
 """
@@ -75,7 +75,7 @@ def _plain(value: Any) -> Any:
 
 def _action(policy, obs: np.ndarray, env) -> np.ndarray:
     """The policy's physical command (rate kg/s, height m) as the env's normalised
-    action, written out here with the env's published ranges."""
+    action, with the env's published ranges."""
     from hislo_env.envs.contract import ActionLimits
 
     limits = ActionLimits.of(env)

@@ -42,9 +42,20 @@ def _modules():
         yield "agents", path
 
 
+def _package_of(path: Path) -> list[str]:
+    """The dotted package of a module file, as installed (agents/ is hislo_env.agents)."""
+    rel = path.relative_to(ROOT).with_suffix("").parts
+    parts = ["hislo_env", *rel] if rel[0] == "agents" else list(rel)
+    return parts[:-1]
+
+
 def _imports(path: Path):
     for node in ast.walk(ast.parse(path.read_text())):
-        if isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+        if isinstance(node, ast.ImportFrom) and node.level > 0:  # from ..envs import x
+            base = _package_of(path)[: len(_package_of(path)) - (node.level - 1)]
+            module = ".".join(base + ([node.module] if node.module else []))
+            yield from ([module] if node.module else (f"{module}.{a.name}" for a in node.names))
+        elif isinstance(node, ast.ImportFrom) and node.module:
             if node.module == "hislo_env":  # from hislo_env import iso2631
                 yield from (f"hislo_env.{a.name}" for a in node.names)
             else:

@@ -16,9 +16,14 @@ from hislo_env.evaluation import sweep as sw
 from hislo_env.evaluation.episode import run_episode
 
 SHORT = {"n_passes": 1, "settle_time_limit_s": 2.0}
-LIMITS = ActionLimits(
-    max_rate_kg_per_s=50_000.0, min_height_m=1.8, max_height_m=6.25, pile_clearance_m=1.8
-)  # the default shovel
+LIMITS = ActionLimits(  # the default shovel (configs/shovel/)
+    max_rate_kg_per_s=50_000.0,
+    min_height_m=1.8,
+    max_height_m=6.25,
+    pile_clearance_m=1.8,
+    hoist_speed_mps=1.0,
+    door_opening_time_s=0.5,
+)
 
 
 def _obs(**values) -> np.ndarray:

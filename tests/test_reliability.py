@@ -478,7 +478,7 @@ def test_box_bounds_are_read_from_numpy_text_when_gymnasium_left_no_scalar_repr(
 
     from hislo_env.agents import sb3_files
 
-    high = (np.arange(1, 17, dtype=np.float32) * np.float32(1.37)).astype(np.float32)
+    high = np.arange(1, 17, dtype=np.float32) * np.float32(1.25)  # exact in float32 and in text
     entry = {
         ":type:": "<class 'gymnasium.spaces.box.Box'>",
         "dtype": "float32",
@@ -491,6 +491,7 @@ def test_box_bounds_are_read_from_numpy_text_when_gymnasium_left_no_scalar_repr(
     assert "\n" in entry["high"]
     box = sb3_files._box_from_readable(entry, "action_space", tmp_path / "m.zip", bounded=True)
     assert box.shape == (16,) and np.array_equal(box.high, high) and np.all(box.low == 0.0)
-    entry["high"] = "[1. ... 2.]"
-    with pytest.raises(sb3_files.UnsafeModelError, match="bounds"):
-        sb3_files._box_from_readable(entry, "action_space", tmp_path / "m.zip", bounded=True)
+    for text in ("[1. ... 2.]", str(np.full(16, 0.0123456789, dtype=np.float32))):  # summarised, rounded
+        entry["high"] = text
+        with pytest.raises(sb3_files.UnsafeModelError, match="bounds"):
+            sb3_files._box_from_readable(entry, "action_space", tmp_path / "m.zip", bounded=True)

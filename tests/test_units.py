@@ -149,7 +149,7 @@ def test_lump_places_lie_inside_the_door_opening(dipper, sim):
 
 
 def test_action_limits_map_both_ways(sim):
-    env_limits = ActionLimits(sim.shovel.max_release_rate_kg_per_s, 1.8, 6.25)
+    env_limits = ActionLimits(sim.shovel.max_release_rate_kg_per_s, 1.8, 6.25, 1.8, 1.0, 0.5)
     for rate, height in ((0.0, 1.8), (sim.shovel.max_release_rate_kg_per_s, 6.25), (12345.0, 3.3)):
         u = env_limits.action(rate, height)
         assert env_limits.rate_kg_per_s(float(u[0])) == pytest.approx(rate, rel=1e-6, abs=1e-3)

@@ -49,15 +49,14 @@ def actor_from_args(args: argparse.Namespace):
     )
 
 
-def site_rms_table(title: str, comparison: str, extra: tuple[str, ...] = ()):
-    """A rich table of the operator sites' unweighted r.m.s. (model x, y, z) beside the
-    dissertation's ADAMS results (Table 6.8) and Kumar's field data (Table 6.6)."""
+def site_rms_table(title: str, reference_columns: tuple[str, ...]):
+    """A rich table of the operator sites' unweighted r.m.s. (model x, y, z), then the
+    right-aligned ``reference_columns`` (the dissertation's ADAMS results, Table 6.8,
+    Kumar's field data, Table 6.6, and comparisons, as each command labels them)."""
     from rich.table import Table
 
     table = Table(title=title)
     table.add_column("site")
-    for axis in "xyz":
-        table.add_column(f"model {axis}", justify="right")
-    for column in ("ADAMS (6.8) x/y/z", "Kumar (6.6) x/y/z", comparison, *extra):
+    for column in (*(f"model {axis}" for axis in "xyz"), *reference_columns):
         table.add_column(column, justify="right")
     return table

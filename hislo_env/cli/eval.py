@@ -53,7 +53,7 @@ def render(res: dict) -> str:
         t = site_rms_table(
             f"Pass {p['pass']}: unweighted r.m.s., "
             f"m/s^2 ({res['reference']['window_s']} s from the first impact)",
-            "vs Kumar x/y/z",
+            ("ADAMS (6.8) x/y/z", "Kumar (6.6) x/y/z", "vs Kumar x/y/z"),
         )
         for site in SITES:
             m = [v["mean"] for v in p["rms_mps2"][site]]

@@ -34,6 +34,14 @@ def main(argv: list[str] | None = None) -> int:
     try:
         seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
         actors = [(spec, actor_from_spec(spec, args.trust_pickle, args.no_normalize)) for spec in args.policy]
+        from hislo_env.envs import make_gentle_dump
+
+        env = make_gentle_dump()
+        limits = env.unwrapped.action_limits
+        env.close()
+        for _, actor in actors:  # a door height the env would clip fails here, not mid-run
+            if hasattr(actor, "check_limits"):
+                actor.check_limits(limits)
     except (ValueError, FileNotFoundError) as err:
         print(f"hislo-profiles: {err}", file=sys.stderr)
         return 2

@@ -4,8 +4,8 @@
     hislo-rllib --address auto --env-runners 32       # on a running Ray cluster
 
 The env is registered with ``tune.register_env`` under ``ENV_NAME``; its creator takes
-RLlib's env config dict (the keys of configs/env/gentle_dump.yaml) and builds
-``GentleDumpEnv`` inside each env runner, so workers only need ``hislo_env``
+RLlib's env config dict (the keys of configs/env/gentle_dump.yaml) and builds the
+env (with its configured TimeLimit) inside each env runner, so workers only need ``hislo_env``
 installed. On a cluster: install ``hislo_env[distributed]`` (same versions) on every
 node, start the head (``ray start --head``) and the workers
 (``ray start --address HEAD:6379``), and run this command on the head with
@@ -49,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
         env_config = json.loads(args.env_config)
         if not isinstance(env_config, dict):
             raise ValueError("expected a JSON object")
-        loader.env_config(env_config, where="--env-config")  # bad settings fail here, with the field named
+        loader.check_env_config(env_config)  # bad settings fail here, with the field named
     except ValueError as err:
         print(f"hislo-rllib: --env-config: {err}", file=sys.stderr)
         return 2

@@ -72,7 +72,7 @@ def main(argv: list[str] | None = None) -> int:
         overrides = load_overrides(args.config)
         from hislo_env.config import loader
 
-        loader.env_config(overrides)  # bad settings fail here, with the field named, not in a worker
+        loader.check_env_config(overrides)  # bad settings fail here, with the field named, not in a worker
     except (ValueError, FileNotFoundError) as err:
         print(f"hislo-sweep: {err}", file=sys.stderr)
         return 2

@@ -106,8 +106,7 @@ def _pass_tables(console, case: dict, title: str) -> None:
         k = w["pass"]
         r = site_rms_table(
             f"{title} - pass {k}: unweighted r.m.s., m/s^2, {w['window_s'][0]:.1f}-{w['window_s'][1]:.1f} s",
-            "z vs Kumar",
-            ("9-DOF z",),
+            ("ADAMS x/y/z (6.8)", "Kumar x/y/z (6.6)", "z vs Kumar", "9-DOF z"),
         )
         for site in (*SITES_XYZ, *SITES_Z):
             m = w["model_3d"][site]

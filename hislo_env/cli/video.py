@@ -24,17 +24,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, default=Path("episode.gif"))
     ap.add_argument("--width", type=int, default=480)
     args = ap.parse_args(argv)
+    from hislo_env.envs import GentleDumpEnv
+
+    # The env itself, without the TimeLimit: --steps alone says how long the video is.
+    env = GentleDumpEnv(render_mode="rgb_array")
     try:
         actor = actor_from_args(args)
+        if hasattr(actor, "check_limits"):
+            actor.check_limits(env.action_limits)
     except ValueError as err:
+        env.close()
         print(f"hislo-video: {err}", file=sys.stderr)
         return 2
     from PIL import Image
 
-    from hislo_env.envs import make_gentle_dump
     from hislo_env.evaluation.rollout import rollout
 
-    env = make_gentle_dump(render_mode="rgb_array")
     frames = []
     try:
         rollout(

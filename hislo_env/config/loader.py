@@ -103,6 +103,30 @@ def env_config(*overrides: Mapping[str, Any] | None, where: str = "GentleDump co
     return validate("env", merged, where=where)
 
 
+# The env config's fields that name other configs (configs/<kind>/<name>.yaml).
+_ENV_PARTS = {
+    "truck": "truck",
+    "ground": "ground",
+    "operator": "operator",
+    "simulation": "simulation",
+    "material": "material",
+    "shovel": "shovel",
+}
+
+
+def check_env_config(*overrides: Mapping[str, Any] | None, where: str = "GentleDump config") -> BaseModel:
+    """`env_config`, and every configuration it names (truck, ground, operator,
+    simulation, material, shovel) loaded and validated too: what a command checks before
+    it hands the settings to worker processes, so that a bad name fails here, named."""
+    cfg = env_config(*overrides, where=where)
+    for field, kind in _ENV_PARTS.items():
+        try:
+            load(kind, getattr(cfg, field))
+        except ConfigError as err:
+            raise ConfigError(f"{where}: {field} = {getattr(cfg, field)!r}: {err}") from None
+    return cfg
+
+
 def validate(kind: str, data: Mapping[str, Any], where: str = "<dict>") -> BaseModel:
     """Validate a plain mapping against the schema of ``kind`` (no provenance check).
 

@@ -44,9 +44,9 @@ class ActionLimits:
     max_rate_kg_per_s: float
     min_height_m: float
     max_height_m: float
-    pile_clearance_m: float = 0.0
-    hoist_speed_mps: float = float("inf")
-    door_opening_time_s: float = 0.0
+    pile_clearance_m: float
+    hoist_speed_mps: float
+    door_opening_time_s: float
 
     @staticmethod
     def of(env) -> ActionLimits:

@@ -213,7 +213,9 @@ class GentleDumpEnv(gym.Env, EzPickle):
             raise ValueError(f"action must be finite, got {a.tolist()}")
         a = np.clip(a, -1.0, 1.0)
         limits = self.action_limits
-        rep = self.sim.step(limits.rate_kg_per_s(float(a[0])), limits.height_m(float(a[1])))
+        rep = self.sim.step(
+            rate_kg_per_s=limits.rate_kg_per_s(float(a[0])), height_m=limits.height_m(float(a[1]))
+        )
         snap = self.sim.snapshot()
         exposure = self._measure(snap)
         r_cfg = self.cfg.reward
@@ -293,8 +295,8 @@ class GentleDumpEnv(gym.Env, EzPickle):
         info: dict[str, Any] = dict(snap.masses_kg)
         info.update(
             seat_acc_mps2=np.asarray(snap.seat_acc_mps2, dtype=float).copy(),
-            seat_aw_mps2=snap.seat_aw_mps2.copy(),
-            seat_vdv=snap.seat_vdv.copy(),
+            seat_aw_mps2=snap.seat_aw_mps2,  # the snapshot's own copies
+            seat_vdv=snap.seat_vdv,
             seat_spine_dose_mps2=snap.spine_dose_mps2,
             bed_force_n=float(snap.bed_force_n),
             bed_force_peak_n=float(snap.bed_force_peak_n),

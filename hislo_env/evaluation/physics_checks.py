@@ -222,7 +222,11 @@ def pass_momentum(seed: int = 3, pass_mass_kg: float = 30e3, rate_fraction: floa
 
     sim.material.emit = counted_emit
     for _ in range(5000):
-        if sim.step(rate_fraction * sim.shovel.max_release_rate_kg_per_s, sim.dipper.min_height_m).terminated:
+        step = sim.step(
+            rate_kg_per_s=rate_fraction * sim.shovel.max_release_rate_kg_per_s,
+            height_m=sim.dipper.min_height_m,
+        )
+        if step.terminated:
             break
     else:
         raise RuntimeError("pass momentum check: the pass did not end within 500 s")

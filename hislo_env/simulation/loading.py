@@ -65,8 +65,6 @@ class StepReport:
 
     duration_s: float
     over_truck_s: float
-    vibration: StepVibration
-    bed_force_peak_n: float
     spilled_kg: float
     terminated: bool
     pool_waits: int  # physics steps a due lump waited for a free place or pool slot
@@ -168,11 +166,17 @@ class LoadingSim:
                 loose = float(np.max(pos[under, 2] + radii[under]) - self.floor_z_m)
         return max(pile, loose) + self.shovel.pile_clearance_m
 
-    def step(self, rate_kg_per_s: float, height_m: float) -> StepReport:
-        """One control step with the commanded release rate (kg/s) and door height
-        above the floor (m)."""
+    def step(self, *, rate_kg_per_s: float, height_m: float) -> StepReport:
+        """One control step with the commanded release rate (kg/s, in [0, the maximum])
+        and door height above the floor (m). The measures of the step are in `snapshot`."""
         if self.phase is Phase.DONE:
             raise RuntimeError("the episode is over: call reset()")
+        if not 0.0 <= rate_kg_per_s <= self.shovel.max_release_rate_kg_per_s:  # NaN fails too
+            raise ValueError(
+                f"rate_kg_per_s = {rate_kg_per_s!r} is outside "
+                f"[0, {self.shovel.max_release_rate_kg_per_s:g}] kg/s "
+                "(LoadingSim.step takes SI commands; the env maps its [-1, 1] actions with ActionLimits)"
+            )
         spilled_before = self.material.ledger.spilled_kg
         # The shovel's patience: past the pass time limit the door opens fully whatever
         # the command (the height stays the agent's).
@@ -212,8 +216,6 @@ class LoadingSim:
         return StepReport(
             duration_s=float(self.data.time) - start,
             over_truck_s=over,
-            vibration=vib,
-            bed_force_peak_n=peak,
             spilled_kg=self.material.ledger.spilled_kg - spilled_before,
             terminated=terminated,
             pool_waits=waits,
@@ -228,7 +230,6 @@ class LoadingSim:
             time_s=t,
             pass_index=int(self.pass_index),
             phase=self.phase.value,
-            dipper_present=bool(d.present),
             dipper_height_m=d.height_m,
             dipper_remaining_kg=self.dipper_remaining_kg,
             release_rate_kg_per_s=d.rate_kg_per_s,

@@ -15,7 +15,6 @@ class Snapshot:
     time_s: float
     pass_index: int
     phase: str
-    dipper_present: bool
     dipper_height_m: float
     dipper_remaining_kg: float
     release_rate_kg_per_s: float
