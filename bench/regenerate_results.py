@@ -62,6 +62,26 @@ def _eval_command(name: str, policy: str, params: dict) -> list[str]:
     return cmd
 
 
+def _absorption_summary(py: str, stem: str) -> tuple[list[str], Path]:
+    """The absorption bench's summary of its stored rows (``<stem>_rows.jsonl``)."""
+    return (
+        [
+            py,
+            "bench/absorption_validation.py",
+            "--from-rows",
+            str(RESULTS / f"{stem}_rows.jsonl"),
+            "--policies",
+            "impulse",
+            "--models",
+            "absorbing",
+            "full contact",
+            "--json",
+            str(RESULTS / f"{stem}.json"),
+        ],
+        RESULTS / f"{stem}.txt",
+    )
+
+
 def steps() -> dict[str, list[tuple[list[str], Path | None]]]:
     """step -> [(command, file its standard output goes to)]."""
     py = "python"
@@ -115,24 +135,7 @@ def steps() -> dict[str, list[tuple[list[str], Path | None]]]:
             )
             for s in range(4)
         ]
-        + [
-            (
-                [
-                    py,
-                    "bench/absorption_validation.py",
-                    "--from-rows",
-                    str(RESULTS / "absorption_rows.jsonl"),
-                    "--policies",
-                    "impulse",
-                    "--models",
-                    "absorbing",
-                    "full contact",
-                    "--json",
-                    str(RESULTS / "absorption.json"),
-                ],
-                RESULTS / "absorption.txt",
-            )
-        ],
+        + [_absorption_summary(py, "absorption")],
         "absorption_1pass": [
             (
                 [
@@ -156,24 +159,7 @@ def steps() -> dict[str, list[tuple[list[str], Path | None]]]:
             )
             for first, n in ((0, 4), (4, 12))
         ]
-        + [
-            (
-                [
-                    py,
-                    "bench/absorption_validation.py",
-                    "--from-rows",
-                    str(RESULTS / "absorption_1pass_rows.jsonl"),
-                    "--policies",
-                    "impulse",
-                    "--models",
-                    "absorbing",
-                    "full contact",
-                    "--json",
-                    str(RESULTS / "absorption_1pass.json"),
-                ],
-                RESULTS / "absorption_1pass.txt",
-            )
-        ],
+        + [_absorption_summary(py, "absorption_1pass")],
         "report": [(["hislo-report", "--episodes", "20", "--seed", "1000"], None)],
         "sweep": [
             (
