@@ -35,19 +35,11 @@ _CLASS_NAMES = {
     "RMSprop": "torch.optim.RMSprop",
     "SGD": "torch.optim.SGD",
 }
+# The spellings a zoo file uses for each: nn.ReLU, th.nn.ReLU, torch.nn.ReLU (optim likewise).
 _PREFIXES = {
-    "ReLU": ("nn", "th.nn", "torch.nn"),
-    "Tanh": ("nn", "th.nn", "torch.nn"),
-    "ELU": ("nn", "th.nn", "torch.nn"),
-    "LeakyReLU": ("nn", "th.nn", "torch.nn"),
-    "GELU": ("nn", "th.nn", "torch.nn"),
-    "SiLU": ("nn", "th.nn", "torch.nn"),
-    "Sigmoid": ("nn", "th.nn", "torch.nn"),
-    "Softplus": ("nn", "th.nn", "torch.nn"),
-    "Adam": ("optim", "th.optim", "torch.optim"),
-    "AdamW": ("optim", "th.optim", "torch.optim"),
-    "RMSprop": ("optim", "th.optim", "torch.optim"),
-    "SGD": ("optim", "th.optim", "torch.optim"),
+    name: (module, f"th.{module}", f"torch.{module}")
+    for name, path in _CLASS_NAMES.items()
+    for module in [path.split(".")[1]]
 }
 CLASSES = sorted(f"{prefix}.{name}" for name, prefixes in _PREFIXES.items() for prefix in prefixes)
 _ALLOWED = (
