@@ -8,7 +8,8 @@ themselves) -> ``envs`` (the Gymnasium env and its contract) -> ``agents`` (poli
 that contract) -> ``evaluation`` (one rollout loop, metrics, sweeps) -> ``cli``.
 ``reference`` holds the dissertation's side (its numbers, the 9-DOF model).
 
-Importing the package registers ``hislo/GentleDump-v1`` with Gymnasium.
+Importing the package registers ``hislo/GentleDump-v1`` and its reduced-order tier
+``hislo/GentleDumpFast-v0`` with Gymnasium.
 """
 
 import gymnasium
@@ -16,6 +17,7 @@ import gymnasium
 __version__ = "0.2.0"
 
 ENV_ID = "hislo/GentleDump-v1"
+FAST_ENV_ID = "hislo/GentleDumpFast-v0"
 
 if ENV_ID not in gymnasium.registry:
     gymnasium.register(
@@ -23,5 +25,15 @@ if ENV_ID not in gymnasium.registry:
         # The entry point applies the config's own TimeLimit: the config is the one
         # source of the episode length (a registry limit would override it).
         entry_point="hislo_env.envs.gentle_dump:make_gentle_dump",
+        max_episode_steps=None,
+    )
+
+if FAST_ENV_ID not in gymnasium.registry:
+    # The reduced-order tier, GentleDump-v1's contract (hislo_env.envs.gentle_dump_fast);
+    # make_vec(..., vectorization_mode="vector_entry_point") gives the batched env.
+    gymnasium.register(
+        id=FAST_ENV_ID,
+        entry_point="hislo_env.envs.gentle_dump_fast:make_gentle_dump_fast",
+        vector_entry_point="hislo_env.envs.gentle_dump_fast:GentleDumpFastVectorEnv",
         max_episode_steps=None,
     )

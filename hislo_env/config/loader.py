@@ -31,6 +31,7 @@ KINDS: dict[str, Any] = {
     "simulation": schema.SimulationConfig,
     "ninedof": schema.NineDofConfig,
     "material": schema.MaterialConfig,
+    "fast": schema.FastTierConfig,
     "shovel": schema.ShovelConfig,
     "env": schema.EnvConfig,
 }

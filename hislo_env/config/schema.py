@@ -388,6 +388,24 @@ class EnvConfig(_Strict):
     reward: RewardConfig
 
 
+# ------------------------------------------------------------------------- fast tier
+class FastTierConfig(_Strict):
+    """The reduced-order tier (hislo/GentleDumpFast-v0): the linear truck's payload grid
+    and the few parameters of its load model, fitted to full-env episodes
+    (``hislo-fit-fast``), with the fit's provenance."""
+
+    payload_step_kg: Annotated[float, Field(ge=100.0, le=50000.0)]
+    steel_timeconst_s: Annotated[float, Field(gt=0.0005, le=0.2)]
+    material_timeconst_s: Annotated[float, Field(gt=0.0005, le=0.5)]
+    restitution: Annotated[float, Field(ge=0.0, le=1.0)]
+    pile_repose_deg: Annotated[float, Field(gt=5.0, lt=60.0)]
+    material_contact_height_m: NonNegative
+    spill_fraction: Annotated[float, Field(ge=0.0, le=1.0)]
+    spill_per_mps: Annotated[float, Field(ge=0.0, le=1.0)]
+    door_throughput_kg_per_s: Annotated[float, Field(gt=1000.0, le=1e6)]
+    provenance: dict[str, str] = {}
+
+
 # ------------------------------------------------------------------------ simulation
 class SimulationConfig(_Strict):
     timestep_s: Annotated[float, Field(gt=1e-6, le=0.01)]

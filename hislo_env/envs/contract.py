@@ -182,14 +182,14 @@ OBSERVATIONS: tuple[ObservationTerm, ...] = (
         "seat_aw_total_mps2",
         _zero,
         _ACC,
-        lambda n, s: float(n.seat_aw_mps2[SEAT_TOTAL]),
+        lambda n, s: n.seat_aw_mps2[SEAT_TOTAL],
         "a_v since the episode start, health factors",
     ),
     ObservationTerm(
         "seat_vdv_total",
         _zero,
         _const(MAX_VDV),
-        lambda n, s: float(n.seat_vdv[SEAT_TOTAL]),
+        lambda n, s: n.seat_vdv[SEAT_TOTAL],
         "VDV since the episode start, health factors, m/s^1.75",
     ),
     ObservationTerm(
@@ -222,3 +222,14 @@ def observation(snapshot: Snapshot, scales: Scales, low: np.ndarray, high: np.nd
     """The observation of a snapshot, clipped to the box, float32."""
     obs = np.array([term.value(snapshot, scales) for term in OBSERVATIONS], dtype=np.float64)
     return np.clip(obs, low, high).astype(np.float32)
+
+
+def observation_batch(snapshots, scales: Scales, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    """`observation` of many envs at once: ``snapshots`` has the `Snapshot` fields as
+    arrays over envs (vectors with the axis first, e.g. ``seat_vdv`` (4, n_envs)); returns
+    (n_envs, 16) float32, each row what `observation` gives for that env."""
+    obs = np.array(
+        [np.broadcast_to(term.value(snapshots, scales), snapshots.time_s.shape) for term in OBSERVATIONS],
+        dtype=np.float64,
+    )
+    return np.clip(obs.T, low, high).astype(np.float32)

@@ -153,7 +153,7 @@ class GentleDumpEnv(gym.Env, EzPickle):
             raise TypeError(f"record must be True or False, got {record!r}")
         self.cfg: EnvConfig = loader.env_config(config, kwargs)
         self.render_mode = render_mode
-        self.sim = LoadingSim(self.cfg, record=record)
+        self.sim = self._make_sim(record)
         # The contract, published for policies and evaluations (they need not know the simulator).
         d = self.sim.dipper
         self.action_limits = ActionLimits(
@@ -174,7 +174,7 @@ class GentleDumpEnv(gym.Env, EzPickle):
             n_passes=self.cfg.n_passes,
             seat_travel_m=self.sim.truck.setup.truck.seat.travel_m,
             max_height_m=d.max_height_m,
-            pile_max_height_m=self.sim.scene.pile_grid.max_height_m,
+            pile_max_height_m=self.sim.pile_max_height_m,
             episode_s=self.cfg.max_episode_steps * self.cfg.control_period_s,
         )
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
@@ -182,6 +182,10 @@ class GentleDumpEnv(gym.Env, EzPickle):
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
         self._renderer: mujoco.Renderer | None = None
         self._viewer = None
+
+    def _make_sim(self, record: bool):
+        """The simulator behind the contract (the fast tier has its own)."""
+        return LoadingSim(self.cfg, record=record)
 
     # --------------------------------------------------------------- gymnasium
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):

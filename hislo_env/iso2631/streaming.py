@@ -25,7 +25,7 @@ from scipy import signal
 
 from ._checks import positive_number
 from .metrics import total_value
-from .spine import dose_from_sixth_powers, positive_excursions, spine_sos
+from .spine import DOSE_FACTOR, dose_from_sixth_powers, positive_excursions, spine_sos
 from .weighting import weighting_sos
 
 
@@ -300,3 +300,142 @@ class StreamingFftSpineDose(StreamingSpineDose):
         rest[: beyond.size] += beyond
         self._tail = rest
         return full[:n]
+
+
+class BatchWeighting:
+    """`StreamingWeighting` of many independent records at once (one per simulated
+    env), each with the same axes: chunks are ``(n_samples, n_records, n_axes)``.
+
+    Every record's weighted signal, ``aw``, ``vdv`` and ``energy`` equal those of a
+    `StreamingWeighting` fed that record alone (the same ``sosfilt`` recursion; the sums
+    are plain float64 sums here, which differ from the compensated ones by rounding
+    only). ``process(chunk, records=idx)`` feeds a subset of the records (the others do
+    not advance), so records may run different numbers of samples."""
+
+    def __init__(
+        self, fs_hz: float, n_records: int, weightings=("Wd", "Wd", "Wk"), k_factors=(1.4, 1.4, 1.0)
+    ):
+        self.fs_hz = positive_number(fs_hz, "fs_hz")
+        self.weightings = tuple(weightings)
+        self.k_factors = np.asarray(k_factors, dtype=float)
+        self.n_records, self.n_axes = int(n_records), len(self.weightings)
+        self._sos = {name: weighting_sos(name, self.fs_hz) for name in dict.fromkeys(self.weightings)}
+        self._axes = {name: [i for i, w in enumerate(self.weightings) if w == name] for name in self._sos}
+        self.reset()
+
+    def reset(self, records=None) -> None:
+        if records is None:
+            self._states = {
+                name: np.zeros((sos.shape[0], 2, self.n_records, len(self._axes[name])))
+                for name, sos in self._sos.items()
+            }
+            self._sums = np.zeros((2, self.n_records, self.n_axes))
+            self.n_samples = np.zeros(self.n_records, dtype=np.int64)
+            return
+        for state in self._states.values():
+            state[:, :, records] = 0.0
+        self._sums[:, records] = 0.0
+        self.n_samples[records] = 0
+
+    def process(self, chunk: np.ndarray, records=None) -> np.ndarray:
+        """Weight ``chunk`` (n_samples, n_records or len(records), n_axes) and add it to the sums."""
+        sel = slice(None) if records is None else records
+        x = np.asarray(chunk, dtype=float)
+        out = np.empty_like(x)
+        if x.shape[0] == 0:
+            return out
+        for name, sos in self._sos.items():
+            axes = self._axes[name]
+            state = self._states[name]
+            out[:, :, axes], new = signal.sosfilt(sos, x[:, :, axes], axis=0, zi=state[:, :, sel])
+            state[:, :, sel] = new
+        sq = out * out
+        self._sums[0, sel] += sq.sum(axis=0)
+        self._sums[1, sel] += (sq * sq).sum(axis=0)
+        self.n_samples[sel] += x.shape[0]
+        return out
+
+    @property
+    def energy(self) -> np.ndarray:
+        """(n_records, n_axes) integral of aw^2 dt (m^2/s^3)."""
+        return self._sums[0] / self.fs_hz
+
+    @property
+    def aw(self) -> np.ndarray:
+        return np.sqrt(self._sums[0] / np.maximum(self.n_samples, 1)[:, None])
+
+    @property
+    def vdv(self) -> np.ndarray:
+        return (self._sums[1] / self.fs_hz) ** 0.25
+
+    @property
+    def aw_total(self) -> np.ndarray:
+        return np.sqrt(np.sum((self.k_factors * self.aw) ** 2, axis=1))
+
+    @property
+    def vdv_total(self) -> np.ndarray:
+        return np.sum((self.k_factors * self.vdv) ** 4, axis=1) ** 0.25
+
+
+class BatchSpineDose:
+    """`StreamingSpineDose` of many seat z records at once: chunks ``(n_samples, n_records)``;
+    each record's dose equals that of a `StreamingSpineDose` fed it alone."""
+
+    def __init__(self, fs_hz: float, n_records: int):
+        self.fs_hz = positive_number(fs_hz, "fs_hz")
+        self._sos = spine_sos(self.fs_hz)
+        self.n_records = int(n_records)
+        self.reset()
+
+    def reset(self, records=None) -> None:
+        if records is None:
+            self._state = np.zeros((self._sos.shape[0], 2, self.n_records))
+            self._closed = np.zeros(self.n_records)
+            self._open = np.zeros(self.n_records)
+            return
+        self._state[:, :, records] = 0.0
+        self._closed[records] = 0.0
+        self._open[records] = 0.0
+
+    def process(self, az: np.ndarray, records=None) -> np.ndarray:
+        sel = np.arange(self.n_records) if records is None else np.asarray(records)
+        x = np.asarray(az, dtype=float)
+        if x.shape[0] == 0:
+            return x.copy()
+        response, self._state[:, :, sel] = signal.sosfilt(self._sos, x, axis=0, zi=self._state[:, :, sel])
+        n, m = response.shape
+        flat = response.T.ravel()  # record after record
+        positive = flat > 0.0
+        at_first = np.zeros(flat.size, dtype=bool)
+        at_first[::n] = True
+        at_last = np.zeros(flat.size, dtype=bool)
+        at_last[n - 1 :: n] = True
+        prev = np.concatenate(([False], positive[:-1])) & ~at_first
+        nxt = np.concatenate((positive[1:], [False])) & ~at_last
+        starts = np.flatnonzero(positive & ~prev)
+        ends = np.flatnonzero(positive & ~nxt)  # one per run, in the same order
+        closed = np.zeros(m)
+        open_peak = np.zeros(m)
+        old_open = self._open[sel]
+        continued = np.zeros(m, dtype=bool)
+        if starts.size:
+            # Each window [start_i, start_i+1) holds run i and non-positive samples (zeroed),
+            # so its maximum is the run's peak.
+            peaks = np.maximum.reduceat(np.where(positive, flat, 0.0), starts)
+            col = starts // n
+            at_start = starts % n == 0
+            # A run at the chunk's start continues the excursion left open by the last chunk.
+            peaks = np.where(at_start, np.maximum(peaks, old_open[col]), peaks)
+            continued[col[at_start]] = True
+            still_open = ends % n == n - 1  # reaches the chunk's end: may go on in the next
+            np.add.at(closed, col[~still_open], peaks[~still_open] ** 6)
+            open_peak[col[still_open]] = peaks[still_open]
+        # An open excursion that this chunk did not continue ended with the last chunk.
+        closed += np.where((old_open > 0.0) & ~continued, old_open**6, 0.0)
+        self._closed[sel] += closed
+        self._open[sel] = open_peak
+        return response
+
+    @property
+    def dose_mps2(self) -> np.ndarray:
+        return DOSE_FACTOR * (self._closed + self._open**6) ** (1.0 / 6.0)

@@ -98,6 +98,11 @@ class LoadingSim:
         self.rng = np.random.default_rng(0)
         self.reset(self.rng)
 
+    @property
+    def pile_max_height_m(self) -> float:
+        """Highest the settled pile can stand above the floor (the observation's bound)."""
+        return float(self.scene.pile_grid.max_height_m)
+
     def _design_floor_z(self) -> float:
         data = mujoco.MjData(self.model)
         data.qpos[:] = self.qpos0

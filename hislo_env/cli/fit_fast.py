@@ -1,0 +1,166 @@
+"""hislo-fit-fast: fit the fast tier's load-model parameters to full-env episodes.
+
+The full env's episodes (rows of `hislo_env.evaluation.fidelity.summary`, kept as JSON
+lines by ``bench/fidelity_gap.py``) of the fit seeds are replayed on the fast tier (one
+batch, same policies and seeds) and the parameters minimise, by Nelder-Mead
+(scipy.optimize), the mean over episodes of the squared relative differences of seat
+VDV (total), seat a_w z, loading time (weight 4), the peak bed force (weight 0.25) and
+spillage (relative to the mean spillage, weight 0.1). The fitted parameters are written
+with their provenance (seeds, policies, loss, MuJoCo version, command) to a
+``configs/fast`` YAML; the held-out comparison is ``bench/fidelity_gap.py``'s.
+
+    hislo-fit-fast --rows docs/results/fidelity_full_rows.jsonl --seeds 100 101 102 103 \\
+        --out configs/fast/default.yaml
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+# (name, lower, upper): fitted inside physically defensible ranges, mapped to (-inf, inf)
+FITTED = (
+    ("steel_timeconst_s", 0.002, 0.03),
+    ("material_timeconst_s", 0.005, 0.08),
+    ("restitution", 0.0, 0.8),
+    ("pile_repose_deg", 25.0, 45.0),
+    ("spill_per_mps", 0.0, 0.05),
+    ("door_throughput_kg_per_s", 15000.0, 50000.0),
+)
+
+
+def _to_free(values: dict) -> np.ndarray:
+    out = []
+    for name, lo, hi in FITTED:
+        p = (values[name] - lo) / (hi - lo)
+        p = min(max(p, 1e-4), 1 - 1e-4)
+        out.append(np.log(p / (1 - p)))
+    return np.array(out)
+
+
+def _from_free(x: np.ndarray) -> dict:
+    return {
+        name: float(lo + (hi - lo) / (1.0 + np.exp(-v))) for (name, lo, hi), v in zip(FITTED, x, strict=True)
+    }
+
+
+def loss(full: list[dict], fast: list[dict]) -> float:
+    key = {(r["policy"], r["seed"]): r for r in fast}
+    spill_scale = max(np.mean([a["spilled_kg"] for a in full]), 1.0)
+    terms = []
+    for a in full:
+        b = key[(a["policy"], a["seed"])]
+        terms.append(
+            ((b["seat_vdv_total"] - a["seat_vdv_total"]) / a["seat_vdv_total"]) ** 2
+            + ((b["seat_aw_z_mps2"] - a["seat_aw_z_mps2"]) / a["seat_aw_z_mps2"]) ** 2
+            + 4.0 * ((b["loading_time_s"] - a["loading_time_s"]) / a["loading_time_s"]) ** 2
+            + 0.25 * ((b["bed_force_peak_n"] - a["bed_force_peak_n"]) / a["bed_force_peak_n"]) ** 2
+            + 0.1 * ((b["spilled_kg"] - a["spilled_kg"]) / spill_scale) ** 2
+        )
+    return float(np.mean(terms))
+
+
+def main(argv=None) -> int:
+    import yaml
+    from scipy.optimize import minimize
+
+    from hislo_env.config import loader
+    from hislo_env.evaluation import fidelity
+
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--rows", type=Path, default=Path("docs/results/fidelity_full_rows.jsonl"))
+    ap.add_argument("--seeds", type=int, nargs="+", default=[100, 101, 102, 103])
+    ap.add_argument("--start", default="default", help="fast config to start from (name or path)")
+    ap.add_argument("--out", type=Path, default=None, help="YAML to write (default: print only)")
+    ap.add_argument("--max-evals", type=int, default=80)
+    args = ap.parse_args(argv)
+    if not args.rows.exists():
+        ap.error(
+            f"--rows {args.rows}: no such file (run bench/fidelity_gap.py --tier full --seeds ... first)"
+        )
+    rows = [json.loads(line) for line in args.rows.read_text().splitlines() if line.strip()]
+    full = [r for r in rows if r["seed"] in set(args.seeds)]
+    specs = sorted({r["policy"] for r in full})
+    have = {(r["policy"], r["seed"]) for r in full}
+    missing = [(s, k) for s in specs for k in args.seeds if (s, k) not in have]
+    if not full or missing:
+        ap.error(f"--rows {args.rows} lacks full-env episodes of the fit: {missing[:5] or 'all of them'}")
+    start, sources = loader.load_with_sources("fast", args.start)
+    base = start.model_dump()
+    history = []
+    t0 = time.perf_counter()
+
+    def objective(x: np.ndarray) -> float:
+        params = {**base, **_from_free(x)}
+        params.pop("provenance", None)
+        fast = fidelity.run_fast_batch(specs, args.seeds, fast=params)
+        value = loss(full, fast)
+        history.append(value)
+        print(
+            f"eval {len(history):3d}  loss {value:.5f}  "
+            + "  ".join(f"{k}={v:.4g}" for k, v in _from_free(x).items()),
+            file=sys.stderr,
+        )
+        return value
+
+    x0 = _to_free(base)
+    first = objective(x0)
+    # A simplex of one logit unit per parameter: the start's own 5 % would barely move
+    # parameters that start near a bound (spillage at 0).
+    simplex = np.vstack([x0] + [x0 + np.eye(len(x0))[i] for i in range(len(x0))])
+    res = minimize(
+        objective,
+        x0,
+        method="Nelder-Mead",
+        options={"maxfev": args.max_evals, "xatol": 1e-3, "fatol": 1e-5, "initial_simplex": simplex},
+    )
+    fitted = _from_free(res.x)
+    final = {**base, **fitted}
+    final.pop("provenance", None)
+    fast_rows = fidelity.run_fast_batch(specs, args.seeds, fast=final)
+    cmp = fidelity.compare(full, fast_rows)
+    import mujoco
+
+    final["provenance"] = {
+        "command": "hislo-fit-fast " + " ".join(argv if argv is not None else sys.argv[1:]),
+        "fit_seeds": " ".join(map(str, args.seeds)),
+        "policies": "; ".join(specs),
+        "fitted": ", ".join(name for name, _, _ in FITTED),
+        "loss": f"{res.fun:.5f} (start {first:.5f}, {len(history)} evaluations, "
+        f"{time.perf_counter() - t0:.0f} s)",
+        "fit_errors": ", ".join(
+            f"{k} {v['mean_abs_rel_error'] * 100:.1f} %" for k, v in cmp["metrics"].items() if k != "return"
+        ),
+        "mujoco": mujoco.__version__,
+        "date": time.strftime("%Y-%m-%d"),
+    }
+    print(fidelity.format_comparison(cmp))
+    print("fitted: " + ", ".join(f"{k} = {v:.4g}" for k, v in fitted.items()))
+    if args.out:
+        sources = dict(sources)
+        for name, lo, hi in FITTED:
+            sources[name] = (
+                f"fitted by hislo-fit-fast to full-env episodes (seeds {final['provenance']['fit_seeds']}), "
+                f"bounded to [{lo:g}, {hi:g}]"
+            )
+        loader.validate("fast", final, where=str(args.out))
+        header = (
+            "# GentleDumpFast-v0: the fast tier's parameters, written by hislo-fit-fast (see provenance).\n"
+        )
+        args.out.write_text(
+            header + yaml.safe_dump({**final, "sources": sources}, sort_keys=False, width=120)
+        )
+        print(f"wrote {args.out}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,306 @@
+"""The two tiers side by side: the same policies on the same seeds of the full env
+(``hislo/GentleDump-v1``) and the fast tier (``hislo/GentleDumpFast-v0``).
+
+`POLICY_SET` is the fixed set of the issue that introduced the fast tier: impulse, three
+constant settings, two lower-then-release, two feathered and random actions. `summary`
+reduces an episode to the quantities the tiers are compared on (and the fit of the fast
+tier's parameters, `hislo_env.cli.fit_fast`, minimises their differences on its own
+seeds): seat VDV (total with the health factors, and z), seat a_w z, the largest bed
+force, loading time, spillage and the return. Rows are plain dicts, so runs are kept as
+JSON lines and compared or re-fitted without re-running the full env.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Iterable
+
+import gymnasium as gym
+import numpy as np
+
+from hislo_env.agents.specs import actor_from_spec
+from hislo_env.evaluation.rollout import RandomActor, Step, rollout
+
+# (label, policy spec): scripted specs as on hislo-eval's command line; "random" is
+# uniformly random actions seeded with the episode's seed.
+POLICY_SET: tuple[tuple[str, str], ...] = (
+    ("impulse", "impulse"),
+    ("constant 100 %, 3.0 m", "constant:rate_fraction=1.0,height_m=3.0"),
+    ("constant 50 %, 4.5 m", "constant:rate_fraction=0.5,height_m=4.5"),
+    ("constant 20 %, 1.8 m", "constant:rate_fraction=0.2,height_m=1.8"),
+    ("lower-then-release 3.5 m, 100 %", "lower-then-release:height_m=3.5,rate_fraction=1.0"),
+    ("lower-then-release 2.0 m, 50 %", "lower-then-release:height_m=2.0,rate_fraction=0.5"),
+    ("feathered 2.0 m, 10-100 %", "feathered:height_m=2.0,start_fraction=0.1,end_fraction=1.0"),
+    ("feathered 3.0 m, 20-80 %", "feathered:height_m=3.0,start_fraction=0.2,end_fraction=0.8"),
+    ("random", "random"),
+)
+
+# The compared quantities, their tolerance in the issue's acceptance (mean absolute
+# relative error over the held-out episodes) and a unit for the tables.
+METRICS: dict[str, tuple[float | None, str]] = {
+    "seat_vdv_total": (0.10, "m/s^1.75"),
+    "seat_aw_z_mps2": (0.10, "m/s^2"),
+    "bed_force_peak_n": (0.20, "N"),
+    "seat_vdv_z": (None, "m/s^1.75"),
+    "loading_time_s": (None, "s"),
+    "spilled_kg": (None, "kg"),
+    "return": (None, ""),
+}
+
+
+def actor_for(spec: str, seed: int):
+    return RandomActor(seed) if spec == "random" else actor_from_spec(spec)
+
+
+def summary(env: gym.Env, spec: str, seed: int) -> dict:
+    """Play one episode of ``spec`` from ``reset(seed)`` and reduce it to `METRICS`."""
+    peak = [0.0]
+
+    def on_step(step: Step) -> None:
+        peak[0] = max(peak[0], float(step.next_info["bed_force_peak_n"]))
+
+    r = rollout(env, actor_for(spec, seed), seed, on_step=on_step)
+    info = r.final_info
+    return {
+        "policy": spec,
+        "seed": int(seed),
+        "steps": int(r.steps),
+        "terminated": bool(r.terminated),
+        "seat_vdv_total": float(info["seat_vdv"][3]),
+        "seat_vdv_z": float(info["seat_vdv"][2]),
+        "seat_aw_z_mps2": float(info["seat_aw_mps2"][2]),
+        "bed_force_peak_n": peak[0],
+        "loading_time_s": float(info["cycle_time_s"]),
+        "spilled_kg": float(info["mass_spilled_kg"]),
+        "return": float(r.total_reward),
+        "wall_s": float(r.wall_s),
+    }
+
+
+def run(
+    env: gym.Env, specs: Iterable[str], seeds: Iterable[int], progress: bool = True, desc: str = ""
+) -> list[dict]:
+    """`summary` rows of every (policy, seed)."""
+    from tqdm import tqdm
+
+    jobs = [(s, int(k)) for s in specs for k in seeds]
+    return [
+        summary(env, spec, seed)
+        for spec, seed in tqdm(
+            jobs, desc=desc or "episodes", unit="episode", disable=not progress, file=sys.stderr
+        )
+    ]
+
+
+def compare(full: list[dict], fast: list[dict]) -> dict:
+    """Per-metric errors of the fast tier against the full env on the rows both have
+    (matched by policy and seed), and the ranking of the policies by mean seat VDV."""
+    from scipy.stats import spearmanr
+
+    key = {(r["policy"], r["seed"]): r for r in fast}
+    pairs = [(a, key[(a["policy"], a["seed"])]) for a in full if (a["policy"], a["seed"]) in key]
+    if not pairs:
+        raise ValueError("no (policy, seed) in both runs")
+    out: dict = {"n_episodes": len(pairs), "metrics": {}}
+    for name, (tol, unit) in METRICS.items():
+        ref = np.array([a[name] for a, _ in pairs])
+        val = np.array([b[name] for _, b in pairs])
+        scale = np.where(np.abs(ref) > 0, np.abs(ref), np.nan)
+        rel = (val - ref) / scale
+        out["metrics"][name] = {
+            "unit": unit,
+            "tolerance": tol,
+            "mean_abs_rel_error": float(np.nanmean(np.abs(rel))),
+            "mean_rel_error": float(np.nanmean(rel)),
+            "full_mean": float(ref.mean()),
+            "fast_mean": float(val.mean()),
+            "met": None if tol is None else bool(np.nanmean(np.abs(rel)) <= tol),
+        }
+    policies = sorted({a["policy"] for a, _ in pairs})
+    per_policy = {}
+    for p in policies:
+        sel = [(a, b) for a, b in pairs if a["policy"] == p]
+        per_policy[p] = {
+            name: {
+                "full": float(np.mean([a[name] for a, _ in sel])),
+                "fast": float(np.mean([b[name] for _, b in sel])),
+            }
+            for name in METRICS
+        }
+        per_policy[p]["n"] = len(sel)
+    full_vdv = [per_policy[p]["seat_vdv_total"]["full"] for p in policies]
+    fast_vdv = [per_policy[p]["seat_vdv_total"]["fast"] for p in policies]
+    rho = float(spearmanr(full_vdv, fast_vdv).statistic) if len(policies) > 2 else float("nan")
+    out["per_policy"] = per_policy
+    out["spearman_seat_vdv"] = rho
+    out["ranking_met"] = bool(rho >= 0.9)
+    return out
+
+
+def run_fast_batch(
+    specs: Iterable[str], seeds: Iterable[int], fast=None, config: dict | None = None
+) -> list[dict]:
+    """`summary` rows of every (policy, seed) on the fast tier, all episodes in one batch
+    (`hislo_env.envs.gentle_dump_fast.FastBatch`): each env plays the episode a single
+    GentleDumpFast env reset with its seed plays."""
+    from hislo_env.envs.gentle_dump_fast import FastBatch
+
+    jobs = [(s, int(k)) for s in specs for k in seeds]
+    batch = FastBatch(len(jobs), config, fast)
+    actors = [actor_for(spec, seed) for spec, seed in jobs]
+    limits = batch.action_limits
+    for a in actors:
+        if hasattr(a, "check_limits"):
+            a.check_limits(limits)
+        if hasattr(a, "reset"):
+            a.reset()
+    idx = np.arange(len(jobs))
+    obs, _ = batch.reset(idx, [seed for _, seed in jobs])
+    total = np.zeros(len(jobs))
+    peak = np.zeros(len(jobs))
+    steps = np.zeros(len(jobs), dtype=int)
+    final: dict[int, dict] = {}
+    live = np.ones(len(jobs), dtype=bool)
+    terminated = np.zeros(len(jobs), dtype=bool)
+    while live.any():
+        go = np.flatnonzero(live)
+        actions = np.array([actors[k].act(obs[k], limits) for k in go])
+        o, r, te, tr, info = batch.step(go, actions)
+        obs[go] = o
+        total[go] += r
+        steps[go] += 1
+        peak[go] = np.maximum(peak[go], info["bed_force_peak_n"])
+        ended = te | tr
+        for j in np.flatnonzero(ended):
+            k = int(go[j])
+            final[k] = {
+                key: info[key][j] for key in ("seat_vdv", "seat_aw_mps2", "cycle_time_s", "mass_spilled_kg")
+            }
+            terminated[k] = bool(te[j])
+        live[go[ended]] = False
+    rows = []
+    for k, (spec, seed) in enumerate(jobs):
+        info = final[k]
+        rows.append(
+            {
+                "policy": spec,
+                "seed": seed,
+                "steps": int(steps[k]),
+                "terminated": bool(terminated[k]),
+                "seat_vdv_total": float(info["seat_vdv"][3]),
+                "seat_vdv_z": float(info["seat_vdv"][2]),
+                "seat_aw_z_mps2": float(info["seat_aw_mps2"][2]),
+                "bed_force_peak_n": float(peak[k]),
+                "loading_time_s": float(info["cycle_time_s"]),
+                "spilled_kg": float(info["mass_spilled_kg"]),
+                "return": float(total[k]),
+                "wall_s": float("nan"),
+            }
+        )
+    return rows
+
+
+def format_comparison(cmp: dict) -> str:
+    """The comparison as a plain-text table (per metric, then per policy)."""
+    lines = [f"fast tier vs full env, {cmp['n_episodes']} episodes (same policies and seeds)", ""]
+    lines.append(
+        f"{'metric':18s} {'full mean':>12s} {'fast mean':>12s} {'mean |err|':>10s} {'bias':>8s}  goal"
+    )
+    for name, m in cmp["metrics"].items():
+        goal = (
+            ""
+            if m["tolerance"] is None
+            else f"<= {m['tolerance'] * 100:.0f} %  {'met' if m['met'] else 'NOT met'}"
+        )
+        lines.append(
+            f"{name:18s} {m['full_mean']:12.4g} {m['fast_mean']:12.4g} {m['mean_abs_rel_error'] * 100:9.1f}% "
+            f"{m['mean_rel_error'] * 100:7.1f}%  {goal}"
+        )
+    rho = cmp["spearman_seat_vdv"]
+    lines.append(
+        f"ranking of the policies by mean seat VDV: Spearman {rho:.3f} "
+        f"(goal >= 0.9: {'met' if cmp['ranking_met'] else 'NOT met'})"
+    )
+    lines.append("")
+    lines.append(
+        f"{'policy':62s} {'VDV full':>8s} {'fast':>6s} {'awz full':>8s} {'fast':>6s} "
+        f"{'peak MN':>7s} {'fast':>6s} {'T full':>6s} {'fast':>6s}"
+    )
+    for p, v in sorted(cmp["per_policy"].items(), key=lambda kv: kv[1]["seat_vdv_total"]["full"]):
+        lines.append(
+            f"{p[:62]:62s} {v['seat_vdv_total']['full']:8.3f} {v['seat_vdv_total']['fast']:6.3f} "
+            f"{v['seat_aw_z_mps2']['full']:8.3f} {v['seat_aw_z_mps2']['fast']:6.3f} "
+            f"{v['bed_force_peak_n']['full'] / 1e6:7.2f} {v['bed_force_peak_n']['fast'] / 1e6:6.2f} "
+            f"{v['loading_time_s']['full']:6.1f} {v['loading_time_s']['fast']:6.1f}"
+        )
+    if "fast_wall_s" in cmp:
+        lines.append(
+            f"\nwall time: full env {cmp['full_wall_s']:.0f} s, "
+            f"fast tier {cmp['fast_wall_s']:.1f} s (one core)"
+        )
+    return "\n".join(lines)
+
+
+def plot(cmp: dict, full: list[dict], fast: list[dict], path) -> None:
+    """Both tiers side by side: per-episode scatter of seat VDV, a_w z and peak force, and
+    the policies' mean seat VDV on each tier."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    key = {(r["policy"], r["seed"]): r for r in fast}
+    pairs = [(a, key[(a["policy"], a["seed"])]) for a in full if (a["policy"], a["seed"]) in key]
+    labels = {spec: label for label, spec in POLICY_SET}
+    policies = sorted(
+        {a["policy"] for a, _ in pairs}, key=lambda p: cmp["per_policy"][p]["seat_vdv_total"]["full"]
+    )
+    colors = {p: plt.cm.tab10(i % 10) for i, p in enumerate(policies)}
+    fig, axes = plt.subplots(1, 4, figsize=(19, 4.8))
+    for ax, (name, title, scale) in zip(
+        axes[:3],
+        (
+            ("seat_vdv_total", "seat VDV total (m/s$^{1.75}$)", 1.0),
+            ("seat_aw_z_mps2", "seat $a_w$ z (m/s$^2$)", 1.0),
+            ("bed_force_peak_n", "peak bed force (MN)", 1e-6),
+        ),
+        strict=True,
+    ):
+        for p in policies:
+            xs = [a[name] * scale for a, _ in pairs if a["policy"] == p]
+            ys = [b[name] * scale for a, b in pairs if a["policy"] == p]
+            ax.scatter(xs, ys, s=14, color=colors[p], label=labels.get(p, p))
+        lo = min(min(a[name], b[name]) for a, b in pairs) * scale * 0.9
+        hi = max(max(a[name], b[name]) for a, b in pairs) * scale * 1.1
+        tol = cmp["metrics"][name]["tolerance"]
+        ax.plot([lo, hi], [lo, hi], "k-", lw=0.8)
+        if tol:
+            ax.fill_between(
+                [lo, hi], [lo * (1 - tol), hi * (1 - tol)], [lo * (1 + tol), hi * (1 + tol)], color="0.9"
+            )
+        m = cmp["metrics"][name]
+        ax.set_title(
+            f"{title}\nmean |error| {m['mean_abs_rel_error'] * 100:.1f} %, "
+            f"bias {m['mean_rel_error'] * 100:+.1f} %"
+        )
+        ax.set_xlabel("full env (MuJoCo, contacts)")
+        ax.set_ylabel("fast tier (linear truck, impulses)")
+    ax = axes[3]
+    y = np.arange(len(policies))
+    ax.barh(
+        y - 0.2, [cmp["per_policy"][p]["seat_vdv_total"]["full"] for p in policies], 0.4, label="full env"
+    )
+    ax.barh(
+        y + 0.2, [cmp["per_policy"][p]["seat_vdv_total"]["fast"] for p in policies], 0.4, label="fast tier"
+    )
+    ax.set_yticks(y, [labels.get(p, p) for p in policies], fontsize=7)
+    ax.set_xlabel("mean seat VDV total (m/s$^{1.75}$)")
+    ax.set_title(f"policies ranked: Spearman {cmp['spearman_seat_vdv']:.2f}")
+    ax.legend(fontsize=8)
+    axes[0].legend(fontsize=6, loc="upper left")
+    fig.suptitle(
+        f"GentleDumpFast-v0 against GentleDump-v1: {cmp['n_episodes']} episodes, same policies and seeds"
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

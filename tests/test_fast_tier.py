@@ -1,0 +1,200 @@
+"""The fast tier (hislo/GentleDumpFast-v0): its linear truck against MuJoCo's, its parts
+against their exact counterparts, and its contract against GentleDump-v1's."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import mujoco
+import numpy as np
+import pytest
+
+import hislo_env
+from hislo_env.config import loader
+from hislo_env.envs.contract import OBSERVATION_NAMES
+from hislo_env.evaluation import fidelity
+from hislo_env.iso2631.streaming import BatchSpineDose, BatchWeighting, StreamingSpineDose, StreamingWeighting
+from hislo_env.model import linear_truck as lt
+from hislo_env.model.truck import TruckModel, TruckSetup
+from hislo_env.simulation import fast as fast_sim
+
+
+@pytest.fixture(scope="module")
+def truck_and_lin():
+    cfg = loader.env_config()
+    truck = TruckModel(TruckSetup.default(cfg.truck, cfg.ground, cfg.operator, cfg.simulation))
+    mat = loader.load("material", cfg.material)
+    lin = lt.build(
+        truck, np.array([0.0, 2000.0, 100e3, 102e3]), mat.bulk_density_kg_per_m3, mat.angle_of_repose_deg
+    )
+    return truck, lin, mat
+
+
+def test_linear_truck_reproduces_mujoco_under_a_body_force(truck_and_lin):
+    """A 200 kN, 20 ms push and pitching moment on the body of the 100 t truck: every
+    site's acceleration from the discrete linear model matches MuJoCo's RK4 steps."""
+    truck, lin, mat = truck_and_lin
+    k = 2
+    truck.set_payload(lt.heap_part(100e3, truck, mat.bulk_density_kg_per_m3, mat.angle_of_repose_deg))
+    try:
+        m = truck.model
+        d = mujoco.MjData(m)
+        d.qpos[:] = truck.static_pose()
+        mujoco.mj_forward(m, d)
+        sites = np.array([m.site(s).id for s in lt.SENSOR_SITES])
+        seat = int(m.jnt_qposadr[m.joint(truck.names.seat_joint).id])
+        x = np.zeros(lin.nx)
+        ref, got = [], []
+        for i in range(1500):
+            w = np.zeros(6)
+            if i < 10:
+                w[2], w[4] = -2e5, 3e5
+            d.xfrc_applied[truck.body_id] = w
+            mujoco.mj_step(m, d)
+            ref.append(lt._outputs(m, d, sites, seat)[:18])
+            got.append((lin.C[k] @ x + lin.D[k] @ w)[:18])
+            x = lin.A[k] @ x + lin.B[k] @ w
+    finally:
+        truck.set_payload(None)
+    ref, got = np.array(ref), np.array(got)
+    rms = np.sqrt(np.mean(ref**2, axis=0))
+    err = np.sqrt(np.mean((ref - got) ** 2, axis=0))
+    assert np.all(err <= 5e-3 * rms), err / rms
+
+
+def test_payload_grid_step_moves_frequencies_little(truck_and_lin):
+    """Between grid payloads 2 t apart the ten lowest natural frequencies move by < 1 %
+    (the nearest grid point, which the fast tier uses, is then within 0.5 %)."""
+    _, lin, _ = truck_and_lin
+
+    def freqs(A):
+        lam = np.log(np.linalg.eigvals(A).astype(complex)) / lin.timestep_s
+        return np.sort(np.abs(lam[lam.imag > 1e-6]))[:10]
+
+    for a, b in ((0, 1), (2, 3)):
+        assert np.max(np.abs(freqs(lin.A[b]) / freqs(lin.A[a]) - 1)) < 1e-2
+
+
+def test_static_pose_sinks_with_payload(truck_and_lin):
+    _, lin, _ = truck_and_lin
+    z = lin.q_static[:, 2]  # chassis z
+    assert z[0] == pytest.approx(0.0, abs=1e-9) and np.all(np.diff(z) < 0)
+
+
+def test_batch_weighting_equals_streaming():
+    rng = np.random.default_rng(3)
+    x = rng.standard_normal((2000, 4, 3))
+    b, bs = BatchWeighting(500.0, 4), BatchSpineDose(500.0, 4)
+    one = [StreamingWeighting(500.0) for _ in range(4)]
+    sp = [StreamingSpineDose(500.0) for _ in range(4)]
+    for a, e in ((0, 1), (1, 50), (50, 51), (51, 800), (800, 2000)):
+        b.process(x[a:e])
+        bs.process(x[a:e, :, 2])
+        for k in range(4):
+            one[k].process(x[a:e, k])
+            sp[k].process(x[a:e, k, 2])
+    np.testing.assert_allclose(b.vdv, [s.vdv for s in one], rtol=1e-12)
+    np.testing.assert_allclose(b.aw_total, [s.aw_total for s in one], rtol=1e-12)
+    np.testing.assert_allclose(bs.dose_mps2, [s.dose_mps2 for s in sp], rtol=1e-12)
+
+
+def test_ring_down_equals_stepping(monkeypatch):
+    """The closed-form free vibration between passes equals stepping it period by period."""
+    env = gym.make(hislo_env.FAST_ENV_ID, n_passes=2)
+    a = fidelity.summary(env, "impulse", 5)
+
+    def stepped(self, k, until_s, limit_s, block=500):
+        idx = np.array([k])
+        while True:
+            if not np.isinf(until_s) and self.time_s[k] >= until_s - 1e-9:
+                return
+            if np.isinf(until_s):
+                w = self.recent.shape[1]
+                settled = (
+                    self.recent_count[k] >= w
+                    and np.sqrt(self.recent[k].mean()) < self.cfg.settled_seat_rms_mps2
+                )
+                if settled or self.time_s[k] >= limit_s - 1e-9:
+                    return
+            self._advance(idx, None)
+
+    monkeypatch.setattr(fast_sim.FastLoadingSim, "_ring_down", stepped)
+    b = fidelity.summary(env, "impulse", 5)
+    for key in ("seat_vdv_total", "seat_aw_z_mps2", "return", "loading_time_s"):
+        assert b[key] == pytest.approx(a[key], rel=1e-9), key
+    assert b["steps"] == a["steps"]
+
+
+@pytest.mark.parametrize("env_id", [hislo_env.ENV_ID, hislo_env.FAST_ENV_ID])
+def test_both_tiers_share_the_contract(env_id):
+    full = gym.make(hislo_env.ENV_ID)
+    env = gym.make(env_id)
+    assert env.observation_space == full.observation_space
+    assert env.action_space == full.action_space
+    obs, info0 = env.reset(seed=3)
+    _, info_full = full.reset(seed=3)
+    assert set(info0) == set(info_full)
+    assert obs.shape == (len(OBSERVATION_NAMES),)
+    exposure = 0.0
+    done = False
+    while not done:
+        obs, r, term, trunc, info = env.step(env.action_space.sample())
+        assert env.observation_space.contains(obs)
+        assert r == pytest.approx(
+            info["reward_exposure"] + info["reward_time"] + info["reward_spill"], abs=1e-12
+        )
+        parts = (
+            info["mass_dipper_kg"] + info["mass_airborne_kg"] + info["mass_body_kg"] + info["mass_spilled_kg"]
+        )
+        assert parts == pytest.approx(info["mass_dug_kg"], rel=1e-9)
+        assert set(info) == set(info_full)
+        exposure += info["reward_exposure"]
+        done = term or trunc
+    assert term
+    assert info["mass_dug_kg"] == pytest.approx(2 * 100e3, rel=1e-12)
+    assert -exposure == pytest.approx(info["seat_vdv"][3], rel=1e-9)  # exposure return = -VDV
+
+
+def test_fast_tier_is_deterministic_and_batch_equals_single():
+    env = gym.make(hislo_env.FAST_ENV_ID)
+    specs = ["impulse", "random", "lower-then-release:height_m=2.0,rate_fraction=0.5"]
+    single = [fidelity.summary(env, s, 11) for s in specs]
+    again = [fidelity.summary(env, s, 11) for s in specs]
+    batch = fidelity.run_fast_batch(specs, [11])
+    for a, b, c in zip(single, again, batch, strict=True):
+        for key in ("seat_vdv_total", "bed_force_peak_n", "return", "spilled_kg", "steps"):
+            assert a[key] == b[key] == pytest.approx(c[key], rel=1e-12), key
+
+
+def test_vector_env_through_make_vec():
+    venv = gym.make_vec(hislo_env.FAST_ENV_ID, num_envs=3, vectorization_mode="vector_entry_point")
+    single = gym.make(hislo_env.FAST_ENV_ID)
+    obs, info = venv.reset(seed=20)
+    o1, _ = single.reset(seed=21)
+    np.testing.assert_array_equal(obs[1], o1)
+    assert venv.observation_space.shape == (3, len(OBSERVATION_NAMES))
+    a = np.tile(np.array([[1.0, 1.0]], dtype=np.float32), (3, 1))
+    ended = np.zeros(3, dtype=bool)
+    for _ in range(400):
+        obs, r, term, trunc, info = venv.step(a)
+        s_obs, s_r, s_term, s_trunc, _ = single.step(a[1]) if not ended[1] else (None, None, None, None, None)
+        if not ended[1]:
+            np.testing.assert_allclose(obs[1], s_obs, rtol=1e-6)
+            assert r[1] == pytest.approx(s_r, rel=1e-9, abs=1e-12)
+        ended |= term | trunc
+        if ended.all():
+            break
+    assert ended.all()
+    obs, r, term, trunc, info = venv.step(a)  # next-step autoreset
+    assert np.all(r == 0.0) and not term.any()
+    assert np.all(info["time_s"] == 0.0)
+
+
+def test_fast_tier_refuses_bad_input():
+    env = gym.make(hislo_env.FAST_ENV_ID)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match="shape"):
+        env.step(np.zeros(3))
+    with pytest.raises(ValueError, match="unknown fast-tier parameter"):
+        gym.make(hislo_env.FAST_ENV_ID, fast={"steel_tau": 0.1})
+    with pytest.raises(ValueError, match="render_mode"):
+        gym.make(hislo_env.FAST_ENV_ID, render_mode="rgb_array")
