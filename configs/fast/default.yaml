@@ -1,24 +1,35 @@
-# GentleDumpFast-v0: the reduced-order tier's parameters. The load-model values are
-# written by `hislo-fit-fast` (see provenance); the payload grid is a modelling choice.
+# GentleDumpFast-v0: the fast tier's parameters, written by hislo-fit-fast (see provenance).
 payload_step_kg: 2000.0
-steel_timeconst_s: 0.008
-material_timeconst_s: 0.03
-restitution: 0.135
-pile_repose_deg: 37.0
+steel_timeconst_s: 0.010996163599202712
+material_timeconst_s: 0.02042087200454544
+restitution: 0.13873483682027682
+pile_repose_deg: 40.86882402853431
 material_contact_height_m: 0.3
 spill_fraction: 0.0
-spill_per_mps: 0.005
-door_throughput_kg_per_s: 31000.0
+spill_per_mps: 0.0011184333094743895
+door_throughput_kg_per_s: 37612.4787390516
 provenance:
-  status: "starting values, not fitted: the full env's own contact time constants and angle of repose"
+  command: hislo-fit-fast --seeds 100 101 102 103 --out configs/fast/default.yaml --max-evals 60
+  fit_seeds: 100 101 102 103
+  policies: constant:rate_fraction=0.2,height_m=1.8; constant:rate_fraction=0.5,height_m=4.5; constant:rate_fraction=1.0,height_m=3.0;
+    feathered:height_m=2.0,start_fraction=0.1,end_fraction=1.0; feathered:height_m=3.0,start_fraction=0.2,end_fraction=0.8;
+    impulse; lower-then-release:height_m=2.0,rate_fraction=0.5; lower-then-release:height_m=3.5,rate_fraction=1.0; random
+  fitted: steel_timeconst_s, material_timeconst_s, restitution, pile_repose_deg, spill_per_mps, door_throughput_kg_per_s
+  loss: 0.15477 (start 0.33016, 61 evaluations, 312 s)
+  fit_errors: seat_vdv_total 9.9 %, seat_aw_z_mps2 8.8 %, bed_force_peak_n 25.2 %, seat_vdv_z 11.1 %, loading_time_s 1.5 %,
+    spilled_kg 81.7 %
+  mujoco: 4.1.0
+  date: '2026-12-17'
 sources:
-  payload_step_kg: "modelling choice: the linear truck is linearised every 2 t of payload (a truck of 160-380 t: neighbouring grid points differ by at most 0.8 % in a natural frequency, so the nearest one used is within 0.4 %, tests/test_fast_tier.py)"
-  steel_timeconst_s: "configs/material/frozen_oil_sand.yaml on_steel (starting value of the fit)"
-  material_timeconst_s: "configs/material/frozen_oil_sand.yaml on_pile (starting value of the fit)"
-  restitution: "the critically damped MuJoCo contact releases a lump at e^-2 = 0.135 of its impact speed (starting value of the fit)"
-  pile_repose_deg: "configs/material/frozen_oil_sand.yaml angle_of_repose_deg (starting value of the fit)"
-  material_contact_height_m: "modelling choice: a lump lands on material, not steel, once the heap under it is a third of a median lump (0.9 m) high"
-  spill_fraction: "starting value of the fit"
-  spill_per_mps: "starting value of the fit"
-  door_throughput_kg_per_s: "starting value of the fit: the full env's impulse passes take about 3.5 s over the truck (docs/results/fidelity_full_rows.jsonl), 100 t in about 3.25 s of flow"
-  provenance: "written by hislo-fit-fast"
+  payload_step_kg: 'modelling choice: the linear truck is linearised every 2 t of payload (a truck of 160-380 t: neighbouring
+    grid points differ by at most 0.8 % in a natural frequency, so the nearest one used is within 0.4 %, tests/test_fast_tier.py)'
+  steel_timeconst_s: fitted by hislo-fit-fast to full-env episodes (seeds 100 101 102 103), bounded to [0.002, 0.03]
+  material_timeconst_s: fitted by hislo-fit-fast to full-env episodes (seeds 100 101 102 103), bounded to [0.005, 0.08]
+  restitution: fitted by hislo-fit-fast to full-env episodes (seeds 100 101 102 103), bounded to [0, 0.8]
+  pile_repose_deg: fitted by hislo-fit-fast to full-env episodes (seeds 100 101 102 103), bounded to [25, 45]
+  material_contact_height_m: 'modelling choice: a lump lands on material, not steel, once the heap under it is a third of
+    a median lump (0.9 m) high'
+  spill_fraction: starting value of the fit
+  spill_per_mps: fitted by hislo-fit-fast to full-env episodes (seeds 100 101 102 103), bounded to [0, 0.05]
+  door_throughput_kg_per_s: fitted by hislo-fit-fast to full-env episodes (seeds 100 101 102 103), bounded to [15000, 50000]
+  provenance: written by hislo-fit-fast
