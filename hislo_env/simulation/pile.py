@@ -117,22 +117,27 @@ class Pile:
         the higher to the lower until it does not (volume conserved; the walls of the
         body hold the heap at the edges)."""
         h = h.copy()
-        limit_x = self.max_slope * self._dx
-        limit_y = self.max_slope * self._dy
+        # The neighbour pairs along each axis as views of h (updated in place), each with
+        # the largest height difference the slope allows between them.
+        pairs = [
+            (lo, hi, self.max_slope * spacing)
+            for lo, hi, spacing in (
+                (h[:-1, :], h[1:, :], self._dx),
+                (h[:, :-1], h[:, 1:], self._dy),
+            )
+            if lo.size
+        ]
         for _ in range(iterations):
             moved = False
-            for axis, limit in ((0, limit_x), (1, limit_y)):
-                diff = np.diff(h, axis=axis)
+            for lo, hi, limit in pairs:
+                diff = hi - lo
                 excess = np.abs(diff) - limit
-                if np.any(excess > 1e-9):
+                if excess.max() > 1e-9:
                     moved = True
                     # Move a quarter of the excess each pass: stable with up to four neighbours.
-                    flow = 0.25 * np.sign(diff) * np.maximum(excess, 0.0)
-                    lo = [slice(None)] * 2
-                    hi = [slice(None)] * 2
-                    lo[axis], hi[axis] = slice(None, -1), slice(1, None)
-                    h[tuple(lo)] += flow
-                    h[tuple(hi)] -= flow
+                    flow = np.copysign(0.25 * np.maximum(excess, 0.0, out=excess), diff)
+                    lo += flow
+                    hi -= flow
             if not moved:
                 break
         return h
