@@ -476,10 +476,6 @@ class LoadingSim:
         """Bring insertions forward when the material has risen since a lump's launch
         (checked every control period; the insertion height leaves room for how far a
         bouncing lump rises in one)."""
-        g = float(-self.model.opt.gravity[2])
-        states = [fl.state(t, g) for fl in self.material.flying]
-        p = np.array([s[0] for s in states])
-        v = np.array([s[1] for s in states])
-        fall = self._fall_times(p, v, np.array([fl.radius_m for fl in self.material.flying]))
+        fall = self._fall_times(*self.material.flying_states(t))
         for fl, dt_fall in zip(self.material.flying, fall.tolist(), strict=True):
             fl.insert_s = min(fl.insert_s, t + dt_fall)

@@ -153,6 +153,7 @@ class MaterialModel:
     def reset(self) -> None:
         self.active: dict[int, Lump] = {}
         self.flying: list[FlyingLump] = []
+        self._flight: tuple[np.ndarray, ...] | None = None  # `flying` as arrays, rebuilt when it changes
         self.free_slots = list(range(self.scene.n_lumps))
         self.ledger = Ledger()
         self.payload: RigidPart | None = None
@@ -170,16 +171,35 @@ class MaterialModel:
     def launch(self, lump: FlyingLump) -> None:
         """A lump leaves the dipper door: from now on it is airborne."""
         self.flying.append(lump)
+        self._flight = None
         self.ledger.dipper_kg -= lump.mass_kg
         self.ledger.emitted_count += 1
 
-    def flying_positions(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+    def flying_states(self, t_s: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """World positions, velocities and radii of the flying lumps at ``t_s``, in the
+        order of ``flying``: `FlyingLump.state` of all of them at once (the same floats)."""
         if not self.flying:
-            return np.zeros((0, 3)), np.zeros(0)
+            return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
+        if self._flight is None:
+            fl = self.flying
+            self._flight = (
+                np.array([f.p0_m for f in fl]),
+                np.array([f.v0_mps for f in fl]),
+                np.array([f.t0_s for f in fl]),
+                np.array([f.radius_m for f in fl]),
+            )
+        p0, v0, t0, radii = self._flight
         g = float(-self.model.opt.gravity[2])
-        return np.array([f.state(t_s, g)[0] for f in self.flying]), np.array(
-            [f.radius_m for f in self.flying]
-        )
+        tau = t_s - t0
+        pos = p0 + v0 * tau[:, None]
+        pos[:, 2] -= 0.5 * g * tau * tau
+        vel = v0.copy()
+        vel[:, 2] -= g * tau
+        return pos, vel, radii
+
+    def flying_positions(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
+        pos, _, radii = self.flying_states(t_s)
+        return pos, radii
 
     def insert(self, flying: FlyingLump, t_s: float) -> bool:
         """Hand a flying lump to the physics at time ``t_s``; False if no pool body is free."""
@@ -194,6 +214,7 @@ class MaterialModel:
             self.ledger.insert_lifts += 1
             self.ledger.insert_lift_m += lift
         self.flying.remove(flying)
+        self._flight = None
         return True
 
     def _lift_above_pile(self, pos: np.ndarray, radius: float) -> float:
