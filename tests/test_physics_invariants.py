@@ -129,7 +129,20 @@ def test_constants_check_catches_a_stale_write(sim):
     assert {"dof_M0", "body_invweight0", "dof_invweight0", "body_subtreemass"} <= set(stale)
 
 
-def test_dump_body_collision_tree_stays_valid(sim):
+def test_constants_check_catches_a_stale_collision_tree(sim):
+    """Pile columns and lumps written without refitting the collision trees (the dump
+    body's left as compiled, at full column height) are seen."""
+    runtime = sim.scene.runtime
+    runtime._refit_tree = lambda body: None
+    try:
+        result = pc.derived_constants(sim)
+    finally:
+        del runtime._refit_tree
+        sim.reset(np.random.default_rng(0))
+    assert not result.passed and "bvh_aabb" in result.quantity
+
+
+def test_collision_trees_stay_valid(sim):
     _assert(pc.collision_tree(sim))
 
 

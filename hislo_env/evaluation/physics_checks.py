@@ -16,9 +16,9 @@ with what Newton says it must be:
   the body in proportion to their masses;
 - absorption: absorbing lumps that rest on the body into its payload leaves the truck in
   equilibrium (its accelerations do not jump);
-- derived constants: every run-time write leaves the model as `mj_setConst` would; the
-  dump body's collision tree contains its geoms; a lump rests on a pile column raised
-  at run time.
+- derived constants: every run-time write leaves the model as `mj_setConst` would (the
+  collision trees refitted included); the trees contain their geoms; a lump rests on a
+  pile column raised at run time.
 
 `bench/physics_checks.py` prints them as a table; the default test suite asserts them.
 """
@@ -39,9 +39,8 @@ from hislo_env.simulation.material import sphere_diameter_m, sphere_mass_kg
 # A place over the ground plane, far from the truck, for the checks that need open space (m).
 OPEN_GROUND_XY_M = (-40.0, 40.0)
 # Arrays that a run-time write leaves as compiled on purpose (hislo_env.model.runtime):
-# the dump body's collision tree, compiled with the pile columns at full height, and the
-# offsets of cameras and lights from the centre of mass, which only tracking cameras read.
-CONSERVATIVE_ARRAYS = frozenset({"bvh_aabb", "cam_poscom0", "light_poscom0"})
+# the offsets of cameras and lights from the centre of mass, which only tracking cameras read.
+CONSERVATIVE_ARRAYS = frozenset({"cam_poscom0", "light_poscom0"})
 
 
 @dataclass(frozen=True)
@@ -382,22 +381,26 @@ def derived_constants(sim: LoadingSim | None = None, n_lumps: int = 8, seed: int
         worst,
         0.0,
         1e-12,
-        "floating-point order only; the dump body's collision tree is checked by collision_tree",
+        "floating-point order only (the collision trees included; that they contain their geoms "
+        "is collision_tree's check)",
         relative=False,
     )
 
 
 def collision_tree(sim: LoadingSim | None = None, seed: int = 1) -> CheckResult:
-    """The dump body's bounding-volume tree still contains every geom of the body after
-    the pile has grown and a payload was written: the largest distance (m) by which a
-    geom's current bounding box sticks out of the tree node compiled for it (whose
-    ancestors contain the node), in the body's inertial frame, which must not have moved."""
+    """The bounding-volume trees of the dump body and of a lump contain their geoms after
+    the pile has grown, the lump was emitted and a payload was written: the largest
+    distance (m) by which a geom's current bounding box sticks out of any tree node above
+    it, in its body's inertial frame (the dump body's must not have moved). That the
+    trees are also as tight as `mj_setConst` makes them is `derived_constants`'s check."""
     sim = sim or make_sim()
     rng = np.random.default_rng(seed)
     sim.reset(rng)
     m = sim.model
     b = sim.scene.body_id
     compiled = sim.scene.runtime.compiled
+    mass, radius = sim.sizer.draw(rng, 1e9)
+    slot = _emit(sim, (*OPEN_GROUND_XY_M, 10.0), (0.0, 0.0, 0.0), mass, radius)
     sim.truck.write_payload(sim.scene.runtime, sim.truck.layout.payload(150e3))
     sim.pile.pending_m3[:, :] = rng.uniform(0.0, 2.0, size=sim.pile.pending_m3.shape)
     sim.pile.grow(np.zeros((0, 3)), np.zeros(0))
@@ -405,33 +408,50 @@ def collision_tree(sim: LoadingSim | None = None, seed: int = 1) -> CheckResult:
         np.max(np.abs(m.body_ipos[b] - compiled["body_ipos"][b]))
         + np.max(np.abs(m.body_iquat[b] - compiled["body_iquat"][b]))
     )
-    ipos, qinv = m.body_ipos[b], np.zeros(4)
-    mujoco.mju_negQuat(qinv, m.body_iquat[b])
-    worst = moved
-    adr, num = int(m.body_bvhadr[b]), int(m.body_bvhnum[b])
-    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
-    for node in range(adr, adr + num):
-        g = int(m.bvh_nodeid[node])
-        if g < 0:
-            continue
-        corners = m.geom_aabb[g, :3] + signs * m.geom_aabb[g, 3:]
-        for c in corners:
-            in_body = np.zeros(3)
-            mujoco.mju_rotVecQuat(in_body, c, m.geom_quat[g])
-            local = np.zeros(3)
-            mujoco.mju_rotVecQuat(local, in_body + m.geom_pos[g] - ipos, qinv)
-            excess = np.abs(local - m.bvh_aabb[node, :3]) - m.bvh_aabb[node, 3:]
-            worst = max(worst, float(np.max(excess)))
+    worst = max(moved, _tree_excess_m(m, b), _tree_excess_m(m, int(sim.scene.lump_body[slot])))
     sim.reset(np.random.default_rng(0))
     return CheckResult(
-        "dump body collision tree after pile growth and payload",
-        "largest excess of a geom beyond its tree node (m)",
+        "collision trees after pile growth, a lump and a payload",
+        "largest excess of a geom beyond a tree node above it (m)",
         max(worst, 0.0),
         0.0,
         1e-9,
-        "the columns only shrink below their compiled height; the body's inertial frame stays put",
+        "the trees are refitted to the geoms' current boxes; the dump body's inertial frame stays put",
         relative=False,
     )
+
+
+def _tree_excess_m(m: mujoco.MjModel, body: int) -> float:
+    """Largest distance by which a corner of a geom's bounding box lies outside a node of
+    ``body``'s tree that holds the geom, in the body's inertial frame."""
+    ipos, qinv = m.body_ipos[body], np.zeros(4)
+    mujoco.mju_negQuat(qinv, m.body_iquat[body])
+    adr, num = int(m.body_bvhadr[body]), int(m.body_bvhnum[body])
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+    corners = {}  # leaf node -> its geom's box corners in the inertial frame
+    for node in range(num):
+        g = int(m.bvh_nodeid[adr + node])
+        if g < 0:
+            continue
+        local = []
+        for c in m.geom_aabb[g, :3] + signs * m.geom_aabb[g, 3:]:
+            in_body, out = np.zeros(3), np.zeros(3)
+            mujoco.mju_rotVecQuat(in_body, c, m.geom_quat[g])
+            mujoco.mju_rotVecQuat(out, in_body + m.geom_pos[g] - ipos, qinv)
+            local.append(out)
+        corners[node] = np.array(local)
+    worst = -np.inf
+    for node in range(num):
+        box = m.bvh_aabb[adr + node]
+        stack, leaves = [node], []
+        while stack:
+            k = stack.pop()
+            if k in corners:
+                leaves.append(corners[k])
+            stack.extend(int(c) for c in m.bvh_child[adr + k] if c >= 0)
+        pts = np.concatenate(leaves)
+        worst = max(worst, float(np.max(np.abs(pts - box[:3]) - box[3:])))
+    return worst
 
 
 def pile_contact(

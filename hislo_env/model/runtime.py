@@ -18,26 +18,28 @@ scene, too much for every lump, so `RuntimeModel` writes the derived values itse
   joints, dofs and tendons come first and the lumps share none of its mass matrix, so
   the truck's slices of every derived array are the twin's;
 - the pile columns' sizes, positions and bounds (massless boxes);
+- the bounding-volume trees of the bodies whose geoms changed (a lump's tree of one node,
+  the dump body's of 369), refitted to the geoms' current boxes as `mj_setConst` does,
+  the tree's shape as compiled: MuJoCo's midphase, which tests a lump against the dump
+  body by descending the tree, then stops at the columns far below it instead of
+  descending into columns compiled at their full height;
 - the statistics that sum over the whole model (the world's subtree mass,
   ``stat.meanmass`` and ``stat.meaninertia``) after each of these.
 
 `hislo_env.evaluation.physics_checks.derived_constants` (run by the test suite and
 ``bench/physics_checks.py``) holds every write against `mj_setConst` on a copy of the
-model, array by array. Two things are deliberately left as compiled: the bounding
-volume hierarchy of the dump body (``bvh_aabb``), compiled with every pile column at its
-full height, so it contains them at any lower height (checked); and the viewer's
-statistics (``stat.extent``, ``center``, ``meansize``) and the offsets of cameras and
-lights from the centre of mass, which no physics reads (the cameras are fixed).
+model, array by array, the trees included (and that each node contains its geoms).
+Deliberately left as compiled: the viewer's statistics (``stat.extent``, ``center``,
+``meansize``) and the offsets of cameras and lights from the centre of mass, which no
+physics reads (the cameras are fixed).
 
 Why the payload is a body of its own: MuJoCo keeps a body's bounding-volume hierarchy in
 that body's inertial frame, fixed at compile time (`mj_setConst` of MuJoCo >= 4.1
 refits it; earlier versions never do). Moving the dump body's own inertial frame as
 material settles (0.6 m and 3 degrees with a full payload) would move its collision tree
 with it. The payload body has no geoms and no tree, so its inertial frame can move
-freely while the dump body's, and its collision tree, stay where they were compiled.
-(In today's scene only single-geom lumps touch the dump body, and MuJoCo tests those
-against its geoms' own bounds without the tree; the tree is right for any body that
-would use it.)
+freely while the dump body's, and so the frame of its collision tree, stay where they
+were compiled.
 """
 
 from __future__ import annotations
@@ -83,6 +85,7 @@ class RuntimeModel:
             t = self._twin
             self._slices = (t.nbody, t.njnt, t.nv, t.ntendon)
             self._check_twin_constants()
+        self._trees: dict[int, _BodyTree] = {}
         self._pristine = {name: arr.copy() for name, arr in numeric_arrays(model)}
         self.compiled = self._pristine  # read-only view for checks: the arrays as compiled
         self._pristine_stat = (float(model.stat.meanmass), float(model.stat.meaninertia))
@@ -160,6 +163,7 @@ class RuntimeModel:
         m.geom_size[geom, 0] = radius_m
         m.geom_rbound[geom] = radius_m
         m.geom_aabb[geom] = (0.0, 0.0, 0.0, radius_m, radius_m, radius_m)
+        self._refit_tree(body)
         self._refresh_totals()
 
     # ---------------------------------------------------------------- payload
@@ -201,6 +205,20 @@ class RuntimeModel:
         m.geom_aabb[geoms, :3] = 0.0
         m.geom_aabb[geoms, 3:] = half_sizes_m
         m.geom_rbound[geoms] = np.linalg.norm(half_sizes_m, axis=-1)
+        for body in np.unique(m.geom_bodyid[geoms]):
+            self._refit_tree(int(body))
+
+    # ---------------------------------------------------------- collision tree
+    def _refit_tree(self, body: int) -> None:
+        """Refit a body's bounding-volume tree to its geoms' current bounding boxes, as
+        `mj_setConst` does: the tree as compiled (nodes, children, leaves), each node the
+        smallest box around its geoms' boxes in the body's inertial frame."""
+        if int(self.model.body_bvhadr[body]) < 0:
+            return
+        tree = self._trees.get(body)
+        if tree is None:
+            tree = self._trees[body] = _BodyTree(self.model, body)
+        tree.refit(self.model)
 
     # -------------------------------------------------------------- collision
     def set_collision(
@@ -241,3 +259,59 @@ def _sameframe(ipos: np.ndarray, iquat: np.ndarray, eps: float = 1e-6) -> int:
     if aligned and bool(np.all(np.abs(ipos) < eps)):
         return int(mujoco.mjtSameFrame.mjSAMEFRAME_BODY)
     return int(mujoco.mjtSameFrame.mjSAMEFRAME_BODYROT if aligned else mujoco.mjtSameFrame.mjSAMEFRAME_NONE)
+
+
+# MuJoCo's compiler inflates a tree node that is flat along an axis by this (mjEPS).
+_FLAT_EPS = 1e-14
+
+
+class _BodyTree:
+    """The compiled shape of one body's bounding-volume tree, to refit its boxes."""
+
+    def __init__(self, model: mujoco.MjModel, body: int):
+        adr, num = int(model.body_bvhadr[body]), int(model.body_bvhnum[body])
+        self.body, self.adr, self.num = body, adr, num
+        nodeid = model.bvh_nodeid[adr : adr + num]
+        child = model.bvh_child[adr : adr + num]
+        depth = model.bvh_depth[adr : adr + num]
+        self.leaves = np.flatnonzero(nodeid >= 0)
+        self.leaf_geoms = nodeid[self.leaves].copy()
+        # Inner nodes by depth, deepest first: their children are done before them.
+        self.levels = []
+        for d in range(int(depth.max()), -1, -1):
+            nodes = np.flatnonzero((depth == d) & (nodeid < 0))
+            if nodes.size:
+                kids = child[nodes]
+                if np.any(kids < 0):
+                    raise ValueError(f"an inner node of body {body}'s tree has one child")
+                self.levels.append((nodes, kids[:, 0].copy(), kids[:, 1].copy()))
+
+    def refit(self, m: mujoco.MjModel) -> None:
+        b, g = self.body, self.leaf_geoms
+        rot_i = _rotations(m.body_iquat[b][None])[0]
+        rot_g = _rotations(m.geom_quat[g])
+        aabb = m.geom_aabb[g]
+        # Each geom's box: centre and half sizes in the body's inertial frame.
+        centre = (m.geom_pos[g] + np.einsum("nij,nj->ni", rot_g, aabb[:, :3]) - m.body_ipos[b]) @ rot_i
+        half = np.einsum("nij,nj->ni", np.abs(np.einsum("ki,nkj->nij", rot_i, rot_g)), aabb[:, 3:])
+        lo = np.empty((self.num, 3))
+        hi = np.empty((self.num, 3))
+        lo[self.leaves] = centre - half
+        hi[self.leaves] = centre + half
+        for nodes, c0, c1 in self.levels:
+            lo[nodes] = np.minimum(lo[c0], lo[c1])
+            hi[nodes] = np.maximum(hi[c0], hi[c1])
+        flat = np.abs(hi - lo) < _FLAT_EPS
+        lo[flat] -= _FLAT_EPS
+        hi[flat] += _FLAT_EPS
+        box = m.bvh_aabb[self.adr : self.adr + self.num]
+        box[:, :3] = (hi + lo) / 2
+        box[:, 3:] = (hi - lo) / 2
+
+
+def _rotations(quats: np.ndarray) -> np.ndarray:
+    """Rotation matrices (n, 3, 3) of unit quaternions (n, 4: w, x, y, z)."""
+    out = np.zeros((len(quats), 9))
+    for k, q in enumerate(quats):
+        mujoco.mju_quat2Mat(out[k], q)
+    return out.reshape(-1, 3, 3)

@@ -2,15 +2,17 @@
 
 Added to the truck of `truck_mjcf`:
 
-- a pool of lump bodies (free joints, one sphere each). Parked lumps do not collide,
-  are held by gravity compensation and fall asleep (MuJoCo sleeping), so they cost
-  nothing; the material model (`hislo_env.simulation.material`) wakes one by giving it
+- a pool of lump bodies (free joints, one sphere each). They are compiled with their
+  collision bits, so that each has a bounding-volume tree (of one node) and MuJoCo tests
+  a lump against the dump body's 185 geoms by descending the body's tree (midphase)
+  rather than one by one; the material model parks every lump at reset. Parked lumps do
+  not collide, are held by gravity compensation and fall asleep (MuJoCo sleeping), so
+  they cost nothing; the material model (`hislo_env.simulation.material`) wakes one by giving it
   a size, a mass (with every constant MuJoCo derives from them: `hislo_env.model.runtime`),
   a pose and a velocity;
 - the pile: a grid of box columns on the body floor whose heights follow the volume of
-  the material that has settled (`hislo_env.simulation.pile`). The columns are compiled at
-  their full height, so the dump body's bounding-volume tree contains them at any lower
-  height (their own bounds follow their sizes);
+  the material that has settled (`hislo_env.simulation.pile`). Their bounds, and the
+  dump body's bounding-volume tree, follow their sizes (`hislo_env.model.runtime`);
 - the dipper: a mocap body (drawn, never colliding) with a site at its door;
 - sensors read at every physics step: the net contact force of material on the dump
   body and the orientation of each accelerometer site (to take gravity out).
@@ -144,8 +146,8 @@ class LoadingScene:
                 type=mujoco.mjtGeom.mjGEOM_SPHERE,
                 size=[r_max, 0, 0],
                 rgba=[0.55, 0.45, 0.3, 1.0],
-                contype=0,
-                conaffinity=0,
+                contype=truck_mjcf.MATERIAL_CONTYPE,
+                conaffinity=truck_mjcf.MATERIAL_CONTYPE | truck_mjcf.SURFACE_CONTYPE,
                 mass=0.0,
                 density=0.0,
             )
