@@ -81,6 +81,15 @@ def test_pile_height_under_is_the_highest_column(pile):
     assert pile.height_under(x, y, 10.0, 10.0) == pytest.approx(float(pile.heights_m.max()), abs=0.0)
 
 
+def test_pile_heights_at_points_are_height_under_points(pile):
+    pile.heights_m[:] = np.random.default_rng(0).uniform(0.0, 3.0, pile.grid.shape)
+    # Over the floor, beyond its edges, and on cell edges.
+    x = np.concatenate((np.random.default_rng(1).uniform(-15.0, 15.0, 200), pile.grid.x_edges_m))
+    y = np.concatenate((np.random.default_rng(2).uniform(-6.0, 6.0, 200), pile.grid.y_edges_m[[0, -1] * 8]))
+    expected = [pile.height_under(a, b, 0.0, 0.0) for a, b in zip(x.tolist(), y.tolist(), strict=True)]
+    np.testing.assert_array_equal(pile.heights_at(x, y), expected)
+
+
 def test_pile_columns_in_the_model_follow_their_heights(sim, pile):
     x, y = _centre(pile)
     pile.add(x, y, 0.5, 4.0)

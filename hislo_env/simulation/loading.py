@@ -429,12 +429,7 @@ class LoadingSim:
             >= float(self.data.time) - 0.5 * self.dt
         )
         la = self.material.to_truck_frame(pa)
-        ground = np.array(
-            [
-                self.pile.height_under(x, y, 0.0, 0.0)
-                for x, y in zip(la[:, 0].tolist(), la[:, 1].tolist(), strict=True)
-            ]
-        )
+        ground = self.pile.heights_at(la[:, 0], la[:, 1])
         on_heap = la[:, 2] - ra - (self.truck.setup.truck.geometry.body_floor_z_m + ground) < HEAP_LAYER_M
         keep = (np.linalg.norm(acc, axis=1) > FREE_FALL_TOLERANCE_MPS2) & ~fresh & on_heap
         return pa[keep], ra[keep]

@@ -66,14 +66,19 @@ class Pile:
         inside = (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
         return np.minimum(np.maximum(ix, 0), nx - 1), np.minimum(np.maximum(iy, 0), ny - 1), inside
 
+    def _column_x(self, x_m: float) -> int:
+        """Index of the column row over truck-frame x (clamped to the floor)."""
+        return min(max(int((x_m - self._x0) // self._dx), 0), self.grid.shape[0] - 1)
+
+    def _column_y(self, y_m: float) -> int:
+        return min(max(int((y_m - self._y0) // self._dy), 0), self.grid.shape[1] - 1)
+
     def _cell_range(self, x_m: float, y_m: float, half_x_m: float, half_y_m: float) -> tuple[slice, slice]:
         """Columns under an axis-aligned rectangle (clamped to the floor)."""
-        nx, ny = self.grid.shape
-        i0 = min(max(int((x_m - half_x_m - self._x0) // self._dx), 0), nx - 1)
-        i1 = min(max(int((x_m + half_x_m - self._x0) // self._dx), 0), nx - 1)
-        j0 = min(max(int((y_m - half_y_m - self._y0) // self._dy), 0), ny - 1)
-        j1 = min(max(int((y_m + half_y_m - self._y0) // self._dy), 0), ny - 1)
-        return slice(i0, i1 + 1), slice(j0, j1 + 1)
+        return (
+            slice(self._column_x(x_m - half_x_m), self._column_x(x_m + half_x_m) + 1),
+            slice(self._column_y(y_m - half_y_m), self._column_y(y_m + half_y_m) + 1),
+        )
 
     def add(self, x_m: float, y_m: float, radius_m: float, bulk_volume_m3: float) -> float:
         """Queue ``bulk_volume_m3`` for the columns under a disc of ``radius_m`` at
@@ -145,6 +150,13 @@ class Pile:
     def height_under(self, x_m: float, y_m: float, half_x_m: float, half_y_m: float) -> float:
         """Highest column under an axis-aligned rectangle (m above the floor)."""
         return float(self.heights_m[self._cell_range(x_m, y_m, half_x_m, half_y_m)].max())
+
+    def heights_at(self, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
+        """Height of the column under each truck-frame point (m above the floor):
+        `height_under` of zero-size rectangles, for many points at once."""
+        ix = [self._column_x(x) for x in np.asarray(x_m, dtype=float).tolist()]
+        iy = [self._column_y(y) for y in np.asarray(y_m, dtype=float).tolist()]
+        return self.heights_m[ix, iy]
 
     def _write(self, changed: np.ndarray) -> None:
         m = self.scene.model
