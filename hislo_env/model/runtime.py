@@ -285,22 +285,33 @@ class _BodyTree:
                 if np.any(kids < 0):
                     raise ValueError(f"an inner node of body {body}'s tree has one child")
                 self.levels.append((nodes, kids[:, 0].copy(), kids[:, 1].copy()))
+        self._quats = None
+
+    def _frames(self, m: mujoco.MjModel) -> None:
+        """The rotations from the geoms' frames to the body's inertial frame (no run-time
+        write turns a geom or an inertial frame, but a changed one is picked up)."""
+        quats = np.concatenate((m.body_iquat[self.body][None], m.geom_quat[self.leaf_geoms]))
+        if self._quats is not None and np.array_equal(quats, self._quats):
+            return
+        self._quats = quats
+        rot = _rotations(quats)
+        self._rot_i, self._rot_g = rot[0], rot[1:]
+        self._abs_rot = np.abs(np.einsum("ki,nkj->nij", self._rot_i, self._rot_g))
 
     def refit(self, m: mujoco.MjModel) -> None:
+        self._frames(m)
         b, g = self.body, self.leaf_geoms
-        rot_i = _rotations(m.body_iquat[b][None])[0]
-        rot_g = _rotations(m.geom_quat[g])
         aabb = m.geom_aabb[g]
         # Each geom's box: centre and half sizes in the body's inertial frame.
-        centre = (m.geom_pos[g] + np.einsum("nij,nj->ni", rot_g, aabb[:, :3]) - m.body_ipos[b]) @ rot_i
-        half = np.einsum("nij,nj->ni", np.abs(np.einsum("ki,nkj->nij", rot_i, rot_g)), aabb[:, 3:])
-        lo = np.empty((self.num, 3))
-        hi = np.empty((self.num, 3))
-        lo[self.leaves] = centre - half
-        hi[self.leaves] = centre + half
+        centre = (m.geom_pos[g] + (self._rot_g @ aabb[:, :3, None])[:, :, 0] - m.body_ipos[b]) @ self._rot_i
+        half = (self._abs_rot @ aabb[:, 3:, None])[:, :, 0]
+        # Lower corners and negated upper corners: a node's box is the minimum of its children's.
+        corners = np.empty((self.num, 6))
+        corners[self.leaves, :3] = centre - half
+        corners[self.leaves, 3:] = -(centre + half)
         for nodes, c0, c1 in self.levels:
-            lo[nodes] = np.minimum(lo[c0], lo[c1])
-            hi[nodes] = np.maximum(hi[c0], hi[c1])
+            corners[nodes] = np.minimum(corners[c0], corners[c1])
+        lo, hi = corners[:, :3], -corners[:, 3:]
         flat = np.abs(hi - lo) < _FLAT_EPS
         lo[flat] -= _FLAT_EPS
         hi[flat] += _FLAT_EPS
