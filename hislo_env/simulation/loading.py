@@ -320,11 +320,12 @@ class LoadingSim:
         if self.material.flying:
             self._refresh_insert_times(t0)
         next_event = self._events(0, t0)
+        step, sensordata = mujoco.mj_step, d.sensordata
         for i in range(n):
             if i >= next_event:
                 next_event = self._events(i, t0)
-            mujoco.mj_step(m, d)
-            rows[i] = d.sensordata
+            step(m, d)
+            rows[i] = sensordata
         if plan is not None:
             self.dipper.released_kg = float(self._released[-1] - self._emitted)
             self._place_dipper()
