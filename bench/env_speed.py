@@ -8,14 +8,20 @@ Reported per episode:
   physics that was actually stepped (a truck at rest is fast-forwarded: see
   docs/environment.md);
 - env steps per second;
-- the cost against the truck alone measured in the same run (same configs, integrator,
-  timestep and number of physics steps): machines differ by several times, the ratio
-  much less;
+- the cost against the truck alone measured in the same run (same configs, integrator
+  and timestep): machines differ by several times, the ratio much less. Per physics step
+  the env stepped (``x truck``: the env's wall time / the truck alone's over as many
+  steps), and per simulated second (``x truck sim``: over the episode's whole simulated
+  time, which includes the time a truck at rest is fast-forwarded);
 - overhead of ``env.step`` over the bare ``mj_step`` calls it makes, on the same model
   and states: (wall of env.step - wall inside mj_step) / wall inside mj_step;
 - where the time goes: MuJoCo's own stage timers and the top Python functions.
 
-    python bench/env_speed.py [--seed 1] [--json out.json] [--profile]
+The truck alone is timed ``TRUCK_REPEATS`` times and its median taken; ``--repeat N``
+plays every episode N times and reports the run with the median wall time (the machine's
+noise is several per cent from run to run).
+
+    python bench/env_speed.py [--seed 1] [--repeat 1] [--json out.json] [--profile]
 """
 
 from __future__ import annotations
@@ -31,6 +37,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import gymnasium as gym  # noqa: E402
 import mujoco  # noqa: E402
+import numpy as np  # noqa: E402
 
 import hislo_env  # noqa: E402, F401
 from hislo_env.agents import make_policy  # noqa: E402
@@ -39,6 +46,9 @@ from hislo_env.evaluation.episode import run_episode  # noqa: E402
 from hislo_env.evaluation.results import write_json  # noqa: E402
 from hislo_env.model.truck import TruckModel, TruckSetup  # noqa: E402
 from hislo_env.simulation import loading  # noqa: E402
+
+# The truck alone is timed this many times (median): one timing varies by up to 20 %.
+TRUCK_REPEATS = 3
 
 POLICIES = {
     "impulse (full rate, top)": ("impulse", {}),
@@ -121,49 +131,72 @@ def truck_alone_us_per_step(env_cfg: dict, n_steps: int) -> float:
     """Wall time (us) of one bare `mj_step` of the truck alone, built from the env's own
     truck, ground, operator and simulation configs (same integrator and timestep), after
     an impact-like start, measured in the same run as the env: the reference its cost
-    is expressed against, robust to how fast the machine is today."""
+    is expressed against, robust to how fast the machine is today (the median of
+    TRUCK_REPEATS timings of ``n_steps`` steps each)."""
     setup = TruckSetup.default(
         env_cfg["truck"], env_cfg["ground"], env_cfg["operator"], env_cfg["simulation"]
     )
     truck = TruckModel(setup)
-    d = mujoco.MjData(truck.model)
-    d.qpos[:] = truck.empty_qpos
-    d.qvel[2] = -0.5
-    t0 = time.perf_counter()
-    for _ in range(n_steps):
-        mujoco.mj_step(truck.model, d)
-    return 1e6 * (time.perf_counter() - t0) / n_steps
+    timings = []
+    for _ in range(TRUCK_REPEATS):
+        d = mujoco.MjData(truck.model)
+        d.qpos[:] = truck.empty_qpos
+        d.qvel[2] = -0.5
+        t0 = time.perf_counter()
+        for _ in range(n_steps):
+            mujoco.mj_step(truck.model, d)
+        timings.append(1e6 * (time.perf_counter() - t0) / n_steps)
+    return float(np.median(timings))
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--repeat", type=int, default=1, help="play each episode this many times (median)")
     ap.add_argument("--json", help="write the results to this file")
     ap.add_argument("--profile", action="store_true", help="also print the top Python functions")
     args = ap.parse_args()
-    rows = [
-        measure(label, name, params, args.seed, args.profile) for label, (name, params) in POLICIES.items()
-    ]
-    env_cfg = gym.make(hislo_env.ENV_ID).unwrapped.cfg.model_dump()
+    rows = []
+    for label, (name, params) in POLICIES.items():
+        runs = [measure(label, name, params, args.seed, args.profile) for _ in range(max(args.repeat, 1))]
+        walls = [r["wall_s"] for r in runs]
+        row = sorted(runs, key=lambda r: r["wall_s"])[len(runs) // 2]
+        row["repeats_wall_s"] = walls
+        rows.append(row)
+    env = gym.make(hislo_env.ENV_ID).unwrapped
+    env_cfg, dt = env.cfg.model_dump(), env.sim.dt
+    env.close()
     for r in rows:
         # The truck alone over the same number of physics steps the env stepped.
         r["truck_alone_us_per_step"] = truck_alone_us_per_step(env_cfg, r["physics_steps"])
         r["cost_vs_truck_alone"] = (1e6 * r["wall_s"] / r["physics_steps"]) / r["truck_alone_us_per_step"]
+        # ... and over the episode's simulated time, stepping all of it.
+        truck_wall_s = 1e-6 * r["truck_alone_us_per_step"] * r["simulated_s"] / dt
+        r["cost_vs_truck_alone_simulated_time"] = r["wall_s"] / truck_wall_s
     print(
         f"{'case':26s} {'sim s':>6s} {'wall s':>7s} {'RTF':>6s} {'RTF stepped':>11s} "
-        f"{'steps/s':>8s} {'mj_step us':>10s} {'overhead':>9s} {'truck us':>9s} {'x truck':>8s}"
+        f"{'steps/s':>8s} {'mj_step us':>10s} {'overhead':>9s} {'truck us':>9s} {'x truck':>8s} "
+        f"{'x truck sim':>11s}"
     )
     for r in rows:
         print(
             f"{r['case']:26s} {r['simulated_s']:6.1f} {r['wall_s']:7.2f} "
             f"{r['real_time_factor']:6.1f} {r['stepped_real_time_factor']:11.1f} "
             f"{r['env_steps_per_s']:8.1f} {r['mj_step_us']:10.1f} {100 * r['env_overhead']:8.1f}% "
-            f"{r['truck_alone_us_per_step']:9.1f} {r['cost_vs_truck_alone']:8.2f}"
+            f"{r['truck_alone_us_per_step']:9.1f} {r['cost_vs_truck_alone']:8.2f} "
+            f"{r['cost_vs_truck_alone_simulated_time']:11.2f}"
         )
     print(
-        "x truck: env wall time per stepped physics step / the truck "
-        "alone's bare mj_step (same integrator and timestep, same run)"
+        "x truck: env wall time per stepped physics step / the truck alone's bare mj_step "
+        "(same integrator and timestep, same run);\nx truck sim: env wall time / the truck "
+        "alone's over the episode's simulated time (the env fast-forwards a truck at rest)"
     )
+    if args.repeat > 1:
+        for r in rows:
+            print(
+                f"{r['case']}: wall of the {args.repeat} runs (s): "
+                + ", ".join(f"{w:.2f}" for w in r["repeats_wall_s"])
+            )
     for r in rows:
         stages = ", ".join(
             f"{k} {v:.1f}"
