@@ -325,11 +325,12 @@ class LoadingSim:
         if self.material.flying:
             self._refresh_insert_times(t0)
         next_event = self._events(0, t0)
+        step, sensordata = mujoco.mj_step, d.sensordata
         for i in range(n):
             if i >= next_event:
                 next_event = self._events(i, t0)
-            mujoco.mj_step(m, d)
-            rows[i] = d.sensordata
+            step(m, d)
+            rows[i] = sensordata
         if plan is not None:
             self.dipper.released_kg = float(self._released[-1] - self._emitted)
             self._place_dipper()
@@ -434,12 +435,7 @@ class LoadingSim:
             >= float(self.data.time) - 0.5 * self.dt
         )
         la = self.material.to_truck_frame(pa)
-        ground = np.array(
-            [
-                self.pile.height_under(x, y, 0.0, 0.0)
-                for x, y in zip(la[:, 0].tolist(), la[:, 1].tolist(), strict=True)
-            ]
-        )
+        ground = self.pile.heights_at(la[:, 0], la[:, 1])
         on_heap = la[:, 2] - ra - (self.truck.setup.truck.geometry.body_floor_z_m + ground) < HEAP_LAYER_M
         keep = (np.linalg.norm(acc, axis=1) > FREE_FALL_TOLERANCE_MPS2) & ~fresh & on_heap
         return pa[keep], ra[keep]
@@ -481,10 +477,6 @@ class LoadingSim:
         """Bring insertions forward when the material has risen since a lump's launch
         (checked every control period; the insertion height leaves room for how far a
         bouncing lump rises in one)."""
-        g = float(-self.model.opt.gravity[2])
-        states = [fl.state(t, g) for fl in self.material.flying]
-        p = np.array([s[0] for s in states])
-        v = np.array([s[1] for s in states])
-        fall = self._fall_times(p, v, np.array([fl.radius_m for fl in self.material.flying]))
+        fall = self._fall_times(*self.material.flying_states(t))
         for fl, dt_fall in zip(self.material.flying, fall.tolist(), strict=True):
             fl.insert_s = min(fl.insert_s, t + dt_fall)
