@@ -6,7 +6,8 @@ env's throughput over the batch size.
   the ratio of the two real-time factors (goal >= 100);
 - batched: ``gymnasium.make_vec("hislo/GentleDumpFast-v0", num_envs=N,
   vectorization_mode="vector_entry_point")`` stepped with uniformly random actions for
-  ``--steps`` batch steps at each N: env steps per second (goal >= 10,000 at N >= 256).
+  ``--steps`` batch steps at each N, after 100 steps of warm-up (the batch then
+  holds episodes in every phase): env steps per second (goal >= 10,000 at N >= 256).
 
 The machine is shared and noisy: the ratio is measured in one run; absolute figures differ
 by several times between machines.
@@ -60,7 +61,9 @@ def batched(n: int, batch_steps: int) -> dict:
     venv = gym.make_vec(hislo_env.FAST_ENV_ID, num_envs=n, vectorization_mode="vector_entry_point")
     venv.reset(seed=0)
     rng = np.random.default_rng(0)
-    for _ in range(5):
+    # Past the first passes, so that the batch holds episodes in every phase (dumping,
+    # between passes, settling, autoreset) as in training.
+    for _ in range(100):
         venv.step(rng.uniform(-1, 1, size=(n, 2)).astype(np.float32))
     t0 = time.perf_counter()
     for _ in range(batch_steps):
@@ -78,7 +81,7 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 16, 64, 256, 512, 1024])
-    ap.add_argument("--steps", type=int, default=60)
+    ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
     full = one_env(hislo_env.ENV_ID, args.seed, 1)

@@ -98,7 +98,8 @@ def test_batch_weighting_equals_streaming():
 
 
 def test_ring_down_equals_stepping(monkeypatch):
-    """The closed-form free vibration between passes equals stepping it period by period."""
+    """The closed-form free vibration between passes (and the period's closed form) equals
+    stepping the modal recursion sample by sample."""
     env = gym.make(hislo_env.FAST_ENV_ID, n_passes=2)
     a = fidelity.summary(env, "impulse", 5)
 
@@ -119,8 +120,11 @@ def test_ring_down_equals_stepping(monkeypatch):
 
     monkeypatch.setattr(fast_sim.FastLoadingSim, "_ring_down", stepped)
     b = fidelity.summary(env, "impulse", 5)
+    # The closed form stops sampling a wait once the rest could add < 1e-6 to the sums of
+    # fourth powers (fast_sim.SKIP_TOLERANCE): VDV within 2.5e-7; the energy is exact.
     for key in ("seat_vdv_total", "seat_aw_z_mps2", "return", "loading_time_s"):
-        assert b[key] == pytest.approx(a[key], rel=1e-9), key
+        assert b[key] == pytest.approx(a[key], rel=1e-6), key
+    assert b["seat_aw_z_mps2"] == pytest.approx(a["seat_aw_z_mps2"], rel=1e-10)
     assert b["steps"] == a["steps"]
 
 
@@ -198,3 +202,52 @@ def test_fast_tier_refuses_bad_input():
         gym.make(hislo_env.FAST_ENV_ID, fast={"steel_tau": 0.1})
     with pytest.raises(ValueError, match="render_mode"):
         gym.make(hislo_env.FAST_ENV_ID, render_mode="rgb_array")
+
+
+def test_period_closed_form_equals_the_recursion():
+    """One control period in closed form (`_period_tables`) equals the modal recursion
+    y_s = Re(C z_s) + D w_s, z_s+1 = lambda z_s + B w_s, step by step."""
+    env = gym.make(hislo_env.FAST_ENV_ID)
+    sim = env.unwrapped.sim.batch
+    rng = np.random.default_rng(0)
+    key = 40
+    n = sim.z.shape[1]
+    z0 = rng.standard_normal(n) + 1j * rng.standard_normal(n)
+    z0 = sim.modal.Vinv[key] @ (sim.modal.V[key] @ z0).real  # a real physical state
+    w = rng.standard_normal((sim.n_sub, 3)) * 1e5
+    G, T, E, lam_n = sim._period_tables(key)
+    y = ((z0 @ G).real + w.reshape(-1) @ T).reshape(sim.n_sub, -1)
+    z_end = z0 * lam_n + w.reshape(-1) @ E
+    lam, bm, cmT, dT = sim.modal.lam[key], sim.modal.Bm[key], sim._CmT[key], sim._DT[key]
+    z = z0.copy()
+    for s in range(sim.n_sub):
+        np.testing.assert_allclose(y[s], (z @ cmT).real + w[s] @ dT, rtol=1e-9, atol=1e-9 * np.abs(y).max())
+        z = lam * z + bm @ w[s]
+    np.testing.assert_allclose(z_end, z, rtol=1e-9, atol=1e-12 * np.abs(z).max())
+
+
+def test_sb3_vec_env():
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from hislo_env.agents.fast_vec import FastVecEnv
+
+    venv = FastVecEnv(3)
+    venv.seed(30)
+    obs = venv.reset()
+    single = gym.make(hislo_env.FAST_ENV_ID)
+    o1, _ = single.reset(seed=31)
+    np.testing.assert_array_equal(obs[1], o1)
+    actions = np.ones((3, 2), dtype=np.float32)
+    for _ in range(300):
+        venv.step_async(actions)
+        obs, rewards, dones, infos = venv.step_wait()
+        if dones.any():
+            k = int(np.flatnonzero(dones)[0])
+            assert "terminal_observation" in infos[k] and infos[k]["TimeLimit.truncated"] is False
+            assert venv.observation_space.contains(obs[k])
+            break
+    else:
+        pytest.fail("no episode ended in 300 steps")
+    mon = VecMonitor(FastVecEnv(2))
+    mon.reset()
+    mon.step(np.zeros((2, 2), dtype=np.float32))

@@ -134,6 +134,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--json", type=Path, help="write the full results to this file")
     ap.add_argument("--plot", type=Path, help="save the seat acceleration / comfort band / impact force plot")
     ap.add_argument("--quiet", action="store_true", help="no progress bar")
+    ap.add_argument(
+        "--env",
+        choices=("full", "fast"),
+        default="full",
+        help="full: GentleDump-v1 (MuJoCo contacts); fast: GentleDumpFast-v0, the reduced-order tier",
+    )
     args = ap.parse_args(argv)
     from hislo_env.config.loader import ConfigError
 
@@ -148,7 +154,15 @@ def main(argv: list[str] | None = None) -> int:
         overrides = load_overrides(args.config)
         params = getattr(actor, "params", lambda: {})()
         res, history = evaluate(
-            actor, args.policy, params, overrides, args.episodes, args.seed, args.shift_hours, not args.quiet
+            actor,
+            args.policy,
+            params,
+            overrides,
+            args.episodes,
+            args.seed,
+            args.shift_hours,
+            not args.quiet,
+            tier=args.env,
         )
     except (ValueError, ConfigError, FileNotFoundError) as err:
         print(f"hislo-eval: {err}", file=sys.stderr)

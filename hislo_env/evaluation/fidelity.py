@@ -128,6 +128,30 @@ def compare(full: list[dict], fast: list[dict]) -> dict:
             for name in METRICS
         }
         per_policy[p]["n"] = len(sel)
+    # Episode by episode the tiers share a seed but not a sequence of lumps (the full env
+    # draws door places between lump sizes, and retries), so per-episode errors contain both
+    # tiers' seed-to-seed scatter: for independent normal scatter of relative std s1, s2 the
+    # expected |difference| is sqrt(2 / pi) sqrt(s1^2 + s2^2), the floor any model meets.
+    # The errors of the policies' means over the seeds are the model's own.
+    for name in METRICS:
+        m = out["metrics"][name]
+        cv = {}
+        for tier, idx in (("full", 0), ("fast", 1)):
+            cvs = []
+            for p in policies:
+                v = np.array([pair[idx][name] for pair in pairs if pair[0]["policy"] == p])
+                if v.size > 1 and abs(v.mean()) > 0:
+                    cvs.append(v.std(ddof=1) / abs(v.mean()))
+            cv[tier] = float(np.mean(cvs)) if cvs else float("nan")
+        m["seed_cv_full"], m["seed_cv_fast"] = cv["full"], cv["fast"]
+        m["scatter_floor"] = float(np.sqrt(2 / np.pi) * np.hypot(cv["full"], cv["fast"]))
+        errs = [
+            abs(per_policy[p][name]["fast"] / per_policy[p][name]["full"] - 1)
+            for p in policies
+            if per_policy[p][name]["full"] != 0
+        ]
+        m["policy_mean_abs_rel_error"] = float(np.mean(errs)) if errs else float("nan")
+        m["policy_mean_met"] = None if m["tolerance"] is None else bool(np.mean(errs) <= m["tolerance"])
     full_vdv = [per_policy[p]["seat_vdv_total"]["full"] for p in policies]
     fast_vdv = [per_policy[p]["seat_vdv_total"]["fast"] for p in policies]
     rho = float(spearmanr(full_vdv, fast_vdv).statistic) if len(policies) > 2 else float("nan")
@@ -204,18 +228,25 @@ def format_comparison(cmp: dict) -> str:
     """The comparison as a plain-text table (per metric, then per policy)."""
     lines = [f"fast tier vs full env, {cmp['n_episodes']} episodes (same policies and seeds)", ""]
     lines.append(
-        f"{'metric':18s} {'full mean':>12s} {'fast mean':>12s} {'mean |err|':>10s} {'bias':>8s}  goal"
+        f"{'metric':18s} {'full mean':>11s} {'fast mean':>11s} {'|err| ep.':>9s} {'floor':>6s} "
+        f"{'|err| pol.':>10s} {'bias':>7s}  goal (per episode / per policy mean)"
     )
     for name, m in cmp["metrics"].items():
-        goal = (
-            ""
-            if m["tolerance"] is None
-            else f"<= {m['tolerance'] * 100:.0f} %  {'met' if m['met'] else 'NOT met'}"
-        )
+        goal = ""
+        if m["tolerance"] is not None:
+            goal = (
+                f"<= {m['tolerance'] * 100:.0f} %: {'met' if m['met'] else 'NOT met'} / "
+                f"{'met' if m['policy_mean_met'] else 'NOT met'}"
+            )
         lines.append(
-            f"{name:18s} {m['full_mean']:12.4g} {m['fast_mean']:12.4g} {m['mean_abs_rel_error'] * 100:9.1f}% "
-            f"{m['mean_rel_error'] * 100:7.1f}%  {goal}"
+            f"{name:18s} {m['full_mean']:11.4g} {m['fast_mean']:11.4g} {m['mean_abs_rel_error'] * 100:8.1f}% "
+            f"{m['scatter_floor'] * 100:5.1f}% {m['policy_mean_abs_rel_error'] * 100:9.1f}% "
+            f"{m['mean_rel_error'] * 100:6.1f}%  {goal}"
         )
+    lines.append(
+        "|err| ep.: episode by episode (same seed); floor: what the two tiers' own seed-to-seed "
+        "scatter alone gives; |err| pol.: of the policies' means over the seeds"
+    )
     rho = cmp["spearman_seat_vdv"]
     lines.append(
         f"ranking of the policies by mean seat VDV: Spearman {rho:.3f} "

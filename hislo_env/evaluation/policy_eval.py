@@ -25,14 +25,18 @@ def evaluate(
     seed: int,
     shift_hours: float,
     progress: bool = True,
+    tier: str = "full",
 ) -> dict:
     from tqdm import tqdm
 
     from hislo_env.envs import make_gentle_dump
+    from hislo_env.envs.gentle_dump_fast import make_gentle_dump_fast
     from hislo_env.evaluation.episode import run_episode
     from hislo_env.evaluation.metrics import episode_metrics
 
-    env = make_gentle_dump(overrides, record=True)
+    if tier not in ("full", "fast"):
+        raise ValueError(f"tier must be 'full' or 'fast', got {tier!r}")
+    env = (make_gentle_dump if tier == "full" else make_gentle_dump_fast)(overrides, record=True)
     fs = env.unwrapped.sample_rate_hz
     pass_kg = env.unwrapped.pass_mass_kg
     results, first_history = [], None
@@ -47,6 +51,9 @@ def evaluate(
     return {
         "schema_version": SCHEMA_VERSION,
         "policy": {"name": policy_label, "params": params},
+        "env": env.spec.id
+        if env.spec
+        else ("hislo/GentleDump-v1" if tier == "full" else "hislo/GentleDumpFast-v0"),
         "config": env.unwrapped.cfg.model_dump(),
         "episodes": results,
         "summary": summarise(results),

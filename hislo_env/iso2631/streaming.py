@@ -349,11 +349,29 @@ class BatchWeighting:
             state = self._states[name]
             out[:, :, axes], new = signal.sosfilt(sos, x[:, :, axes], axis=0, zi=state[:, :, sel])
             state[:, :, sel] = new
-        sq = out * out
-        self._sums[0, sel] += sq.sum(axis=0)
-        self._sums[1, sel] += (sq * sq).sum(axis=0)
-        self.n_samples[sel] += x.shape[0]
+        self.accumulate(out, records)
         return out
+
+    def accumulate(self, weighted: np.ndarray, records=None, fourth_only: bool = False) -> None:
+        """Add already weighted samples (n_samples, n_records, n_axes) to the sums (for a
+        simulator that computes the weighting itself, as a linear system of its own).
+        ``fourth_only``: the samples' squares and count were added by `add_squares`."""
+        sel = slice(None) if records is None else records
+        sq = weighted * weighted
+        self._sums[1, sel] += (sq * sq).sum(axis=0)
+        if not fourth_only:
+            self._sums[0, sel] += sq.sum(axis=0)
+            self.n_samples[sel] += weighted.shape[0]
+
+    def add_squares(self, record: int, sum_of_squares: np.ndarray, n_samples: int) -> None:
+        """Add the sum of squares (per axis) of ``n_samples`` weighted samples of one record,
+        computed elsewhere (in closed form); their fourth powers come through `accumulate`."""
+        self._sums[0, record] += sum_of_squares
+        self.n_samples[record] += int(n_samples)
+
+    def sums(self, record: int) -> tuple[np.ndarray, np.ndarray]:
+        """(sum of aw^2, sum of aw^4) per axis of one record, over its samples."""
+        return self._sums[0, record].copy(), self._sums[1, record].copy()
 
     @property
     def energy(self) -> np.ndarray:
@@ -403,6 +421,12 @@ class BatchSpineDose:
         if x.shape[0] == 0:
             return x.copy()
         response, self._state[:, :, sel] = signal.sosfilt(self._sos, x, axis=0, zi=self._state[:, :, sel])
+        self.accumulate(response, sel)
+        return response
+
+    def accumulate(self, response: np.ndarray, records=None) -> None:
+        """Add spine-response samples (n_samples, n_records), already filtered, to the peaks."""
+        sel = np.arange(self.n_records) if records is None else np.asarray(records)
         n, m = response.shape
         flat = response.T.ravel()  # record after record
         positive = flat > 0.0
@@ -434,7 +458,10 @@ class BatchSpineDose:
         closed += np.where((old_open > 0.0) & ~continued, old_open**6, 0.0)
         self._closed[sel] += closed
         self._open[sel] = open_peak
-        return response
+
+    def sixth_power_sum(self, record: int) -> float:
+        """Sum of the peaks^6 of one record so far (the open excursion included)."""
+        return float(self._closed[record] + self._open[record] ** 6)
 
     @property
     def dose_mps2(self) -> np.ndarray:

@@ -24,7 +24,9 @@ from hislo_env.iso2631 import StreamingSpineDose, StreamingWeighting
 from hislo_env.iso2631.exposure import K_FACTORS
 
 # The fast tier measures many envs at once with the batched forms of the same filters.
+from hislo_env.iso2631.spine import spine_sos  # noqa: F401  (and their filters, as linear systems)
 from hislo_env.iso2631.streaming import BatchSpineDose, BatchWeighting  # noqa: F401
+from hislo_env.iso2631.weighting import weighting_sos  # noqa: F401
 from hislo_env.model.scene import LoadingScene
 from hislo_env.model.truck_mjcf import SENSOR_SITES
 

@@ -55,15 +55,20 @@ from hislo_env.simulation.dipper import Dipper
 from hislo_env.simulation.material import sphere_mass_kg
 from hislo_env.simulation.pile import LUMP_GAP_M
 
-# Outputs of the linear truck the env reads at every physics step: seat x, y, z, cab floor z,
-# seat position (all of them when recording).
-_SEAT = [0, 1, 2]
+# Outputs of the augmented linear system (`ModalTruck`): the truck's 18 site accelerations
+# and the seat position (`linear_truck.OUTPUT_NAMES`), then the ISO 2631-1 weighted seat
+# x, y, z and the ISO 2631-5 spine response to seat z.
 _CAB_Z = linear_truck.OUTPUT_NAMES.index("cab_floor_z")
-_HOT = np.array([0, 1, 2, _CAB_Z, linear_truck.SEAT_STROKE])
-_ALL = np.arange(len(linear_truck.OUTPUT_NAMES))
-QUIET_SPEED = 1e-4  # as the full env (hislo_env.simulation.loading)
-QUIET_ACCELERATION_MPS2 = 1e-3
+_STROKE = linear_truck.SEAT_STROKE
+_W = len(linear_truck.OUTPUT_NAMES)  # first weighted output
+_SPINE = _W + 3
+# The ones the env reads at every physics step (all of them when recording).
+_HOT = np.array([0, 1, 2, _CAB_Z, _STROKE, _W, _W + 1, _W + 2, _SPINE])
+_ALL = np.arange(_SPINE + 1)
 PHASES = ("dumping", "away", "settling", "done")
+# A wait between passes stops being sampled once what it could still add to the sums of
+# the fourth powers (VDV) and sixth powers (spine dose) is below this fraction of them.
+SKIP_TOLERANCE = 1e-6
 DUMPING, AWAY, SETTLING, DONE = range(4)
 _G_END = 1.0 + np.exp(-2.0)  # integral of (2 - u) exp(-u) over [0, 2]
 
@@ -74,36 +79,101 @@ def _pulse_integral(u: np.ndarray) -> np.ndarray:
     return (u - 1.0) * np.exp(-u) + 1.0
 
 
+def sos_state_space(sos: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(A, B, C, D) of a cascade of second-order sections in the transposed direct form
+    II that ``scipy.signal.sosfilt`` uses (two states per section, in its ``zi`` order):
+    s+ = A s + B u, y = C s + D u."""
+    n = sos.shape[0]
+    A, B = np.zeros((2 * n, 2 * n)), np.zeros(2 * n)
+    C, D = np.zeros(2 * n), 1.0
+    # Section i sees u_i = C_i s + D_i u (the previous section's output).
+    c_in, d_in = np.zeros(2 * n), 1.0
+    for i, (b0, b1, b2, _, a1, a2) in enumerate(sos):
+        k = 2 * i
+        # y_i = b0 u_i + s1;  s1+ = b1 u_i - a1 y_i + s2;  s2+ = b2 u_i - a2 y_i
+        c_out = b0 * c_in
+        c_out[k] += 1.0
+        d_out = b0 * d_in
+        A[k] = (b1 * c_in) - a1 * c_out
+        A[k, k + 1] += 1.0
+        B[k] = b1 * d_in - a1 * d_out
+        A[k + 1] = (b2 * c_in) - a2 * c_out
+        B[k + 1] = b2 * d_in - a2 * d_out
+        c_in, d_in = c_out, d_out
+    C, D = c_in, d_in
+    return A, B, C, D
+
+
 @dataclass(frozen=True)
 class ModalTruck:
-    """The linear truck of each grid payload in modal coordinates z = V^-1 x."""
+    """The linear truck of each grid payload with the measurement's filters as further
+    linear states (ISO 2631-1 Wd, Wd, Wk on seat x, y, z; ISO 2631-5 on seat z, the same
+    sections as the full env's `sosfilt`), in modal coordinates z = V^-1 x: one complex
+    multiply per state and physics step gives the truck, the weighted seat signals and
+    the spine response together (no filter calls), and their free decay in closed form."""
 
     lin: linear_truck.LinearTruck
-    lam: np.ndarray  # (K, nx) eigenvalues of the discrete transition
-    V: np.ndarray  # (K, nx, nx)
+    lam: np.ndarray  # (K, n) eigenvalues of the discrete transition
+    V: np.ndarray  # (K, n, n)
     Vinv: np.ndarray
-    Bm: np.ndarray  # (K, nx, 3): V^-1 B for the inputs (Fz, Mx, My)
-    Cm: np.ndarray  # (K, ny, nx): C V
+    Bm: np.ndarray  # (K, n, 3): V^-1 B for the inputs (Fz, Mx, My)
+    Cm: np.ndarray  # (K, ny, n): C V
     D: np.ndarray  # (K, ny, 3)
 
     @staticmethod
-    def of(lin: linear_truck.LinearTruck) -> ModalTruck:
-        lam, V = np.linalg.eig(lin.A)
-        Vinv = np.linalg.inv(V)
+    def of(lin: linear_truck.LinearTruck, fs_hz: float) -> ModalTruck:
+        from hislo_env.measurement.vibration import spine_sos, weighting_sos
+
         inputs = [2, 3, 4]
-        return ModalTruck(
-            lin,
-            lam,
-            V,
-            Vinv,
-            Vinv @ lin.B[:, :, inputs].astype(complex),
-            lin.C.astype(complex) @ V,
-            lin.D[:, :, inputs],
-        )
+        chains = [
+            (weighting_sos("Wd", fs_hz), 0),
+            (weighting_sos("Wd", fs_hz), 1),
+            (weighting_sos("Wk", fs_hz), 2),
+        ]
+        chains.append((spine_sos(fs_hz), 2))
+        K, nx = lin.A.shape[0], lin.nx
+        ny0 = lin.C.shape[1]
+        nf = sum(2 * sos.shape[0] for sos, _ in chains)
+        n = nx + nf
+        A = np.zeros((K, n, n))
+        B = np.zeros((K, n, 3))
+        C = np.zeros((K, ny0 + len(chains), n))
+        D = np.zeros((K, ny0 + len(chains), 3))
+        A[:, :nx, :nx] = lin.A
+        B[:, :nx] = lin.B[:, :, inputs]
+        C[:, :ny0, :nx] = lin.C
+        D[:, :ny0] = lin.D[:, :, inputs]
+        at = nx
+        for row, (sos, axis) in enumerate(chains):
+            Af, Bf, Cf, Df = sos_state_space(sos)
+            m = Af.shape[0]
+            sl = slice(at, at + m)
+            c_seat, d_seat = lin.C[:, axis], lin.D[:, axis][:, inputs]  # the seat signal it filters
+            A[:, sl, sl] = Af
+            A[:, sl, :nx] = Bf[None, :, None] * c_seat[:, None, :]
+            B[:, sl] = Bf[None, :, None] * d_seat[:, None, :]
+            C[:, ny0 + row, sl] = Cf
+            C[:, ny0 + row, :nx] = Df * c_seat
+            D[:, ny0 + row] = Df * d_seat
+            at += m
+        lam, V = np.linalg.eig(A)
+        Vinv = np.linalg.inv(V)
+        return ModalTruck(lin, lam, V, Vinv, Vinv @ B.astype(complex), C.astype(complex) @ V, D)
 
     def nearest(self, payload_kg: np.ndarray) -> np.ndarray:
         p = self.lin.payloads_kg
         return np.clip(np.rint((np.asarray(payload_kg) - p[0]) / (p[1] - p[0])).astype(int), 0, len(p) - 1)
+
+
+def _groups(keys: np.ndarray):
+    """(key, positions) of each distinct value of ``keys``."""
+    if keys.size and np.all(keys == keys[0]):
+        yield int(keys[0]), np.arange(keys.size)
+        return
+    order = np.argsort(keys, kind="stable")
+    uniq, starts = np.unique(keys[order], return_index=True)
+    for u, a, b in zip(uniq.tolist(), starts.tolist(), [*starts[1:].tolist(), keys.size], strict=True):
+        yield u, order[a:b]
 
 
 @lru_cache(maxsize=8)
@@ -113,7 +183,7 @@ def _truck_models(cfg_key: tuple, step_kg: float, max_kg: float) -> tuple[TruckM
     material = loader.load("material", material_name)
     grid = np.arange(0.0, max_kg + step_kg, step_kg)
     lin = linear_truck.build(truck, grid, material.bulk_density_kg_per_m3, material.angle_of_repose_deg)
-    return truck, ModalTruck.of(lin)
+    return truck, ModalTruck.of(lin, 1.0 / lin.timestep_s)
 
 
 class ConePile:
@@ -202,6 +272,17 @@ class FastLoadingSim:
         )
         self.door_half = np.array([self.shovel.door_length_m, self.shovel.door_width_m]) / 2
         self.out_idx = _ALL if self.record else _HOT
+        # Columns of the outputs computed at every step (all of them when recording).
+        where = {int(o): i for i, o in enumerate(self.out_idx)}
+        self._c_seat = np.array([where[0], where[1], where[2]])
+        self._c_cab, self._c_stroke = where[_CAB_Z], where[_STROKE]
+        self._c_w = np.array([where[_W], where[_W + 1], where[_W + 2]])
+        self._c_spine = where[_SPINE]
+        # Per-basis products in the layout the step's matrix products want (contiguous).
+        self._BmT = np.ascontiguousarray(self.modal.Bm.transpose(0, 2, 1))  # (K, 3, n)
+        self._CmT = np.ascontiguousarray(self.modal.Cm[:, self.out_idx].transpose(0, 2, 1))  # (K, n, n_out)
+        self._DT = np.ascontiguousarray(self.modal.D[:, self.out_idx].transpose(0, 2, 1))  # (K, 3, n_out)
+        self._tables: dict[int, tuple[np.ndarray, ...]] = {}
         self.seat_meter = BatchWeighting(self.fs_hz, self.n, ("Wd", "Wd", "Wk"), HEALTH_K)
         self.spine = BatchSpineDose(self.fs_hz, self.n)
         self.rngs = [np.random.default_rng(k) for k in range(self.n)]
@@ -211,7 +292,7 @@ class FastLoadingSim:
     # ------------------------------------------------------------------ state
     def _alloc(self) -> None:
         n, K, F, Q = self.n, self.MAX_LUMPS, self.MAX_FLYING, self.MAX_PULSES
-        nx = self.modal.lin.nx
+        nx = self.modal.lam.shape[1]
         z = np.zeros
         self.time_s, self.arrival_s, self.over_truck_s = z(n), z(n), z(n)
         self.fast_forward_s, self.loading_done_s = z(n), np.full(n, np.nan)
@@ -237,6 +318,7 @@ class FastLoadingSim:
         self.heap_moment = z((n, 2))  # sum of m (x, y) of the heap's lumps: its centre
         self.torque_fix = z((n, 2))  # moment (x, y) of the payload's offsets from the model heap
         self.z = z((n, nx), dtype=complex)
+        self.stroke_static_m, self.wrench_point_m = z(n), z((n, 3))
         self.basis = z(n, dtype=int)
         self.model_payload_kg = z(n)
         self.recent = z((n, max(1, int(round(1.0 / (self.n_sub * self.dt))))))
@@ -286,6 +368,7 @@ class FastLoadingSim:
         for arr in (self.last_w_rms, self.last_seat_acc, self.last_seat_rms):
             arr[idx] = 0.0
         self.stroke_m[idx] = self.modal.lin.y_static[0, linear_truck.SEAT_STROKE]
+        self._set_static(idx)
         self.seat_meter.reset(idx)
         self.spine.reset(idx)
         if self.record:
@@ -587,34 +670,34 @@ class FastLoadingSim:
             np.add.at(mx, rows[rest], -ry * weight)
             np.add.at(my, rows[rest], rx * weight)
         w = np.stack((-f, mx + self.torque_fix[idx][:, 0:1], my + self.torque_fix[idx][:, 1:2]), axis=2)
-        # The linear truck, in modal coordinates (output before each step's update, as MuJoCo's sensors).
+        # The linear truck over the whole control period in closed form (output before each
+        # step's update, as MuJoCo's sensors): y_s = Re(C lambda^s z0) + sum_j<s H_(s-1-j) w_j
+        # + D w_s, z_n = lambda^n z0 + sum_j lambda^(n-1-j) B w_j, per basis with its tables.
         k = self.basis[idx]
-        lam = self.modal.lam[k]
-        U = np.einsum("nmj,nsj->nsm", self.modal.Bm[k], w)
-        Z = np.empty((m_env, n, lam.shape[1]), dtype=complex)
-        z = self.z[idx]
-        for s in range(n):
-            Z[:, s] = z
-            z = lam * z + U[:, s]
-        self.z[idx] = z
-        oi = self.out_idx
-        Y = np.einsum("nok,nsk->nso", self.modal.Cm[k][:, oi], Z).real
-        Y += np.einsum("noj,nsj->nso", self.modal.D[k][:, oi], w)
-        stroke_col = -1
-        Y[:, :, stroke_col] += self.modal.lin.static(self.model_payload_kg[idx])[1][
-            :, linear_truck.SEAT_STROKE
-        ][:, None]
-        seat = Y[:, :, 0:3]
-        cab = Y[:, :, _CAB_Z] if self.record else Y[:, :, 3]
-        weighted = self.seat_meter.process(seat.transpose(1, 0, 2), records=idx)
-        self.spine.process(seat[:, :, 2].T, records=idx)
+        n_out = self.out_idx.size
+        Y = np.empty((m_env, n * n_out))
+        z_end = np.empty((m_env, self.z.shape[1]), dtype=complex)
+        wf = w.reshape(m_env, n * 3)
+        for key, rows_k in _groups(k):
+            G, T, E, lam_n = self._period_tables(int(key))
+            z0 = self.z[idx[rows_k]]
+            Y[rows_k] = (z0 @ G).real + wf[rows_k] @ T
+            z_end[rows_k] = z0 * lam_n + wf[rows_k] @ E
+        self.z[idx] = z_end
+        Y = Y.reshape(m_env, n, n_out)
+        Y[:, :, self._c_stroke] += self.stroke_static_m[idx][:, None]
+        seat = Y[:, :, self._c_seat]
+        cab = Y[:, :, self._c_cab]
+        weighted = Y[:, :, self._c_w].transpose(1, 0, 2)
+        self.seat_meter.accumulate(weighted, records=idx)
+        self.spine.accumulate(Y[:, :, self._c_spine].T, records=idx)
         self.last_w_rms[idx] = np.sqrt(np.mean(weighted**2, axis=0))
         self.last_seat_rms[idx] = np.sqrt(np.mean(seat**2, axis=1))
         self.last_cab_rms[idx] = np.sqrt(np.mean(cab**2, axis=1))
         self.last_seat_acc[idx] = seat[:, -1]
         self.last_bed_n[idx] = f[:, -1]
         self.last_peak_n[idx] = f.max(axis=1)
-        self.stroke_m[idx] = Y[:, -1, stroke_col]
+        self.stroke_m[idx] = Y[:, -1, self._c_stroke]
         self.recent[idx] = np.roll(self.recent[idx], -1, axis=1)
         self.recent[idx, -1] = self.last_seat_rms[idx, 2] ** 2
         self.recent_count[idx] += 1
@@ -648,22 +731,54 @@ class FastLoadingSim:
                 self._rebase(changed)
 
     def wrench_point(self, idx) -> np.ndarray:
-        return self.modal.lin.static(self.model_payload_kg[idx])[2]
+        return self.wrench_point_m[idx]
+
+    def _set_static(self, idx) -> None:
+        """The static pose's quantities at each env's model payload (kept: they change only
+        when the payload does)."""
+        _, y_static, point = self.modal.lin.static(self.model_payload_kg[idx])
+        self.stroke_static_m[idx] = y_static[:, _STROKE]
+        self.wrench_point_m[idx] = point
 
     def _rebase(self, idx: np.ndarray) -> None:
         """Carry the truck state of ``idx`` to its new payload: same physical motion,
         measured from the new static pose, in the basis of the nearest grid payload."""
         lin, nv = self.modal.lin, self.modal.lin.nv
-        x = np.einsum("nij,nj->ni", self.modal.V[self.basis[idx]], self.z[idx]).real
+        x = np.empty(self.z[idx].shape)
+        for key, rows in _groups(self.basis[idx]):
+            x[rows] = (self.z[idx[rows]] @ self.modal.V[key].T).real
         x[:, :nv] -= lin.equilibrium_shift(self.model_payload_kg[idx], self.body_kg[idx])
         self.model_payload_kg[idx] = self.body_kg[idx]
+        self._set_static(idx)
         self.basis[idx] = self.modal.nearest(self.body_kg[idx])
-        self.z[idx] = np.einsum("nij,nj->ni", self.modal.Vinv[self.basis[idx]], x.astype(complex))
+        z = np.empty(x.shape, dtype=complex)
+        for key, rows in _groups(self.basis[idx]):
+            z[rows] = x[rows] @ self.modal.Vinv[key].T
+        self.z[idx] = z
 
-    def truck_speed_max(self, idx) -> np.ndarray:
-        nv = self.modal.lin.nv
-        v = np.einsum("nij,nj->ni", self.modal.V[self.basis[idx]][:, nv:, :], self.z[idx]).real
-        return np.abs(v).max(axis=1)
+    def _period_tables(self, key: int) -> tuple[np.ndarray, ...]:
+        """The closed-form control period of basis ``key`` (built on first use): G (n, S*n_out),
+        the free response; T (3S, S*n_out), the forced response (Markov parameters, and the
+        feedthrough on the diagonal); E (3S, n), the inputs' effect on the final state; lambda^S."""
+        tables = self._tables.get(key)
+        if tables is None:
+            S, n_out = self.n_sub, self.out_idx.size
+            lam = self.modal.lam[key]
+            pw = lam[:, None] ** np.arange(S + 1)[None, :]  # (n, S+1)
+            cmT = self._CmT[key]  # (n, n_out)
+            bm = self.modal.Bm[key]  # (n, 3)
+            G = (pw[:, :S, None] * cmT[:, None, :]).reshape(lam.size, S * n_out)
+            # H_l = Re(C lambda^l B): (S, n_out, 3)
+            H = np.einsum("mo,ml,mi->loi", cmT, pw[:, :S], bm).real
+            T = np.zeros((S, 3, S, n_out))
+            for j in range(S):
+                T[j, :, j, :] = self._DT[key]  # (3, n_out)
+                if j + 1 < S:
+                    T[j, :, j + 1 :, :] = H[: S - 1 - j].transpose(2, 0, 1)
+            E = (pw[:, S - 1 :: -1][:, :S].T[:, None, :] * bm.T[None, :, :]).reshape(S * 3, lam.size)
+            tables = (G, T.reshape(S * 3, S * n_out), E, pw[:, S])
+            self._tables[key] = tables
+        return tables
 
     def _idle(self, idx: np.ndarray, arrival_s: np.ndarray, limit_s: np.ndarray) -> np.ndarray:
         """Door shut, dipper away: run ``idx`` (those to make another pass, in the order of
@@ -698,7 +813,7 @@ class FastLoadingSim:
             live[li[ran & (t >= np.minimum(until[li], limit[li]) - 1e-9)]] = False
         return peak
 
-    def _ring_down(self, k: int, until_s: float, limit_s: float, block: int = 500) -> None:
+    def _ring_down(self, k: int, until_s: float, limit_s: float, block: int = 2500) -> None:
         """Free vibration of env ``k``'s truck (nothing in flight or in contact) from now
         until ``until_s`` (the next arrival) or, settling, until the first control-period
         boundary where the seat's last 1 s r.m.s. z is below the settled threshold (or
@@ -706,9 +821,8 @@ class FastLoadingSim:
         lam = self.modal.lam[self.basis[k]]
         oi = self.out_idx
         cm = self.modal.Cm[self.basis[k]][oi]
-        stroke0 = self.modal.lin.static(np.array([self.model_payload_kg[k]]))[1][0, linear_truck.SEAT_STROKE]
-        powers = lam[:, None] ** np.arange(block)[None, :]  # (nx, block)
-        step_block = lam**block
+        stroke0 = self.stroke_static_m[k]
+        log_lam = np.log(lam)
         n_sub, dt = self.n_sub, self.dt
         settling = np.isinf(until_s)
         end_s = limit_s if settling else until_s
@@ -717,7 +831,26 @@ class FastLoadingSim:
         z_ss = (self.modal.Bm[self.basis[k]] @ w_c) / (1.0 - lam)
         y_c = (cm @ z_ss).real + self.modal.D[self.basis[k]][oi] @ w_c
         z = self.z[k] - z_ss
+        colmax = np.abs(cm).max(axis=0)
         rec = np.array([k])
+        # Waiting for the next pass (not recording), the sums of squares of the weighted seat
+        # signals over the whole wait are exact in closed form: w_j = c + sum_m a_m lambda_m^j
+        # gives sum_j w_j^2 = n c^2 + 2 c sum_m a_m G(lambda_m) + sum_mn a_m a_n G(lambda_m lambda_n)
+        # with G(x) = (1 - x^n) / (1 - x). Only the fourth powers (VDV) and the spine's peaks
+        # need samples then, and those die out much sooner (the skip below).
+        closed = not settling and not self.record
+        if closed:
+            total = int(round((end_s - self.time_s[k]) / dt))
+            if total > 0:
+                a = cm[self._c_w] * z[None, :]  # (3, n)
+                c = y_c[self._c_w]
+
+                def geo(x):
+                    return (1.0 - np.exp(total * np.log(x))) / (1.0 - x)
+
+                pair = geo(lam[:, None] * lam[None, :])
+                sq = np.einsum("om,mn,on->o", a, pair, a).real + total * c**2 + 2 * c * (a @ geo(lam)).real
+                self.seat_meter.add_squares(k, sq, total)
         while True:
             left = int(round((end_s - self.time_s[k]) / dt))
             if left <= 0:
@@ -725,9 +858,47 @@ class FastLoadingSim:
             nb = min(block, left)
             if settling:
                 nb = min(nb, n_sub * max(1, nb // n_sub))
-            Y = (cm @ (z[:, None] * powers[:, :nb])).real.T + y_c  # (nb, n_out)
-            Y[:, -1] += stroke0
-            seat = Y[:, 0:3]
+            # The rest of the wait is skipped (counted as samples of zero vibration) once a
+            # bound on what it could still add to the measures is below SKIP_TOLERANCE of what
+            # they hold (VDV and the spine dose then move by less than 3e-7 of themselves):
+            # |y_o,j| <= A_o rho^j with A_o = sum_m |C_om z_m| and rho the slowest |lambda|, so
+            # the remaining sum of y^p is at most A^p min(left, 1 / (1 - rho^p)). The last
+            # control period is still computed, for the step's observation.
+            if closed and left > 2 * n_sub:
+                # |y_o,j| <= A_o rho^j (A_o = sum_m |C_om z_m|, rho the slowest |lambda|)
+                rho = float(np.abs(lam).max())
+                a = np.abs(cm[np.append(self._c_w, self._c_spine)]) @ np.abs(z)
+                bound4 = a[:3] ** 4 * min(left, 1.0 / (1.0 - rho**4))
+                bound6 = a[3] ** 6 * min(left, 1.0 / (1.0 - rho**6))
+                _, fourth = self.seat_meter.sums(k)
+                tol = SKIP_TOLERANCE
+                if np.all(bound4 <= tol * fourth) and bound6 <= tol * self.spine.sixth_power_sum(k):
+                    skip = left - n_sub
+                    self.spine.accumulate(np.zeros((1, 1)), records=rec)
+                    z = z * np.exp(log_lam * skip)
+                    self.time_s[k] += skip * dt
+                    continue
+            amp = np.abs(z) * colmax
+            # Modes that have died out (their bound on every output below 1e-12 of the
+            # largest) are left out of the block.
+            live = amp > 1e-12 * amp.max()
+            # lambda^j of the live modes, j = 50 a + b: two short tables of exponentials and
+            # one product (complex exponentials are the cost here)
+            coarse = np.exp(log_lam[live, None] * (50 * np.arange(-(-nb // 50)))[None, :])
+            fine = np.exp(log_lam[live, None] * np.arange(50)[None, :])
+            powers = (coarse[:, :, None] * fine[:, None, :]).reshape(coarse.shape[0], -1)[:, :nb]
+            if closed and nb < left - n_sub:
+                # a block before the wait's last period: only what the sums need
+                need = np.append(self._c_w, self._c_spine)
+                part = (cm[need][:, live] @ (z[live, None] * powers)).real.T + y_c[need]
+                self.seat_meter.accumulate(part[:, None, :3], records=rec, fourth_only=True)
+                self.spine.accumulate(part[:, 3:4], records=rec)
+                z = z * np.exp(log_lam * nb)
+                self.time_s[k] += nb * dt
+                continue
+            Y = (cm[:, live] @ (z[live, None] * powers)).real.T + y_c  # (nb, n_out)
+            Y[:, self._c_stroke] += stroke0
+            seat = Y[:, self._c_seat]
             stop = nb
             if settling:
                 # first period boundary whose trailing 1 s seat z r.m.s. is below the threshold
@@ -743,8 +914,9 @@ class FastLoadingSim:
                 self.recent[k] = window[used : used + w]
                 self.recent_count[k] += used
             seat = seat[:stop]
-            weighted = self.seat_meter.process(seat[:, None, :], records=rec)
-            self.spine.process(seat[:, 2:3], records=rec)
+            weighted = Y[:stop, self._c_w][:, None, :]
+            self.seat_meter.accumulate(weighted, records=rec, fourth_only=closed)
+            self.spine.accumulate(Y[:stop, self._c_spine][:, None], records=rec)
             t_block = self.time_s[k] + dt * np.arange(stop)
             if self.record:
                 hist = self.history[k]
@@ -753,37 +925,19 @@ class FastLoadingSim:
                 hist["w"].append(weighted[:stop, 0])
                 hist["bed"].append(np.zeros(stop))
             j = stop
-            z = z * lam**j if j != block else z * step_block
+            z = z * np.exp(log_lam * j)
             self.time_s[k] += j * dt
             last = Y[j - 1]
-            self.last_seat_acc[k] = last[0:3]
-            self.stroke_m[k] = last[-1]
+            self.last_seat_acc[k] = last[self._c_seat]
+            self.stroke_m[k] = last[self._c_stroke]
             tail = Y[max(0, j - n_sub) : j]
-            self.last_seat_rms[k] = np.sqrt(np.mean(tail[:, 0:3] ** 2, axis=0))
-            self.last_cab_rms[k] = np.sqrt(np.mean(tail[:, 3 if not self.record else _CAB_Z] ** 2))
+            self.last_seat_rms[k] = np.sqrt(np.mean(tail[:, self._c_seat] ** 2, axis=0))
+            self.last_cab_rms[k] = np.sqrt(np.mean(tail[:, self._c_cab] ** 2))
             self.last_w_rms[k] = np.sqrt(np.mean(weighted[max(0, j - n_sub) : j, 0] ** 2, axis=0))
             self.last_bed_n[k] = 0.0
             if stop < nb:
                 break
         self.z[k] = z + z_ss
-
-    def _quiet(self, idx: np.ndarray, steps: np.ndarray) -> None:
-        """Skip ``steps`` physics steps of trucks at rest: the filters ring down on zeros."""
-        for k, s in zip(idx.tolist(), steps.tolist(), strict=True):
-            if s <= 0:
-                continue
-            zeros = np.zeros((s, 1, 3))
-            w = self.seat_meter.process(zeros, records=np.array([k]))
-            self.spine.process(zeros[:, :, 2], records=np.array([k]))
-            if self.record:
-                hist = self.history[k]
-                hist["t"].append(self.time_s[k] + self.dt * np.arange(s))
-                hist["acc"].append(np.zeros((s, 6, 3)))
-                hist["w"].append(w[:, 0])
-                hist["bed"].append(np.zeros(s))
-            self.time_s[k] += s * self.dt
-            self.fast_forward_s[k] += s * self.dt
-            self.z[k] = 0.0
 
     # ------------------------------------------------------------- read-outs
     def masses(self, idx) -> dict[str, np.ndarray]:
