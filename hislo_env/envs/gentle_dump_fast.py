@@ -253,6 +253,7 @@ class FastBatch:
         self.low, self.high = low, high
         self.steps = np.zeros(self.n, dtype=int)
         self.exposure = np.zeros(self.n)
+        self.render_mode = None  # nothing to render (read by SB3's VecEnv)
         self.all = np.arange(self.n)
 
     def measure(self, snap) -> np.ndarray:
