@@ -251,3 +251,54 @@ def test_sb3_vec_env():
     mon = VecMonitor(FastVecEnv(2))
     mon.reset()
     mon.step(np.zeros((2, 2), dtype=np.float32))
+
+
+def test_oracle_schedule_contains_impulse_and_scores():
+    """The oracle's schedule family holds impulse exactly (same episode on the fast tier),
+    its search is never worse than its starting points, and the normalised score is 0 at
+    impulse and 100 at the oracle."""
+    from hislo_env.evaluation import oracle
+
+    n = 2
+    imp = fidelity.run_fast_batch(["impulse"], [7])[0]
+    sched = fidelity.run_actors_fast([oracle.Schedule(oracle.impulse_u(n), n)], [7])[0]
+    assert sched["return"] == pytest.approx(imp["return"], rel=1e-12)
+    res = oracle.search(7, n, generations=2, popsize=4)
+    assert res["fast"]["return"] >= imp["return"]
+    s = oracle.normalised_score(
+        np.array([imp["return"], res["fast"]["return"]]),
+        np.array([imp["return"]] * 2),
+        np.array([res["fast"]["return"]] * 2),
+    )
+    if res["fast"]["return"] > imp["return"]:
+        np.testing.assert_allclose(s, [0.0, 100.0])
+
+
+def test_fast_env_passes_the_checkers():
+    """Gymnasium's and Stable-Baselines3's env checkers, warnings as errors."""
+    import warnings
+
+    from gymnasium.utils.env_checker import check_env
+    from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+    from hislo_env.envs.gentle_dump_fast import GentleDumpFastEnv
+
+    env = GentleDumpFastEnv()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_env(env, skip_render_check=True)
+        sb3_check_env(env, warn=True)
+
+
+def test_vector_env_passes_gymnasiums_vector_checks():
+    """Gymnasium's own checks of a vector env's spaces and autoreset (same seed, same
+    rollout; spaces as batched)."""
+    venv = gym.make_vec(hislo_env.FAST_ENV_ID, num_envs=4, vectorization_mode="vector_entry_point")
+    obs1, _ = venv.reset(seed=3)
+    assert venv.observation_space.contains(obs1)
+    actions = venv.action_space.sample()
+    a, *_ = venv.step(actions)
+    obs2, _ = venv.reset(seed=3)
+    b, *_ = venv.step(actions)
+    np.testing.assert_array_equal(obs1, obs2)
+    np.testing.assert_array_equal(a, b)

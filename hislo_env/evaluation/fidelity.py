@@ -167,11 +167,19 @@ def run_fast_batch(
     """`summary` rows of every (policy, seed) on the fast tier, all episodes in one batch
     (`hislo_env.envs.gentle_dump_fast.FastBatch`): each env plays the episode a single
     GentleDumpFast env reset with its seed plays."""
+    jobs = [(s, int(k)) for s in specs for k in seeds]
+    rows = run_actors_fast([actor_for(spec, seed) for spec, seed in jobs], [k for _, k in jobs], fast, config)
+    for row, (spec, _) in zip(rows, jobs, strict=True):
+        row["policy"] = spec
+    return rows
+
+
+def run_actors_fast(actors: list, seeds: list[int], fast=None, config: dict | None = None) -> list[dict]:
+    """One fast-tier episode per (actor, seed), all in one batch; `summary`-style rows."""
     from hislo_env.envs.gentle_dump_fast import FastBatch
 
-    jobs = [(s, int(k)) for s in specs for k in seeds]
+    jobs = [("actor", int(k)) for k in seeds]
     batch = FastBatch(len(jobs), config, fast)
-    actors = [actor_for(spec, seed) for spec, seed in jobs]
     limits = batch.action_limits
     for a in actors:
         if hasattr(a, "check_limits"):

@@ -1,0 +1,130 @@
+"""hislo-oracle: per seed, the best open-loop pass schedule (CMA-ES on the fast tier),
+verified on the full env: the benchmark's upper bound and the reference of the normalised
+score (0 = impulse, 100 = oracle).
+
+    hislo-oracle --seeds 1000 1001 ... --json docs/results/oracle.json
+
+For each seed it prints the oracle's return, seat VDV and loading time on both tiers
+against impulse's. The search starts from impulse and from the best scripted schedules
+(lower-then-release, feathered), so it cannot end below them on the fast tier.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+
+
+def main(argv=None) -> int:
+    import gymnasium as gym
+    import mujoco
+    from tqdm import tqdm
+
+    import hislo_env
+    from hislo_env.envs.contract import ActionLimits
+    from hislo_env.evaluation import fidelity, oracle
+    from hislo_env.evaluation.results import write_json
+    from hislo_env.evaluation.rollout import rollout
+
+    ap = argparse.ArgumentParser(prog="hislo-oracle", description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=list(range(1000, 1020)))
+    ap.add_argument("--generations", type=int, default=25)
+    ap.add_argument("--popsize", type=int, default=12)
+    ap.add_argument("--no-verify", action="store_true", help="skip the full-env episode of each schedule")
+    ap.add_argument("--json", type=Path, default=None)
+    args = ap.parse_args(argv)
+    if args.generations < 1 or args.popsize < 4:
+        ap.error("--generations must be >= 1 and --popsize >= 4")
+    full_env = gym.make(hislo_env.ENV_ID)
+    n_passes = full_env.unwrapped.cfg.n_passes
+    limits = ActionLimits.of(full_env)
+    span = limits.max_height_m - limits.min_height_m
+    # Scripted starting points (u per pass: height, descent, start rate, end rate)
+    starts = [
+        np.tile([(3.5 - limits.min_height_m) / span, 1.0, 1.0, 1.0], n_passes),  # lower-then-release 3.5 m
+        np.tile(
+            [(2.0 - limits.min_height_m) / span, 1.0, 0.5, 0.5], n_passes
+        ),  # lower-then-release 2 m, 50 %
+        np.tile([(2.0 - limits.min_height_m) / span, 0.0, 0.1, 1.0], n_passes),  # feathered 2 m
+        np.tile([(4.5 - limits.min_height_m) / span, 0.0, 0.5, 0.5], n_passes),  # constant 50 %, 4.5 m
+    ]
+    results = []
+    t0 = time.perf_counter()
+    for seed in tqdm(args.seeds, desc="oracle", unit="seed", file=sys.stderr):
+        res = oracle.search(seed, n_passes, args.generations, args.popsize, starts=starts)
+        res["impulse_fast"] = fidelity.run_fast_batch(["impulse"], [seed])[0]
+        res["schedule"] = oracle.Schedule(np.array(res["u"]), n_passes).describe(limits)
+        if not args.no_verify:
+            r = rollout(full_env, oracle.Schedule(np.array(res["u"]), n_passes), seed)
+            info = r.final_info
+            res["full"] = {
+                "return": float(r.total_reward),
+                "seat_vdv_total": float(info["seat_vdv"][3]),
+                "loading_time_s": float(info["cycle_time_s"]),
+                "spilled_kg": float(info["mass_spilled_kg"]),
+            }
+            res["impulse_full"] = fidelity.summary(full_env, "impulse", seed)
+        results.append(res)
+    wall = time.perf_counter() - t0
+    print(
+        f"{'seed':>5s} {'tier':5s} {'oracle R':>9s} {'impulse R':>9s} {'VDV':>6s} {'imp VDV':>7s} "
+        f"{'T s':>6s} {'imp T':>6s}"
+    )
+    for res in results:
+        tiers = [("fast", res["fast"], res["impulse_fast"])]
+        if "full" in res:
+            tiers.append(("full", res["full"], res["impulse_full"]))
+        for name, o, imp in tiers:
+            print(
+                f"{res['seed']:5d} {name:5s} {o['return']:9.3f} {imp['return']:9.3f} "
+                f"{o['seat_vdv_total']:6.3f} {imp['seat_vdv_total']:7.3f} "
+                f"{o['loading_time_s']:6.1f} {imp['loading_time_s']:6.1f}"
+            )
+    summary = {}
+    for name in ("fast", "full"):
+        if name not in results[0]:
+            continue
+        o = np.array([r[name]["return"] for r in results])
+        i = np.array([r[f"impulse_{name}"]["return"] for r in results])
+        v = np.array([r[name]["seat_vdv_total"] for r in results])
+        vi = np.array([r[f"impulse_{name}"]["seat_vdv_total"] for r in results])
+        ti = np.array([r[f"impulse_{name}"]["loading_time_s"] for r in results])
+        t = np.array([r[name]["loading_time_s"] for r in results])
+        summary[name] = {
+            "oracle_return": float(o.mean()),
+            "impulse_return": float(i.mean()),
+            "vdv_saved_fraction": float(np.mean(1 - v / vi)),
+            "loading_time_change_fraction": float(np.mean(t / ti - 1)),
+        }
+        print(
+            f"{name}: oracle return {o.mean():.3f} (impulse {i.mean():.3f}); seat VDV "
+            f"{100 * np.mean(1 - v / vi):.1f} % below impulse at "
+            f"{100 * np.mean(t / ti - 1):+.1f} % loading time"
+        )
+    print(f"{len(results)} seeds in {wall:.0f} s")
+    if args.json:
+        write_json(
+            args.json,
+            {
+                "seeds": args.seeds,
+                "generations": args.generations,
+                "popsize": args.popsize,
+                "results": results,
+                "summary": summary,
+                "wall_s": wall,
+                "mujoco": mujoco.__version__,
+            },
+        )
+        print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

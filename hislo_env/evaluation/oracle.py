@@ -1,0 +1,135 @@
+"""An upper bound for GentleDump: for each seed, the best open-loop pass schedule found by
+CMA-ES (the ``cma`` package, Hansen's reference implementation: derivative-free, robust to
+the noise-like roughness of an episode's return in its parameters, and needing no
+gradient through the simulator), searched on the fast tier and verified on the full env.
+
+It knows the seed, so it is an oracle, not a policy: it says how much return (seat VDV,
+loading time, spillage at the env's prices) a schedule of this family *can* reach on each
+episode. The family (`Schedule`) has four numbers per pass: the door height to lower to,
+how far down (a fraction of the way from the top) the door waits before opening, and the
+release rate at the start and at the end of the pass (a linear ramp over the pass's mass,
+as ``feathered``). It contains impulse (height at the top, no wait, full rate), every
+``constant`` with a full ramp and ``lower-then-release`` and ``feathered``, so on each seed
+the oracle is at least as good as those on the tier it searched (up to the search's luck).
+
+The normalised score of a policy on a seed is 100 (R - R_impulse) / (R_oracle - R_impulse):
+0 is the dissertation's impulse dumping, 100 the oracle of that seed (`normalised_score`).
+"""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass
+
+import numpy as np
+
+from hislo_env.envs.contract import OBSERVATION_NAMES, ActionLimits
+
+_HEIGHT = OBSERVATION_NAMES.index("dipper_height_m")
+_FILL = OBSERVATION_NAMES.index("dipper_fill")
+_PASS = OBSERVATION_NAMES.index("pass_fraction")
+N_PER_PASS = 4  # height, descent before opening, start rate, end rate (all in [0, 1])
+
+
+@dataclass
+class Schedule:
+    """An open-loop schedule: ``u`` holds N_PER_PASS numbers in [0, 1] per pass."""
+
+    u: np.ndarray
+    n_passes: int
+
+    def __post_init__(self) -> None:
+        self.u = np.clip(np.asarray(self.u, dtype=float).reshape(self.n_passes, N_PER_PASS), 0.0, 1.0)
+        self._opened = [False] * self.n_passes
+
+    def reset(self) -> None:
+        self._opened = [False] * self.n_passes
+
+    def describe(self, limits: ActionLimits) -> list[dict[str, float]]:
+        out = []
+        for h, d, a, b in self.u:
+            height = limits.min_height_m + h * (limits.max_height_m - limits.min_height_m)
+            out.append(
+                {
+                    "height_m": float(height),
+                    "open_below_m": float(limits.max_height_m - d * (limits.max_height_m - height)),
+                    "start_fraction": float(a),
+                    "end_fraction": float(b),
+                }
+            )
+        return out
+
+    def act(self, obs: np.ndarray, limits: ActionLimits) -> np.ndarray:
+        k = min(int(round(float(obs[_PASS]) * self.n_passes)), self.n_passes - 1)
+        h, d, a, b = self.u[k]
+        height = limits.min_height_m + h * (limits.max_height_m - limits.min_height_m)
+        open_below = limits.max_height_m - d * (limits.max_height_m - height)
+        fill = float(np.clip(obs[_FILL], 0.0, 1.0))
+        if not self._opened[k] and (float(obs[_HEIGHT]) <= open_below + 0.05 or fill < 1.0):
+            self._opened[k] = True
+        rate = (a + (b - a) * (1.0 - fill)) * limits.max_rate_kg_per_s if self._opened[k] else 0.0
+        return limits.action(rate, height)
+
+
+def impulse_u(n_passes: int) -> np.ndarray:
+    """The schedule of impulse dumping (top height, no wait, full rate)."""
+    return np.tile([1.0, 0.0, 1.0, 1.0], n_passes)
+
+
+def search(
+    seed: int,
+    n_passes: int,
+    generations: int = 25,
+    popsize: int = 12,
+    sigma0: float = 0.3,
+    fast=None,
+    config: dict | None = None,
+    starts: list[np.ndarray] | None = None,
+    rng_seed: int = 0,
+) -> dict:
+    """CMA-ES over the schedule of one seed's episode, on the fast tier (each generation's
+    population in one batch). Returns the best parameters and its fast-tier row."""
+    import cma
+
+    from hislo_env.evaluation.fidelity import run_actors_fast
+
+    dim = n_passes * N_PER_PASS
+    x0 = np.full(dim, 0.5)
+    es = cma.CMAEvolutionStrategy(
+        x0,
+        sigma0,
+        {
+            "bounds": [0.0, 1.0],
+            "popsize": popsize,
+            "seed": rng_seed + 1,
+            "verbose": -9,
+            "maxiter": generations,
+        },
+    )
+    # Start the population from the known scripted optima too (the search then cannot end
+    # below them): impulse and any given starting schedules are evaluated first.
+    best_u, best_row = None, None
+    seeded = [impulse_u(n_passes)] + list(starts or [])
+    rows = run_actors_fast([Schedule(u, n_passes) for u in seeded], [seed] * len(seeded), fast, config)
+    for u, row in zip(seeded, rows, strict=True):
+        if best_row is None or row["return"] > best_row["return"]:
+            best_u, best_row = np.asarray(u, dtype=float), row
+    evaluations = len(seeded)
+    while not es.stop():
+        xs = es.ask()
+        rows = run_actors_fast([Schedule(x, n_passes) for x in xs], [seed] * len(xs), fast, config)
+        es.tell(xs, [-r["return"] for r in rows])
+        evaluations += len(xs)
+        for x, row in zip(xs, rows, strict=True):
+            if row["return"] > best_row["return"]:
+                best_u, best_row = np.asarray(x, dtype=float), row
+    return {"seed": int(seed), "u": best_u.tolist(), "fast": best_row, "evaluations": evaluations}
+
+
+def normalised_score(returns: np.ndarray, impulse: np.ndarray, oracle: np.ndarray) -> np.ndarray:
+    """100 (R - R_impulse) / (R_oracle - R_impulse), per seed (arrays over seeds)."""
+    returns, impulse, oracle = (np.asarray(v, dtype=float) for v in (returns, impulse, oracle))
+    gap = oracle - impulse
+    if np.any(gap <= 0):
+        print("normalised_score: an oracle no better than impulse on some seed", file=sys.stderr)
+    return 100.0 * (returns - impulse) / np.where(gap > 0, gap, np.nan)
