@@ -78,7 +78,21 @@ def main(argv=None) -> int:
             }
         )
     table.sort(key=lambda row: row["normalised_score"])
+    # The score is meaningful only where the oracle is an upper bound: say where it is not.
+    no_gap = int(np.sum(o <= i))
+    beaten = {
+        row["policy"]: int(np.sum(np.array([policies[row["policy"]][s]["return"] for s in seeds]) > o))
+        for row in table
+        if not row["policy"].startswith("oracle")
+    }
+    valid = no_gap == 0 and max(beaten.values()) == 0
     print(f"normalised score on {len(seeds)} held-out seeds (0 = impulse, 100 = oracle), full env")
+    if not valid:
+        print(
+            f"NOT A VALID SCORE: the oracle is not an upper bound on the full env: it is no better than "
+            f"impulse on {no_gap} of {len(seeds)} seeds (their scores are left out), and policies beat it "
+            f"on some seeds: " + ", ".join(f"{k[:30]} {v}" for k, v in beaten.items() if v)
+        )
     print(f"{'policy':60s} {'score':>7s} {'+-':>6s} {'return':>8s} {'VDV':>6s} {'T s':>6s}")
     for row in table:
         print(
@@ -86,7 +100,16 @@ def main(argv=None) -> int:
             f"{row['return']:8.3f} {row['seat_vdv_total']:6.3f} {row['loading_time_s']:6.1f}"
         )
     if args.json:
-        write_json(args.json, {"seeds": seeds, "table": table})
+        write_json(
+            args.json,
+            {
+                "seeds": seeds,
+                "table": table,
+                "valid": valid,
+                "oracle_not_above_impulse": no_gap,
+                "oracle_beaten": beaten,
+            },
+        )
         print(f"wrote {args.json}")
     return 0
 

@@ -18,7 +18,6 @@ The normalised score of a policy on a seed is 100 (R - R_impulse) / (R_oracle - 
 
 from __future__ import annotations
 
-import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -129,7 +128,5 @@ def search(
 def normalised_score(returns: np.ndarray, impulse: np.ndarray, oracle: np.ndarray) -> np.ndarray:
     """100 (R - R_impulse) / (R_oracle - R_impulse), per seed (arrays over seeds)."""
     returns, impulse, oracle = (np.asarray(v, dtype=float) for v in (returns, impulse, oracle))
-    gap = oracle - impulse
-    if np.any(gap <= 0):
-        print("normalised_score: an oracle no better than impulse on some seed", file=sys.stderr)
+    gap = oracle - impulse  # seeds where the oracle is no better than impulse get NaN
     return 100.0 * (returns - impulse) / np.where(gap > 0, gap, np.nan)
