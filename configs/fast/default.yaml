@@ -29,7 +29,7 @@ sources:
   pile_repose_deg: fitted by hislo-fit-fast to full-env episodes (seeds 100 101 102 103), bounded to [25, 45]
   material_contact_height_m: 'modelling choice: a lump lands on material, not steel, once the heap under it is a third of
     a median lump (0.9 m) high'
-  spill_fraction: starting value of the fit
+  spill_fraction: "modelling choice, not fitted: 0, so a lump's chance to spill grows from zero with its impact speed (spill_per_mps, fitted)"
   spill_per_mps: fitted by hislo-fit-fast to full-env episodes (seeds 100 101 102 103), bounded to [0, 0.05]
   door_throughput_kg_per_s: fitted by hislo-fit-fast to full-env episodes (seeds 100 101 102 103), bounded to [15000, 50000]
   provenance: written by hislo-fit-fast
