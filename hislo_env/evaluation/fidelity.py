@@ -16,6 +16,7 @@ import sys
 from collections.abc import Iterable
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 
 from hislo_env.agents.specs import actor_from_spec
@@ -74,6 +75,7 @@ def summary(env: gym.Env, spec: str, seed: int) -> dict:
         "spilled_kg": float(info["mass_spilled_kg"]),
         "return": float(r.total_reward),
         "wall_s": float(r.wall_s),
+        "mujoco": mujoco.__version__,  # the physics is the version's (pyproject.toml)
     }
 
 
