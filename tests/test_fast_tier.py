@@ -302,3 +302,11 @@ def test_vector_env_passes_gymnasiums_vector_checks():
     b, *_ = venv.step(actions)
     np.testing.assert_array_equal(obs1, obs2)
     np.testing.assert_array_equal(a, b)
+
+
+def test_best_schedule_across_seeds_not_below_impulse():
+    from hislo_env.evaluation import oracle
+
+    res = oracle.search_across([3, 4], 2, generations=1, popsize=4)
+    imp = fidelity.run_fast_batch(["impulse"], [3, 4])
+    assert res["fast_mean_return"] >= np.mean([r["return"] for r in imp]) - 1e-12

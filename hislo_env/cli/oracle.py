@@ -38,6 +38,13 @@ def main(argv=None) -> int:
     ap.add_argument("--generations", type=int, default=25)
     ap.add_argument("--popsize", type=int, default=12)
     ap.add_argument("--no-verify", action="store_true", help="skip the full-env episode of each schedule")
+    ap.add_argument(
+        "--across",
+        type=int,
+        nargs="+",
+        default=None,
+        help="instead: one schedule for all of these (fit) seeds, checked on --seeds of the full env",
+    )
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args(argv)
     if args.generations < 1 or args.popsize < 4:
@@ -55,6 +62,8 @@ def main(argv=None) -> int:
         np.tile([(2.0 - limits.min_height_m) / span, 0.0, 0.1, 1.0], n_passes),  # feathered 2 m
         np.tile([(4.5 - limits.min_height_m) / span, 0.0, 0.5, 0.5], n_passes),  # constant 50 %, 4.5 m
     ]
+    if args.across:
+        return _across(args, full_env, n_passes, limits, starts)
     results = []
     t0 = time.perf_counter()
     for seed in tqdm(args.seeds, desc="oracle", unit="seed", file=sys.stderr):
@@ -119,6 +128,64 @@ def main(argv=None) -> int:
                 "results": results,
                 "summary": summary,
                 "wall_s": wall,
+                "mujoco": mujoco.__version__,
+            },
+        )
+        print(f"wrote {args.json}")
+    return 0
+
+
+def _across(args, full_env, n_passes, limits, starts) -> int:
+    """The best seed-independent schedule on the fit seeds (fast tier), then on the held-out
+    seeds of the full env against impulse."""
+    import mujoco
+    from tqdm import tqdm
+
+    from hislo_env.evaluation import fidelity, oracle
+    from hislo_env.evaluation.results import write_json
+    from hislo_env.evaluation.rollout import rollout
+
+    t0 = time.perf_counter()
+    res = oracle.search_across(args.across, n_passes, args.generations, args.popsize, starts=starts)
+    schedule = oracle.Schedule(np.array(res["u"]), n_passes)
+    rows = []
+    for seed in tqdm(args.seeds, desc="full env", unit="seed", file=sys.stderr):
+        r = rollout(full_env, schedule, seed)
+        imp = fidelity.summary(full_env, "impulse", seed)
+        rows.append(
+            {
+                "seed": seed,
+                "return": float(r.total_reward),
+                "seat_vdv_total": float(r.final_info["seat_vdv"][3]),
+                "loading_time_s": float(r.final_info["cycle_time_s"]),
+                "impulse_return": imp["return"],
+                "impulse_seat_vdv_total": imp["seat_vdv_total"],
+                "impulse_loading_time_s": imp["loading_time_s"],
+            }
+        )
+    mean = {k: float(np.mean([row[k] for row in rows])) for k in rows[0] if k != "seed"}
+    print("schedule per pass:", schedule.describe(limits))
+    print(
+        f"fast tier, fit seeds {args.across}: mean return {res['fast_mean_return']:.3f} "
+        f"({res['episodes']} episodes)"
+    )
+    print(
+        f"full env, {len(rows)} held-out seeds: return {mean['return']:.3f} "
+        f"(impulse {mean['impulse_return']:.3f}), "
+        f"seat VDV {mean['seat_vdv_total']:.3f} (impulse {mean['impulse_seat_vdv_total']:.3f}), loading time "
+        f"{mean['loading_time_s']:.1f} s (impulse {mean['impulse_loading_time_s']:.1f} s)"
+    )
+    if args.json:
+        write_json(
+            args.json,
+            {
+                "fit_seeds": args.across,
+                "seeds": args.seeds,
+                "search": res,
+                "schedule": schedule.describe(limits),
+                "rows": rows,
+                "mean": mean,
+                "wall_s": time.perf_counter() - t0,
                 "mujoco": mujoco.__version__,
             },
         )

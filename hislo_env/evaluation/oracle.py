@@ -130,3 +130,54 @@ def normalised_score(returns: np.ndarray, impulse: np.ndarray, oracle: np.ndarra
     returns, impulse, oracle = (np.asarray(v, dtype=float) for v in (returns, impulse, oracle))
     gap = oracle - impulse  # seeds where the oracle is no better than impulse get NaN
     return 100.0 * (returns - impulse) / np.where(gap > 0, gap, np.nan)
+
+
+def search_across(
+    seeds: list[int],
+    n_passes: int,
+    generations: int = 15,
+    popsize: int = 10,
+    sigma0: float = 0.3,
+    fast=None,
+    config: dict | None = None,
+    starts: list[np.ndarray] | None = None,
+    rng_seed: int = 0,
+) -> dict:
+    """CMA-ES over one schedule for all of ``seeds`` (the mean return on the fast tier):
+    the best seed-independent schedule of the family, a policy (it knows no seed), to be
+    checked on held-out seeds of the full env."""
+    import cma
+
+    from hislo_env.evaluation.fidelity import run_actors_fast
+
+    def mean_returns(us: list[np.ndarray]) -> list[float]:
+        actors = [Schedule(u, n_passes) for u in us for _ in seeds]
+        rows = run_actors_fast(actors, [s for _ in us for s in seeds], fast, config)
+        r = np.array([row["return"] for row in rows]).reshape(len(us), len(seeds))
+        return r.mean(axis=1).tolist()
+
+    seeded = [impulse_u(n_passes)] + list(starts or [])
+    values = mean_returns(seeded)
+    best = int(np.argmax(values))
+    best_u, best_value = np.asarray(seeded[best], dtype=float), values[best]
+    es = cma.CMAEvolutionStrategy(
+        np.full(n_passes * N_PER_PASS, 0.5),
+        sigma0,
+        {
+            "bounds": [0.0, 1.0],
+            "popsize": popsize,
+            "seed": rng_seed + 1,
+            "verbose": -9,
+            "maxiter": generations,
+        },
+    )
+    evaluations = len(seeded) * len(seeds)
+    while not es.stop():
+        xs = es.ask()
+        vals = mean_returns(xs)
+        es.tell(xs, [-v for v in vals])
+        evaluations += len(xs) * len(seeds)
+        k = int(np.argmax(vals))
+        if vals[k] > best_value:
+            best_u, best_value = np.asarray(xs[k], dtype=float), vals[k]
+    return {"u": best_u.tolist(), "fast_mean_return": float(best_value), "episodes": evaluations}
