@@ -310,3 +310,20 @@ def test_best_schedule_across_seeds_not_below_impulse():
     res = oracle.search_across([3, 4], 2, generations=1, popsize=4)
     imp = fidelity.run_fast_batch(["impulse"], [3, 4])
     assert res["fast_mean_return"] >= np.mean([r["return"] for r in imp]) - 1e-12
+
+
+def test_oracle_search_takes_any_evaluator():
+    """`oracle.search` with its own evaluator (the full env's in hislo-oracle --refine-full):
+    every candidate goes through it, and the best row it returned is kept."""
+    from hislo_env.evaluation import oracle
+
+    calls = []
+
+    def evaluate(actors, seeds):
+        calls.append(len(actors))
+        # a made-up return: best at height fraction 0.3 in both passes
+        return [{"return": -float(np.sum((a.u[:, 0] - 0.3) ** 2))} for a in actors]
+
+    res = oracle.search(1, 2, generations=3, popsize=5, evaluate=evaluate)
+    assert calls[0] == 1 and all(c == 5 for c in calls[1:])
+    assert res["fast"]["return"] == max(-float(np.sum((np.array(res["u"]).reshape(2, 4)[:, 0] - 0.3) ** 2)), -1e9)

@@ -45,6 +45,13 @@ def main(argv=None) -> int:
         default=None,
         help="instead: one schedule for all of these (fit) seeds, checked on --seeds of the full env",
     )
+    ap.add_argument(
+        "--refine-full",
+        type=int,
+        default=0,
+        metavar="N",
+        help="then refine each seed's schedule on the full env with N CMA-ES generations (popsize 6)",
+    )
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args(argv)
     if args.generations < 1 or args.popsize < 4:
@@ -69,6 +76,19 @@ def main(argv=None) -> int:
     for seed in tqdm(args.seeds, desc="oracle", unit="seed", file=sys.stderr):
         res = oracle.search(seed, n_passes, args.generations, args.popsize, starts=starts)
         res["impulse_fast"] = fidelity.run_fast_batch(["impulse"], [seed])[0]
+        if args.refine_full:
+            # CMA-ES on the full env itself, from the fast tier's schedule (and the scripted starts)
+            ref = oracle.search(
+                seed,
+                n_passes,
+                args.refine_full,
+                6,
+                sigma0=0.15,
+                starts=[np.array(res["u"]), *starts],
+                evaluate=oracle.full_env_evaluator(full_env),
+                x0=np.array(res["u"]),
+            )
+            res["fast_u"], res["u"], res["refined_evaluations"] = res["u"], ref["u"], ref["evaluations"]
         res["schedule"] = oracle.Schedule(np.array(res["u"]), n_passes).describe(limits)
         if not args.no_verify:
             r = rollout(full_env, oracle.Schedule(np.array(res["u"]), n_passes), seed)

@@ -85,15 +85,25 @@ def search(
     config: dict | None = None,
     starts: list[np.ndarray] | None = None,
     rng_seed: int = 0,
+    evaluate=None,
+    x0: np.ndarray | None = None,
 ) -> dict:
     """CMA-ES over the schedule of one seed's episode, on the fast tier (each generation's
-    population in one batch). Returns the best parameters and its fast-tier row."""
+    population in one batch) or with ``evaluate(actors, seeds) -> rows`` (e.g. the full
+    env, `full_env_evaluator`), from ``x0`` (the centre of the box by default). Returns the
+    best parameters and its row."""
     import cma
 
     from hislo_env.evaluation.fidelity import run_actors_fast
 
+    if evaluate is None:
+
+        def evaluate(actors, seeds):
+            return run_actors_fast(actors, seeds, fast, config)
+
+    run_actors = evaluate
     dim = n_passes * N_PER_PASS
-    x0 = np.full(dim, 0.5)
+    x0 = np.full(dim, 0.5) if x0 is None else np.clip(np.asarray(x0, dtype=float), 0.0, 1.0)
     es = cma.CMAEvolutionStrategy(
         x0,
         sigma0,
@@ -109,14 +119,14 @@ def search(
     # below them): impulse and any given starting schedules are evaluated first.
     best_u, best_row = None, None
     seeded = [impulse_u(n_passes)] + list(starts or [])
-    rows = run_actors_fast([Schedule(u, n_passes) for u in seeded], [seed] * len(seeded), fast, config)
+    rows = run_actors([Schedule(u, n_passes) for u in seeded], [seed] * len(seeded))
     for u, row in zip(seeded, rows, strict=True):
         if best_row is None or row["return"] > best_row["return"]:
             best_u, best_row = np.asarray(u, dtype=float), row
     evaluations = len(seeded)
     while not es.stop():
         xs = es.ask()
-        rows = run_actors_fast([Schedule(x, n_passes) for x in xs], [seed] * len(xs), fast, config)
+        rows = run_actors([Schedule(x, n_passes) for x in xs], [seed] * len(xs))
         es.tell(xs, [-r["return"] for r in rows])
         evaluations += len(xs)
         for x, row in zip(xs, rows, strict=True):
@@ -181,3 +191,26 @@ def search_across(
         if vals[k] > best_value:
             best_u, best_value = np.asarray(xs[k], dtype=float), vals[k]
     return {"u": best_u.tolist(), "fast_mean_return": float(best_value), "episodes": evaluations}
+
+
+def full_env_evaluator(env):
+    """``evaluate`` for `search` on the full env: one episode per (actor, seed), in turn."""
+    from hislo_env.evaluation.rollout import rollout
+
+    def evaluate(actors, seeds):
+        rows = []
+        for actor, seed in zip(actors, seeds, strict=True):
+            r = rollout(env, actor, seed)
+            info = r.final_info
+            rows.append(
+                {
+                    "seed": int(seed),
+                    "return": float(r.total_reward),
+                    "seat_vdv_total": float(info["seat_vdv"][3]),
+                    "loading_time_s": float(info["cycle_time_s"]),
+                    "spilled_kg": float(info["mass_spilled_kg"]),
+                }
+            )
+        return rows
+
+    return evaluate
