@@ -326,4 +326,6 @@ def test_oracle_search_takes_any_evaluator():
 
     res = oracle.search(1, 2, generations=3, popsize=5, evaluate=evaluate)
     assert calls[0] == 1 and all(c == 5 for c in calls[1:])
-    assert res["fast"]["return"] == max(-float(np.sum((np.array(res["u"]).reshape(2, 4)[:, 0] - 0.3) ** 2)), -1e9)
+    assert res["fast"]["return"] == max(
+        -float(np.sum((np.array(res["u"]).reshape(2, 4)[:, 0] - 0.3) ** 2)), -1e9
+    )

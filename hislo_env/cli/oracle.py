@@ -68,7 +68,12 @@ def main(argv=None) -> int:
         ),  # lower-then-release 2 m, 50 %
         np.tile([(2.0 - limits.min_height_m) / span, 0.0, 0.1, 1.0], n_passes),  # feathered 2 m
         np.tile([(4.5 - limits.min_height_m) / span, 0.0, 0.5, 0.5], n_passes),  # constant 50 %, 4.5 m
+        np.tile([(3.0 - limits.min_height_m) / span, 0.0, 1.0, 1.0], n_passes),  # constant 100 %, 3 m
+        np.tile([(3.0 - limits.min_height_m) / span, 0.0, 0.2, 0.8], n_passes),  # feathered 3 m, 20-80 %
+        np.tile([0.0, 0.0, 0.2, 0.2], n_passes),  # constant 20 %, 1.8 m
     ]
+    # (every scripted policy of the benchmark set is a start: on the tier it searches, the
+    # oracle is then at least as good as each of them on every seed)
     if args.across:
         return _across(args, full_env, n_passes, limits, starts)
     results = []
