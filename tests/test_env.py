@@ -56,11 +56,15 @@ def test_bad_config_names_field_and_value():
         GentleDumpEnv(render_mode="video")
 
 
-def test_checkers_pass_without_warnings():
+@pytest.mark.parametrize("tier", ["full", "fast"])
+def test_checkers_pass_without_warnings(tier):
+    """Gymnasium's and Stable-Baselines3's env checkers, warnings as errors, on both tiers."""
     from gymnasium.utils.env_checker import check_env
     from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
-    env = GentleDumpEnv()
+    from hislo_env.envs.gentle_dump_fast import GentleDumpFastEnv
+
+    env = GentleDumpEnv() if tier == "full" else GentleDumpFastEnv()
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_env(env, skip_render_check=True)

@@ -274,22 +274,6 @@ def test_oracle_schedule_contains_impulse_and_scores():
         np.testing.assert_allclose(s, [0.0, 100.0])
 
 
-def test_fast_env_passes_the_checkers():
-    """Gymnasium's and Stable-Baselines3's env checkers, warnings as errors."""
-    import warnings
-
-    from gymnasium.utils.env_checker import check_env
-    from stable_baselines3.common.env_checker import check_env as sb3_check_env
-
-    from hislo_env.envs.gentle_dump_fast import GentleDumpFastEnv
-
-    env = GentleDumpFastEnv()
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        check_env(env, skip_render_check=True)
-        sb3_check_env(env, warn=True)
-
-
 def test_vector_env_passes_gymnasiums_vector_checks():
     """Gymnasium's own checks of a vector env's spaces and autoreset (same seed, same
     rollout; spaces as batched)."""

@@ -31,7 +31,6 @@ def main(argv=None) -> int:
     from hislo_env.envs.contract import ActionLimits
     from hislo_env.evaluation import fidelity, oracle
     from hislo_env.evaluation.results import write_json
-    from hislo_env.evaluation.rollout import rollout
 
     ap = argparse.ArgumentParser(prog="hislo-oracle", description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=list(range(1000, 1020)))
@@ -96,14 +95,8 @@ def main(argv=None) -> int:
             res["fast_u"], res["u"], res["refined_evaluations"] = res["u"], ref["u"], ref["evaluations"]
         res["schedule"] = oracle.Schedule(np.array(res["u"]), n_passes).describe(limits)
         if not args.no_verify:
-            r = rollout(full_env, oracle.Schedule(np.array(res["u"]), n_passes), seed)
-            info = r.final_info
-            res["full"] = {
-                "return": float(r.total_reward),
-                "seat_vdv_total": float(info["seat_vdv"][3]),
-                "loading_time_s": float(info["cycle_time_s"]),
-                "spilled_kg": float(info["mass_spilled_kg"]),
-            }
+            schedule = oracle.Schedule(np.array(res["u"]), n_passes)
+            res["full"] = fidelity.summary_of(full_env, schedule, seed, "oracle")
             res["impulse_full"] = fidelity.summary(full_env, "impulse", seed)
         results.append(res)
     wall = time.perf_counter() - t0
@@ -168,24 +161,19 @@ def _across(args, full_env, n_passes, limits, starts) -> int:
 
     from hislo_env.evaluation import fidelity, oracle
     from hislo_env.evaluation.results import write_json
-    from hislo_env.evaluation.rollout import rollout
 
     t0 = time.perf_counter()
     res = oracle.search_across(args.across, n_passes, args.generations, args.popsize, starts=starts)
     schedule = oracle.Schedule(np.array(res["u"]), n_passes)
     rows = []
     for seed in tqdm(args.seeds, desc="full env", unit="seed", file=sys.stderr):
-        r = rollout(full_env, schedule, seed)
+        own = fidelity.summary_of(full_env, schedule, seed, "best schedule")
         imp = fidelity.summary(full_env, "impulse", seed)
         rows.append(
             {
                 "seed": seed,
-                "return": float(r.total_reward),
-                "seat_vdv_total": float(r.final_info["seat_vdv"][3]),
-                "loading_time_s": float(r.final_info["cycle_time_s"]),
-                "impulse_return": imp["return"],
-                "impulse_seat_vdv_total": imp["seat_vdv_total"],
-                "impulse_loading_time_s": imp["loading_time_s"],
+                **{k: own[k] for k in ("return", "seat_vdv_total", "loading_time_s")},
+                **{f"impulse_{k}": imp[k] for k in ("return", "seat_vdv_total", "loading_time_s")},
             }
         )
     mean = {k: float(np.mean([row[k] for row in rows])) for k in rows[0] if k != "seed"}

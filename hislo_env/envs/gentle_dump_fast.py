@@ -75,8 +75,6 @@ class _SingleSim:
         self.batch.reset_envs(self._k, [rng])
 
     def step(self, *, rate_kg_per_s: float, height_m: float) -> StepReport:
-        if self.batch.phase[0] == fast_sim.DONE:
-            raise RuntimeError("the episode is over: call reset()")
         r = self.batch.step(self._k, np.array([rate_kg_per_s]), np.array([height_m]))
         return StepReport(
             duration_s=float(r.duration_s[0]),
@@ -365,7 +363,7 @@ class GentleDumpFastVectorEnv(gym.vector.VectorEnv):
         self._was_reset = True
         obs, info = self.batch.reset(self.batch.all, seeds)
         self._needs_reset[:] = False
-        return obs, self._vector_info(info, np.ones(self.num_envs, dtype=bool))
+        return obs, self._merge({}, info, self.batch.all)
 
     def step(self, actions):
         if not self._was_reset:
@@ -401,6 +399,3 @@ class GentleDumpFastVectorEnv(gym.vector.VectorEnv):
             info[k][idx] = v
             info["_" + k][idx] = True
         return info
-
-    def _vector_info(self, part: dict, mask: np.ndarray) -> dict:
-        return self._merge({}, part, np.flatnonzero(mask))

@@ -53,30 +53,48 @@ def actor_for(spec: str, seed: int):
     return RandomActor(seed) if spec == "random" else actor_from_spec(spec)
 
 
+def row(
+    policy: str,
+    seed: int,
+    steps: int,
+    terminated: bool,
+    final_info: dict,
+    peak_n: float,
+    total_reward: float,
+    wall_s: float,
+) -> dict:
+    """One episode reduced to `METRICS` (from its last info, largest bed force and return)."""
+    return {
+        "policy": policy,
+        "seed": int(seed),
+        "steps": int(steps),
+        "terminated": bool(terminated),
+        "seat_vdv_total": float(final_info["seat_vdv"][3]),
+        "seat_vdv_z": float(final_info["seat_vdv"][2]),
+        "seat_aw_z_mps2": float(final_info["seat_aw_mps2"][2]),
+        "bed_force_peak_n": float(peak_n),
+        "loading_time_s": float(final_info["cycle_time_s"]),
+        "spilled_kg": float(final_info["mass_spilled_kg"]),
+        "return": float(total_reward),
+        "wall_s": float(wall_s),
+        "mujoco": mujoco.__version__,  # the physics is the version's (pyproject.toml)
+    }
+
+
 def summary(env: gym.Env, spec: str, seed: int) -> dict:
     """Play one episode of ``spec`` from ``reset(seed)`` and reduce it to `METRICS`."""
+    return summary_of(env, actor_for(spec, seed), seed, spec)
+
+
+def summary_of(env: gym.Env, actor, seed: int, policy: str) -> dict:
+    """`summary` of any actor (labelled ``policy``)."""
     peak = [0.0]
 
     def on_step(step: Step) -> None:
         peak[0] = max(peak[0], float(step.next_info["bed_force_peak_n"]))
 
-    r = rollout(env, actor_for(spec, seed), seed, on_step=on_step)
-    info = r.final_info
-    return {
-        "policy": spec,
-        "seed": int(seed),
-        "steps": int(r.steps),
-        "terminated": bool(r.terminated),
-        "seat_vdv_total": float(info["seat_vdv"][3]),
-        "seat_vdv_z": float(info["seat_vdv"][2]),
-        "seat_aw_z_mps2": float(info["seat_aw_mps2"][2]),
-        "bed_force_peak_n": peak[0],
-        "loading_time_s": float(info["cycle_time_s"]),
-        "spilled_kg": float(info["mass_spilled_kg"]),
-        "return": float(r.total_reward),
-        "wall_s": float(r.wall_s),
-        "mujoco": mujoco.__version__,  # the physics is the version's (pyproject.toml)
-    }
+    r = rollout(env, actor, seed, on_step=on_step)
+    return row(policy, seed, r.steps, r.terminated, r.final_info, peak[0], r.total_reward, r.wall_s)
 
 
 def run(
@@ -170,17 +188,22 @@ def run_fast_batch(
     (`hislo_env.envs.gentle_dump_fast.FastBatch`): each env plays the episode a single
     GentleDumpFast env reset with its seed plays."""
     jobs = [(s, int(k)) for s in specs for k in seeds]
-    rows = run_actors_fast([actor_for(spec, seed) for spec, seed in jobs], [k for _, k in jobs], fast, config)
-    for row, (spec, _) in zip(rows, jobs, strict=True):
-        row["policy"] = spec
-    return rows
+    return run_actors_fast(
+        [actor_for(spec, seed) for spec, seed in jobs],
+        [k for _, k in jobs],
+        fast,
+        config,
+        [s for s, _ in jobs],
+    )
 
 
-def run_actors_fast(actors: list, seeds: list[int], fast=None, config: dict | None = None) -> list[dict]:
-    """One fast-tier episode per (actor, seed), all in one batch; `summary`-style rows."""
+def run_actors_fast(
+    actors: list, seeds: list[int], fast=None, config: dict | None = None, labels: list[str] | None = None
+) -> list[dict]:
+    """One fast-tier episode per (actor, seed), all in one batch; `row`s (policy ``labels``)."""
     from hislo_env.envs.gentle_dump_fast import FastBatch
 
-    jobs = [("actor", int(k)) for k in seeds]
+    jobs = [(label, int(k)) for label, k in zip(labels or ["actor"] * len(seeds), seeds, strict=True)]
     batch = FastBatch(len(jobs), config, fast)
     limits = batch.action_limits
     for a in actors:
@@ -212,26 +235,10 @@ def run_actors_fast(actors: list, seeds: list[int], fast=None, config: dict | No
             }
             terminated[k] = bool(te[j])
         live[go[ended]] = False
-    rows = []
-    for k, (spec, seed) in enumerate(jobs):
-        info = final[k]
-        rows.append(
-            {
-                "policy": spec,
-                "seed": seed,
-                "steps": int(steps[k]),
-                "terminated": bool(terminated[k]),
-                "seat_vdv_total": float(info["seat_vdv"][3]),
-                "seat_vdv_z": float(info["seat_vdv"][2]),
-                "seat_aw_z_mps2": float(info["seat_aw_mps2"][2]),
-                "bed_force_peak_n": float(peak[k]),
-                "loading_time_s": float(info["cycle_time_s"]),
-                "spilled_kg": float(info["mass_spilled_kg"]),
-                "return": float(total[k]),
-                "wall_s": float("nan"),
-            }
-        )
-    return rows
+    return [
+        row(spec, seed, steps[k], terminated[k], final[k], peak[k], total[k], float("nan"))
+        for k, (spec, seed) in enumerate(jobs)
+    ]
 
 
 def format_comparison(cmp: dict) -> str:

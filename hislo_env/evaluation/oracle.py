@@ -75,6 +75,16 @@ def impulse_u(n_passes: int) -> np.ndarray:
     return np.tile([1.0, 0.0, 1.0, 1.0], n_passes)
 
 
+def _strategy(dim: int, x0, sigma0: float, popsize: int, generations: int, rng_seed: int):
+    """CMA-ES in the unit box of the schedule parameters, from ``x0`` (the centre by default)."""
+    import cma
+
+    x0 = np.full(dim, 0.5) if x0 is None else np.clip(np.asarray(x0, dtype=float), 0.0, 1.0)
+    options = {"bounds": [0.0, 1.0], "popsize": popsize, "seed": rng_seed + 1, "verbose": -9}
+    options["maxiter"] = generations
+    return cma.CMAEvolutionStrategy(x0, sigma0, options)
+
+
 def search(
     seed: int,
     n_passes: int,
@@ -92,8 +102,6 @@ def search(
     population in one batch) or with ``evaluate(actors, seeds) -> rows`` (e.g. the full
     env, `full_env_evaluator`), from ``x0`` (the centre of the box by default). Returns the
     best parameters and its row."""
-    import cma
-
     from hislo_env.evaluation.fidelity import run_actors_fast
 
     if evaluate is None:
@@ -102,19 +110,7 @@ def search(
             return run_actors_fast(actors, seeds, fast, config)
 
     run_actors = evaluate
-    dim = n_passes * N_PER_PASS
-    x0 = np.full(dim, 0.5) if x0 is None else np.clip(np.asarray(x0, dtype=float), 0.0, 1.0)
-    es = cma.CMAEvolutionStrategy(
-        x0,
-        sigma0,
-        {
-            "bounds": [0.0, 1.0],
-            "popsize": popsize,
-            "seed": rng_seed + 1,
-            "verbose": -9,
-            "maxiter": generations,
-        },
-    )
+    es = _strategy(n_passes * N_PER_PASS, x0, sigma0, popsize, generations, rng_seed)
     # Start the population from the known scripted optima too (the search then cannot end
     # below them): impulse and any given starting schedules are evaluated first.
     best_u, best_row = None, None
@@ -156,8 +152,6 @@ def search_across(
     """CMA-ES over one schedule for all of ``seeds`` (the mean return on the fast tier):
     the best seed-independent schedule of the family, a policy (it knows no seed), to be
     checked on held-out seeds of the full env."""
-    import cma
-
     from hislo_env.evaluation.fidelity import run_actors_fast
 
     def mean_returns(us: list[np.ndarray]) -> list[float]:
@@ -170,17 +164,7 @@ def search_across(
     values = mean_returns(seeded)
     best = int(np.argmax(values))
     best_u, best_value = np.asarray(seeded[best], dtype=float), values[best]
-    es = cma.CMAEvolutionStrategy(
-        np.full(n_passes * N_PER_PASS, 0.5),
-        sigma0,
-        {
-            "bounds": [0.0, 1.0],
-            "popsize": popsize,
-            "seed": rng_seed + 1,
-            "verbose": -9,
-            "maxiter": generations,
-        },
-    )
+    es = _strategy(n_passes * N_PER_PASS, None, sigma0, popsize, generations, rng_seed)
     evaluations = len(seeded) * len(seeds)
     while not es.stop():
         xs = es.ask()
@@ -195,22 +179,9 @@ def search_across(
 
 def full_env_evaluator(env):
     """``evaluate`` for `search` on the full env: one episode per (actor, seed), in turn."""
-    from hislo_env.evaluation.rollout import rollout
+    from hislo_env.evaluation.fidelity import summary_of
 
     def evaluate(actors, seeds):
-        rows = []
-        for actor, seed in zip(actors, seeds, strict=True):
-            r = rollout(env, actor, seed)
-            info = r.final_info
-            rows.append(
-                {
-                    "seed": int(seed),
-                    "return": float(r.total_reward),
-                    "seat_vdv_total": float(info["seat_vdv"][3]),
-                    "loading_time_s": float(info["cycle_time_s"]),
-                    "spilled_kg": float(info["mass_spilled_kg"]),
-                }
-            )
-        return rows
+        return [summary_of(env, actor, seed, "schedule") for actor, seed in zip(actors, seeds, strict=True)]
 
     return evaluate

@@ -156,15 +156,22 @@ class LinearTruck:
             )
 
 
-def _outputs(model: mujoco.MjModel, data: mujoco.MjData, site_ids: np.ndarray, seat_qadr: int) -> np.ndarray:
+def _outputs(
+    model: mujoco.MjModel, data: mujoco.MjData, site_ids: np.ndarray, seat_qadr: int, adrs=None
+) -> np.ndarray:
     """Gravity-free site accelerations (site frames) and the seat position, after mj_forward."""
     g = float(-model.opt.gravity[2])
     acc = np.empty((len(site_ids), 3))
-    for k, sid in enumerate(site_ids):
-        adr = model.sensor_adr[_accelerometer_of(model, sid)]
+    adrs = _accelerometer_adr(model, site_ids) if adrs is None else adrs
+    for k, (sid, adr) in enumerate(zip(site_ids, adrs, strict=True)):
         zrow = data.site_xmat[sid].reshape(3, 3)[2]  # world z seen in the site frame
         acc[k] = data.sensordata[adr : adr + 3] - g * zrow
     return np.append(acc.ravel(), data.qpos[seat_qadr])
+
+
+def _accelerometer_adr(model: mujoco.MjModel, site_ids: np.ndarray) -> list[int]:
+    """sensordata address of each site's accelerometer."""
+    return [int(model.sensor_adr[_accelerometer_of(model, int(s))]) for s in site_ids]
 
 
 def _accelerometer_of(model: mujoco.MjModel, site_id: int) -> int:
@@ -187,6 +194,7 @@ def linearize_at(truck: TruckModel, eps: float = 1e-6) -> dict[str, np.ndarray]:
     body = truck.body_id
     site_ids = np.array([m.site(s).id for s in SENSOR_SITES])
     seat_qadr = int(m.jnt_qposadr[m.joint(truck.names.seat_joint).id])
+    adrs = _accelerometer_adr(m, site_ids)  # looked up once, not at every difference
     nv = m.nv
 
     def evaluate(dq: np.ndarray, v: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -197,7 +205,7 @@ def linearize_at(truck: TruckModel, eps: float = 1e-6) -> dict[str, np.ndarray]:
         data.xfrc_applied[:] = 0.0
         data.xfrc_applied[body] = w
         mujoco.mj_forward(m, data)
-        return data.qacc.copy(), _outputs(m, data, site_ids, seat_qadr)
+        return data.qacc.copy(), _outputs(m, data, site_ids, seat_qadr, adrs)
 
     zero_v, zero_w = np.zeros(nv), np.zeros(N_WRENCH)
     acc0, y0 = evaluate(np.zeros(nv), zero_v, zero_w)

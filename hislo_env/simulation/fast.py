@@ -649,9 +649,7 @@ class FastLoadingSim:
             pe = idx[pr]
             tau = self.p_tau[pe, ps][:, None]
             u0 = (ts[pr] - self.p_t[pe, ps][:, None]) / tau
-            mean = self.p_j[pe, ps][:, None] * (
-                _pulse_integral(u0 + dt / tau[:, 0:1] * 1.0) - _pulse_integral(u0)
-            )
+            mean = self.p_j[pe, ps][:, None] * (_pulse_integral(u0 + dt / tau) - _pulse_integral(u0))
             mean /= _G_END * dt
             rx = (self.p_x[pe, ps] - wp[pr, 0])[:, None]
             ry = (self.p_y[pe, ps] - wp[pr, 1])[:, None]
