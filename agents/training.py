@@ -542,8 +542,15 @@ def train(
     resume: bool = False,
     tier: str = "full",
     preference: tuple[float, float] | None = None,
+    init_from: str | Path | None = None,
 ) -> TrainResult:
     """Train and save everything in ``run_dir``; returns what was saved last.
+
+    ``init_from`` fine-tunes: the run starts from that model's weights (policy, critics,
+    optimiser states, SAC's entropy coefficient) and its observation statistics (which go
+    on adapting), e.g. a model trained on the fast tier continued on the full env. The
+    architecture of ``hp`` must match it; SAC's replay buffer starts empty (its first
+    ``learning_starts`` steps act at random, as in any SAC run).
 
     The run's state (model, VecNormalize statistics, replay buffer, RNG, counters) is
     saved to ``run/state`` every ``state_every_s`` seconds of wall time, at every
@@ -619,6 +626,7 @@ def train(
         "versions": _versions(),
         "command": " ".join(sys.argv),
         "started": datetime.datetime.now().isoformat(timespec="seconds"),
+        "init_from": str(init_from) if init_from is not None else None,
     }
     if state is None:
         (run / "config.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False))
@@ -640,6 +648,8 @@ def train(
         verbose=verbose,
         **copy.deepcopy(hp.algo_kwargs),
     )
+    if init_from is not None and state_dir is None:
+        _initialise_from(model, env, Path(init_from), hp, device)
     if state_dir is not None:
         fresh = model
         model = sb3_files.load_model(state_dir / "model.zip", hp.algo, env=env, device=device, fresh=fresh)
@@ -807,6 +817,46 @@ def train(
     return TrainResult(final, int(model.num_timesteps))
 
 
+class InitFromError(ValueError):
+    """The model to fine-tune from is missing or does not fit the run."""
+
+
+def check_init_from(source: str | Path, algo: str) -> None:
+    """Refuse a model to fine-tune from that is missing or of another kind, before any work."""
+    source = Path(source)
+    if not source.is_file():
+        raise InitFromError(f"init_from: no model file {source}")
+    sidecar_path = source.with_suffix(".json")
+    if sidecar_path.is_file():
+        meta = json.loads(sidecar_path.read_text())
+        if meta.get("algo") not in (None, algo):
+            raise InitFromError(f"init_from: {source} is a {meta['algo']} model, this run trains {algo}")
+        if meta.get("preference_time_cost_per_s"):
+            raise InitFromError(
+                f"init_from: {source} is preference-conditioned (not supported for fine-tuning)"
+            )
+
+
+def _initialise_from(model, env, source: Path, hp: Hyperparameters, device: str) -> None:
+    """Copy a saved model's weights, optimiser states and (SAC) entropy coefficient into the
+    fresh ``model``, and its normalisation statistics into ``env``."""
+    from hislo_env.agents import sb3_files
+
+    check_init_from(source, hp.algo)
+    src = sb3_files.load_model(source, hp.algo, device=device, fresh=model)
+    try:
+        model.set_parameters(src.get_parameters(), exact_match=True, device=device)
+    except (RuntimeError, ValueError) as err:
+        raise InitFromError(f"init_from: {source} does not match this run's network ({err})") from None
+    if getattr(src, "log_ent_coef", None) is not None and getattr(model, "log_ent_coef", None) is not None:
+        model.log_ent_coef.data.copy_(src.log_ent_coef.data)
+    stats = source.parent / "vecnormalize.json"
+    if hp.normalize is not None:
+        if not stats.is_file():
+            raise InitFromError(f"init_from: {source} has no {stats.name} beside it (its statistics)")
+        sb3_files.apply_normalization(env, sb3_files.load_normalization(stats))
+
+
 def _kwargs_data(hp: Hyperparameters) -> Any:
     from hislo_env.agents import kwargs_syntax
 
@@ -912,8 +962,12 @@ def plot_learning_curves(
     return Path(out)
 
 
-def default_config(algo: str) -> Path:
-    """The embedded zoo file for ``algo`` (configs/train/<algo>.yaml)."""
+def default_config(algo: str, tier: str = "full") -> Path:
+    """The embedded zoo file for ``algo`` on ``tier``: configs/train/<algo>.yaml for the full
+    env, configs/train/<algo>_fast.yaml for the fast tier's batch (more envs, more steps)."""
     import importlib.resources
 
-    return Path(str(importlib.resources.files("hislo_env.configs") / "train" / f"{algo.lower()}.yaml"))
+    if tier not in TIERS:
+        raise ValueError(f"tier must be one of {TIERS}, got {tier!r}")
+    name = f"{algo.lower()}{'_fast' if tier == 'fast' else ''}.yaml"
+    return Path(str(importlib.resources.files("hislo_env.configs") / "train" / name))

@@ -1,14 +1,19 @@
 """Normalised scores on the full env's held-out seeds: 0 = impulse, 100 = the oracle of that
-seed (`hislo_env.evaluation.oracle`), averaged over the seeds, next to the raw return,
-seat VDV and loading time. Reads what the other runs wrote (no episode is run here):
+seed (`hislo_env.evaluation.scores`), averaged over the seeds, next to the raw return,
+seat VDV and loading time, and for every policy whether a scripted policy dominates it
+(lower seat VDV and shorter loading time at once, means over the same seeds). Reads what
+the other runs wrote (no episode is run here):
 
-- the oracle: ``docs/results/oracle.json`` (``hislo-oracle --json ...``, full-env verified);
+- the reference: the shipped ``hislo_env/reference/score_reference_v2.json``, or with
+  ``--write-reference`` made from ``--oracle`` (``hislo-oracle --refine-full N --json ...``)
+  and written into the package first;
 - the scripted benchmark policies: ``docs/results/fidelity_full_rows.jsonl``
   (``bench/fidelity_gap.py``);
-- evaluation files of other policies, e.g. the trained SAC agent: ``docs/results/sac.json``
-  (``hislo-eval --policy agents/trained/sac_gentle_dump.zip --episodes 20 --json ...``).
+- evaluation files of other policies (``hislo-eval --policy MODEL --episodes 20 --json ...``).
 
-    python bench/normalised_scores.py --json docs/results/normalised_scores.json
+    python bench/normalised_scores.py --oracle docs/results/oracle_v2.json --write-reference
+    python bench/normalised_scores.py --eval docs/results/ppo_fast_seed0.json ... \\
+        --json docs/results/normalised_scores.json
 """
 
 from __future__ import annotations
@@ -20,94 +25,134 @@ from pathlib import Path
 
 import numpy as np
 
-from hislo_env.evaluation.oracle import normalised_score
+from hislo_env.evaluation import scores
 from hislo_env.evaluation.results import write_json
 
+PACKAGED = Path(__file__).resolve().parents[1] / "hislo_env" / "reference" / scores.REFERENCE_FILE
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--oracle", type=Path, default=Path("docs/results/oracle.json"))
-    ap.add_argument("--rows", type=Path, default=Path("docs/results/fidelity_full_rows.jsonl"))
-    ap.add_argument("--eval", type=Path, nargs="*", default=[Path("docs/results/sac.json")])
-    ap.add_argument("--json", type=Path, default=None)
-    args = ap.parse_args(argv)
-    orc = json.loads(args.oracle.read_text())
-    oracle = {r["seed"]: r["full"] for r in orc["results"] if "full" in r}
-    impulse = {r["seed"]: r["impulse_full"] for r in orc["results"] if "impulse_full" in r}
-    seeds = sorted(oracle)
-    policies: dict[str, dict[int, dict]] = {}
-    for line in args.rows.read_text().splitlines():
+
+def _rows(path: Path, seeds: set[int]) -> dict[str, dict[int, dict]]:
+    out: dict[str, dict[int, dict]] = {}
+    for line in path.read_text().splitlines():
         r = json.loads(line)
-        if r["seed"] in oracle:
-            policies.setdefault(r["policy"], {})[r["seed"]] = {
+        if r["seed"] in seeds:
+            out.setdefault(r["policy"], {})[r["seed"]] = {
                 "return": r["return"],
                 "seat_vdv_total": r["seat_vdv_total"],
                 "loading_time_s": r["loading_time_s"],
             }
-    for path in args.eval:
-        d = json.loads(path.read_text())
-        name = d["policy"]["name"]
-        policies[name] = {
-            e["seed"]: {
-                "return": e["total_reward"],
-                "seat_vdv_total": e["seat_vdv_total"],
-                "loading_time_s": e["cycle_time_s"],
-            }
-            for e in d["episodes"]
-            if e["seed"] in oracle
+    return out
+
+
+def _eval_file(path: Path, seeds: set[int]) -> tuple[str, dict[int, dict]]:
+    d = json.loads(path.read_text())
+    name = d["policy"]["name"]
+    params = d["policy"].get("params") or {}
+    if str(name).endswith(".zip"):
+        name = f"{Path(name).parent.parent.name}/{Path(name).name}"  # run folder / model
+    if "time_cost_per_s" in params:
+        name = f"{name}@{params['time_cost_per_s']:g}/s"
+    return name, {
+        e["seed"]: {
+            "return": e["total_reward"],
+            "seat_vdv_total": e["seat_vdv_total"],
+            "loading_time_s": e["cycle_time_s"],
         }
-    policies["oracle (knows the seed)"] = oracle
-    o = np.array([oracle[s]["return"] for s in seeds])
-    i = np.array([impulse[s]["return"] for s in seeds])
+        for e in d["episodes"]
+        if e["seed"] in seeds
+    }
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--oracle", type=Path, default=Path("docs/results/oracle_v2.json"))
+    ap.add_argument(
+        "--write-reference",
+        action="store_true",
+        help="make the score reference from --oracle and write it into the package (hislo_env/reference/)",
+    )
+    ap.add_argument("--rows", type=Path, default=Path("docs/results/fidelity_full_rows.jsonl"))
+    ap.add_argument("--eval", type=Path, nargs="*", default=[])
+    ap.add_argument("--json", type=Path, default=None)
+    args = ap.parse_args(argv)
+    import hislo_env
+
+    if args.write_reference:
+        orc = json.loads(args.oracle.read_text())
+        command = (
+            f"hislo-oracle --generations {orc['generations']} --popsize {orc['popsize']} "
+            f"--refine-full {orc.get('refine_full_generations', 0)}"
+        )
+        ref = scores.reference_from_oracle(orc, hislo_env.ENV_ID, f"{args.oracle} ({command})")
+        PACKAGED.write_text(json.dumps(ref.to_json(), indent=1) + "\n")
+        print(f"wrote {PACKAGED} ({len(ref.seeds)} seeds)")
+    ref = scores.load_reference(PACKAGED)
+    seeds = ref.seeds
+    policies = _rows(args.rows, set(seeds))
+    scripted = set(policies)
+    for path in args.eval:
+        name, by_seed = _eval_file(path, set(seeds))
+        policies[name] = by_seed
+    policies["oracle (knows the seed)"] = {s: {"return": ref.oracle[s]} for s in seeds}
+    orc_rows = {}
+    if args.oracle.exists():
+        orc = json.loads(args.oracle.read_text())
+        orc_rows = {r["seed"]: r["full"] for r in orc["results"] if "full" in r}
+        if set(orc_rows) >= set(seeds):
+            policies["oracle (knows the seed)"] = {s: orc_rows[s] for s in seeds}
+    means = {}
     table = []
     for name, by_seed in policies.items():
-        common = [s for s in seeds if s in by_seed]
-        if len(common) < len(seeds):
-            print(f"{name}: only {len(common)} of the {len(seeds)} seeds; left out", file=sys.stderr)
+        if any(s not in by_seed for s in seeds):
+            print(f"{name}: only {len(by_seed)} of the {len(seeds)} seeds; left out", file=sys.stderr)
             continue
         r = np.array([by_seed[s]["return"] for s in seeds])
-        score = normalised_score(r, i, o)
-        table.append(
-            {
-                "policy": name,
-                "normalised_score": float(np.nanmean(score)),
-                "normalised_score_std": float(np.nanstd(score)),
-                "return": float(r.mean()),
-                "seat_vdv_total": float(np.mean([by_seed[s]["seat_vdv_total"] for s in seeds])),
-                "loading_time_s": float(np.mean([by_seed[s]["loading_time_s"] for s in seeds])),
-            }
+        sc = scores.score(dict(zip(seeds, r.tolist(), strict=True)), ref.env_id, None, ref)
+        row = {
+            "policy": name,
+            "scripted": name in scripted,
+            "normalised_score": sc["mean"],
+            "normalised_score_std": sc["std"],
+            "seeds_above_oracle": sc["above_oracle"],
+            "return": float(r.mean()),
+        }
+        if all("seat_vdv_total" in by_seed[s] for s in seeds):
+            row["seat_vdv_total"] = float(np.mean([by_seed[s]["seat_vdv_total"] for s in seeds]))
+            row["loading_time_s"] = float(np.mean([by_seed[s]["loading_time_s"] for s in seeds]))
+            means[name] = (row["seat_vdv_total"], row["loading_time_s"])
+        table.append(row)
+    for row in table:
+        own = means.get(row["policy"])
+        row["dominated_by"] = (
+            [k for k in scripted if k in means and means[k][0] < own[0] and means[k][1] < own[1]]
+            if own
+            else None
         )
     table.sort(key=lambda row: row["normalised_score"])
-    # The score is meaningful only where the oracle is an upper bound: say where it is not.
-    no_gap = int(np.sum(o <= i))
-    beaten = {
-        row["policy"]: int(np.sum(np.array([policies[row["policy"]][s]["return"] for s in seeds]) > o))
-        for row in table
-        if not row["policy"].startswith("oracle")
-    }
-    valid = no_gap == 0 and max(beaten.values()) == 0
-    print(f"normalised score on {len(seeds)} held-out seeds (0 = impulse, 100 = oracle), full env")
-    if not valid:
-        print(
-            f"NOT A VALID SCORE: the oracle is not an upper bound on the full env: it is no better than "
-            f"impulse on {no_gap} of {len(seeds)} seeds (their scores are left out), and policies beat it "
-            f"on some seeds: " + ", ".join(f"{k[:30]} {v}" for k, v in beaten.items() if v)
-        )
-    print(f"{'policy':60s} {'score':>7s} {'+-':>6s} {'return':>8s} {'VDV':>6s} {'T s':>6s}")
+    gapless = [s for s in seeds if ref.oracle[s] <= ref.impulse[s]]
+    print(
+        f"normalised score on {len(seeds)} held-out seeds of {ref.env_id} (0 = impulse, 100 = oracle); "
+        f"reference: {ref.source}"
+    )
+    if gapless:
+        print(f"the oracle is no better than impulse on seeds {gapless}: left out of every score")
+    head = f"{'policy':58s} {'score':>7s} {'+-':>6s} {'>100':>5s} {'return':>8s} {'VDV':>6s} {'T s':>6s}"
+    print(head + " dominated")
     for row in table:
+        dom = row["dominated_by"]
         print(
-            f"{row['policy'][:60]:60s} {row['normalised_score']:7.1f} {row['normalised_score_std']:6.1f} "
-            f"{row['return']:8.3f} {row['seat_vdv_total']:6.3f} {row['loading_time_s']:6.1f}"
+            f"{row['policy'][:58]:58s} {row['normalised_score']:7.1f} {row['normalised_score_std']:6.1f} "
+            f"{row['seeds_above_oracle']:5d} {row['return']:8.3f} {row.get('seat_vdv_total', np.nan):6.3f} "
+            f"{row.get('loading_time_s', np.nan):6.1f} {'' if dom is None else (len(dom) or 'no')}"
         )
     if args.json:
         write_json(
             args.json,
             {
                 "seeds": seeds,
+                "reference": ref.source,
                 "table": table,
-                "valid": valid,
-                "oracle_not_above_impulse": no_gap,
-                "oracle_beaten": beaten,
+                "oracle_not_above_impulse": gapless,
             },
         )
         print(f"wrote {args.json}")

@@ -13,6 +13,8 @@ largest VDV and loading time of all points), and the largest VDV saving against 
     python bench/preference_front.py --model runs/ppo-fast-pref-seed0/best/best_model.zip \\
         [--prices 0.05 0.15 0.5 1.5 5] [--seeds 1000 ... 1009] [--workers 2] \\
         [--json docs/results/preference_front_seed0.json] [--figure docs/figures/fronts.png]
+    python bench/preference_front.py --replot docs/results/preference_front_seed0.json \\
+        --oracle docs/results/oracle_v2.json docs/results/oracle_vdv10_v2.json --figure ...  # add the oracle
     python bench/preference_front.py --summarise A.json B.json C.json   # training seeds side by side
 """
 
@@ -72,6 +74,24 @@ def savings(points, impulse: tuple[float, float]) -> dict[str, float | None]:
     return out
 
 
+def _oracle_point(path: Path, seeds: list[int]) -> tuple[float, float, str]:
+    """The mean full-env seat VDV and loading time of an oracle run on these seeds."""
+    d = json.loads(path.read_text())
+    by_seed = {r["seed"]: r["full"] for r in d["results"] if "full" in r}
+    missing = [s for s in seeds if s not in by_seed]
+    if missing:
+        raise SystemExit(f"{path}: no full-env row for seeds {missing}")
+    if d.get("objective") == "vdv":
+        label = f"oracle: least VDV within +{100 * d['time_budget_fraction']:.0f} % time"
+    else:
+        label = "oracle: best return"
+    return (
+        float(np.mean([by_seed[s]["seat_vdv_total"] for s in seeds])),
+        float(np.mean([by_seed[s]["loading_time_s"] for s in seeds])),
+        label,
+    )
+
+
 def summarise(paths: list[Path]) -> None:
     """Several agents' fronts (one per training seed) side by side, with their mean and spread."""
     runs = [json.loads(p.read_text()) for p in paths]
@@ -108,19 +128,37 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=list(range(1000, 1010)))
     ap.add_argument("--rows", type=Path, default=Path("docs/results/fidelity_full_rows.jsonl"))
     ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument(
+        "--oracle",
+        type=Path,
+        nargs="*",
+        default=[],
+        help="hislo-oracle --json files whose full-env rows on these seeds are drawn as the oracle's points",
+    )
+    ap.add_argument(
+        "--replot",
+        type=Path,
+        help="take the agent's episodes from this earlier --json file instead of playing them again",
+    )
     ap.add_argument("--json", type=Path)
     ap.add_argument("--figure", type=Path)
     args = ap.parse_args()
     if args.summarise:
         summarise(args.summarise)
         return
-    if not args.model:
-        ap.error("--model is required (or --summarise)")
-    from tqdm import tqdm
+    if args.replot:
+        old = json.loads(args.replot.read_text())
+        args.model, args.prices, args.seeds, rows = old["model"], old["prices"], old["seeds"], old["rows"]
+    elif not args.model:
+        ap.error("--model is required (or --summarise, or --replot)")
+    else:
+        from tqdm import tqdm
 
-    jobs = [(args.model, p, s) for p in args.prices for s in args.seeds]
-    with ProcessPoolExecutor(args.workers) as pool:
-        rows = list(tqdm(pool.map(_episode, jobs), total=len(jobs), desc="agent episodes", unit="episode"))
+        jobs = [(args.model, p, s) for p in args.prices for s in args.seeds]
+        with ProcessPoolExecutor(args.workers) as pool:
+            rows = list(
+                tqdm(pool.map(_episode, jobs), total=len(jobs), desc="agent episodes", unit="episode")
+            )
     agent = []
     for p in args.prices:
         sel = [r for r in rows if r["policy"] == f"agent@{p:g}"]
@@ -147,10 +185,14 @@ def main() -> None:
             )
         )
     impulse = next(p for p in scripted if p[2] == "impulse")
-    everything = agent + scripted
+    oracles = [_oracle_point(path, args.seeds) for path in args.oracle]
+    everything = agent + scripted + oracles
     ref = (1.05 * max(p[0] for p in everything), 1.05 * max(p[1] for p in everything))
     result = {}
-    for label, pts in (("agent", agent), ("scripted", scripted), ("both", everything)):
+    sets = [("agent", agent), ("scripted", scripted), ("both", agent + scripted)]
+    if oracles:
+        sets.append(("with the oracle", everything))
+    for label, pts in sets:
         front = pareto(pts)
         result[label] = {
             "points": [{"vdv": v, "loading_time_s": t, "label": n} for v, t, n in pts],
@@ -168,7 +210,12 @@ def main() -> None:
             f"  {n:24s} VDV {v:.3f} ({100 * (v / impulse[0] - 1):+.0f} %)  "
             f"time {t:.2f} s ({100 * (t / impulse[1] - 1):+.1f} %)"
         )
-    for label in ("agent", "scripted", "both"):
+    for v, t, n in oracles:
+        print(
+            f"  {n:24s} VDV {v:.3f} ({100 * (v / impulse[0] - 1):+.0f} %)  "
+            f"time {t:.2f} s ({100 * (t / impulse[1] - 1):+.1f} %)"
+        )
+    for label, _ in sets:
         r = result[label]
         saved = ", ".join(
             f"{k}: {'-' if v is None else f'{100 * v:.0f} %'}" for k, v in r["vdv_saved_vs_impulse"].items()
@@ -186,6 +233,7 @@ def main() -> None:
                 "reference_point": ref,
                 "impulse": impulse[:2],
                 "dominated_agent_points": dominated,
+                "oracle_files": [str(p) for p in args.oracle],
                 "rows": rows,
                 **result,
             },
@@ -205,6 +253,8 @@ def main() -> None:
             ax.plot([p[1] for p in pts_sorted], [p[0] for p in pts_sorted], style, label=lab)
         for v, t, n in agent:
             ax.annotate(n.split(", ")[1], (t, v), textcoords="offset points", xytext=(4, 4), fontsize=7)
+        for v, t, n in oracles:
+            ax.plot([t], [v], "*", color="C3", markersize=12, label=n)
         for v, t, n in scripted:
             ax.annotate(
                 n.split(":")[0], (t, v), textcoords="offset points", xytext=(4, -9), fontsize=6, color="C0"

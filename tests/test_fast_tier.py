@@ -338,3 +338,37 @@ def test_oracle_search_takes_any_evaluator():
     assert res["fast"]["return"] == max(
         -float(np.sum((np.array(res["u"]).reshape(2, 4)[:, 0] - 0.3) ** 2)), -1e9
     )
+
+
+def test_oracle_vdv_objective_prefers_the_budget():
+    """The VDV bar's objective: within the loading-time budget it is minus the seat VDV; any
+    schedule over the budget scores below every one inside it (here: a lower VDV that takes
+    11 % longer loses to a higher one at +9 %); the search keeps the best feasible row."""
+    from hislo_env.evaluation import oracle
+
+    f = oracle.vdv_within(0.10, 40.0)
+    inside = {"seat_vdv_total": 2.0, "loading_time_s": 43.6}
+    outside = {"seat_vdv_total": 0.5, "loading_time_s": 44.4}
+    assert f(inside) == pytest.approx(-2.0)
+    assert f(outside) < f(inside)
+    assert f({"seat_vdv_total": 2.0, "loading_time_s": 30.0}) == pytest.approx(-2.0)
+    with pytest.raises(ValueError, match="budget_fraction"):
+        oracle.vdv_within(-0.1, 40.0)
+    with pytest.raises(ValueError, match="impulse_time_s"):
+        oracle.vdv_within(0.1, 0.0)
+
+    def evaluate(actors, seeds):
+        # a made-up episode: a lower door (height fraction u[0]) saves VDV and costs time
+        return [
+            {
+                "return": 0.0,
+                "seat_vdv_total": 1.0 + float(a.u[0, 0]),
+                "loading_time_s": 40.0 + 10.0 * (1.0 - float(a.u[0, 0])),
+            }
+            for a in actors
+        ]
+
+    res = oracle.search(1, 2, generations=8, popsize=6, evaluate=evaluate, objective=f)
+    assert res["fast"]["loading_time_s"] <= 44.0 + 1e-9  # feasible
+    assert res["fast"]["seat_vdv_total"] < 1.75  # near the budget's best: u0 = 0.6, VDV 1.6
+    assert res["objective"] == pytest.approx(-res["fast"]["seat_vdv_total"])

@@ -205,6 +205,8 @@ def _train_command(tmp_path: Path, algo: str, run: Path, *extra: str) -> list[st
         "1",
         "--checkpoint-freq",
         "100",
+        "--env",
+        "full",  # the CLI's default is the fast tier; these runs test the full env's path
         *extra,
     ]
 
@@ -267,6 +269,9 @@ def test_a_killed_run_resumes_to_the_same_step_count(tmp_path, algo):
         and evaluations["timesteps"][-1] == 200
     )
     assert "resumed at step" in (run / "resumes.log").read_text()
+    cost = json.loads((run / "training_cost.json").read_text())  # the resumed invocation's cost
+    assert cost["env_steps"] == 200 and cost["invocations"][0]["steps_from"] == saved
+    assert cost["env_steps_played"] == 200 - saved and cost["env_steps_per_s"] > 0
 
 
 def test_sigterm_saves_the_state_and_exits_with_one_line(tmp_path):
@@ -343,3 +348,57 @@ def test_preference_conditioned_training_on_the_fast_tier(tmp_path):
     # A model without a price refuses one.
     with pytest.raises(ValueError, match="not preference-conditioned"):
         LearnedPolicy(policy.model).with_time_cost(0.5)
+
+
+def test_the_fast_tiers_training_files_are_the_defaults_there():
+    """hislo-train's default tier is the fast one, whose files batch many envs; both load."""
+    for algo in ("ppo", "sac"):
+        path = training.default_config(algo, "fast")
+        assert path.name == f"{algo}_fast.yaml"
+        hp = training.load_hyperparameters(path, algo)
+        assert hp.n_envs >= 8
+    assert training.default_config("sac").name == "sac.yaml"
+    with pytest.raises(ValueError, match="tier"):
+        training.default_config("sac", "medium")
+
+
+def test_fine_tuning_starts_from_the_source_models_weights_and_statistics(tmp_path):
+    """hislo-train --init-from: a fresh model (another seed, so other initial weights) gets
+    the source's weights, SAC's entropy coefficient and the observation statistics exactly;
+    a model of another algorithm or a missing file is refused by name."""
+    import copy
+
+    import stable_baselines3 as sb3
+    import torch
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    from hislo_env.agents import sb3_files
+
+    hp = training.load_hyperparameters(_tiny_zoo(tmp_path, "sac"), "sac")
+    first = training.train(
+        hp,
+        tmp_path / "a",
+        seed=1,
+        eval_freq=100,
+        eval_episodes=1,
+        checkpoint_freq=100,
+        subproc=False,
+        progress_bar=False,
+        tier="fast",
+    )
+    env = VecNormalize(training._vec_env(hp.env_kwargs, 2, 9, False, "full", None), **hp.normalize)
+    model = sb3.SAC(hp.policy, env, seed=5, **copy.deepcopy(hp.algo_kwargs))
+    src = sb3_files.load_model(first.model, "sac", fresh=model)
+    before = copy.deepcopy(model.policy.state_dict())
+    training._initialise_from(model, env, first.model, hp, "cpu")
+    after, want = model.policy.state_dict(), src.policy.state_dict()
+    assert any(not torch.equal(before[k], want[k]) for k in want)  # it was different before
+    assert all(torch.equal(after[k], want[k]) for k in want)
+    assert model.log_ent_coef.item() == src.log_ent_coef.item()
+    stats = sb3_files.load_normalization(first.model.parent / "vecnormalize.json")
+    np.testing.assert_array_equal(env.obs_rms.mean, stats["obs_rms"]["mean"])
+    env.close()
+    with pytest.raises(training.InitFromError, match="sac model"):
+        training.check_init_from(first.model, "ppo")
+    with pytest.raises(training.InitFromError, match="no model file"):
+        training.check_init_from(tmp_path / "nothing.zip", "sac")

@@ -72,9 +72,24 @@ def rows(results: list[dict]) -> list[dict]:
                 "vdv_saved": saved,
                 "time_added": added,
                 "meets_bars": None if i == 0 else bool(saved >= VDV_SAVING_BAR and added <= TIME_BAR),
+                "normalised_score": _score(data),
             }
         )
     return out
+
+
+def _score(data: dict) -> float | None:
+    """The normalised score (0 impulse, 100 oracle) of an evaluation's episodes, computed
+    from them (files written before the score existed are scored too), None where the
+    shipped reference does not apply (another env or config, other seeds)."""
+    from hislo_env.evaluation.policy_eval import normalised_score_of
+
+    ns = normalised_score_of(data["episodes"], data.get("env"), data.get("config"))
+    return ns["mean"] if ns["available"] else None
+
+
+def _fmt_score(row: dict) -> str:
+    return "" if row["normalised_score"] is None else f"{row['normalised_score']:.1f}"
 
 
 def _bars(row: dict) -> str:
@@ -89,14 +104,15 @@ def markdown(table: list[dict]) -> str:
         f"{TIME_BAR:.0%} more loading time.",
         "",
         "| policy | seat VDV, m/s^1.75 | VDV saved | loading time, s | "
-        "time added | return | spilled, t | peak force, MN | bars |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "time added | return | score | spilled, t | peak force, MN | bars |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in table:
         lines.append(
             f"| {r['policy']} | {r['seat_vdv']:.2f} ± {r['seat_vdv_std']:.2f} | {r['vdv_saved']:.0%} | "
             f"{r['cycle_time_s']:.1f} ± {r['cycle_time_std']:.1f} | {r['time_added']:+.1%} | "
-            f"{r['return']:.2f} ± {r['return_std']:.2f} | {r['spilled_t']:.1f} | {r['peak_force_mn']:.2f} | "
+            f"{r['return']:.2f} ± {r['return_std']:.2f} | {_fmt_score(r)} | {r['spilled_t']:.1f} | "
+            f"{r['peak_force_mn']:.2f} | "
             f"{_bars(r)} |"
         )
     return "\n".join(lines) + "\n"
@@ -134,6 +150,7 @@ def main(argv: list[str] | None = None) -> int:
         "loading s",
         "added",
         "return",
+        "score",
         "spilled t",
         "peak MN",
         "bars",
@@ -147,6 +164,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{r['cycle_time_s']:.1f}",
             f"{r['time_added']:+.1%}",
             f"{r['return']:.2f}",
+            _fmt_score(r),
             f"{r['spilled_t']:.1f}",
             f"{r['peak_force_mn']:.2f}",
             _bars(r),

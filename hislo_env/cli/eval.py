@@ -106,7 +106,18 @@ def render(res: dict) -> str:
     )
     for label, key, scale, _ in rows:
         c.add_row(label, f"{s[key]['mean'] * scale:.3f}", f"{s[key]['std'] * scale:.3f}")
+    ns = s.get("normalised_score") or {"available": False, "reason": "not computed"}
+    if ns["available"]:
+        c.add_row(
+            f"normalised score (0 impulse, 100 oracle), {ns['n']} seeds",
+            f"{ns['mean']:.1f}",
+            f"{ns['std']:.1f}",
+        )
     console.print(c)
+    if not ns["available"]:
+        console.print(f"normalised score: none ({ns['reason']})")
+    elif ns["above_oracle"]:
+        console.print(f"normalised score: above the oracle's 100 on {ns['above_oracle']} of {ns['n']} seeds")
     first = res["episodes"][0]["seat_exposure"]
     console.print(
         f"First episode, {first['exposure_hours']:g} h of this cycle: A(8) = {first['a8']:.2f} m/s^2 "

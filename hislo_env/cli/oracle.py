@@ -29,7 +29,7 @@ def main(argv=None) -> int:
 
     import hislo_env
     from hislo_env.envs.contract import ActionLimits
-    from hislo_env.evaluation import fidelity, oracle
+    from hislo_env.evaluation.oracle import impulse_u
     from hislo_env.evaluation.results import write_json
 
     ap = argparse.ArgumentParser(prog="hislo-oracle", description=__doc__.split("\n\n")[0])
@@ -51,8 +51,26 @@ def main(argv=None) -> int:
         metavar="N",
         help="then refine each seed's schedule on the full env with N CMA-ES generations (popsize 6)",
     )
+    ap.add_argument(
+        "--objective",
+        choices=("return", "vdv"),
+        default="return",
+        help="return: the env's return (the normalised score's 100); vdv: the lowest seat VDV within "
+        "--time-budget of impulse's loading time on the seed (the benchmark's bar)",
+    )
+    ap.add_argument(
+        "--time-budget",
+        type=float,
+        default=0.10,
+        help="with --objective vdv: the loading time allowed over impulse's, a fraction (0.10)",
+    )
+    ap.add_argument("--workers", type=int, default=1, help="seeds searched in parallel processes")
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args(argv)
+    if not (0.0 <= args.time_budget < 10.0):
+        ap.error(f"--time-budget must be a fraction in [0, 10), got {args.time_budget}")
+    if args.workers < 1:
+        ap.error(f"--workers must be >= 1, got {args.workers}")
     if args.generations < 1 or args.popsize < 4:
         ap.error("--generations must be >= 1 and --popsize >= 4")
     full_env = gym.make(hislo_env.ENV_ID)
@@ -71,34 +89,26 @@ def main(argv=None) -> int:
         np.tile([(3.0 - limits.min_height_m) / span, 0.0, 0.2, 0.8], n_passes),  # feathered 3 m, 20-80 %
         np.tile([0.0, 0.0, 0.2, 0.2], n_passes),  # constant 20 %, 1.8 m
     ]
+    # Low first pass only (the first lumps on the bare floor set most of the VDV; the pile
+    # cushions the later passes): lower-then-release 3.5 m / 2.5 m for pass 1, impulse after.
+    for h in (3.5, 2.5):
+        first = [(h - limits.min_height_m) / span, 1.0, 1.0, 1.0]
+        starts.append(np.concatenate([first, *([impulse_u(1)] * (n_passes - 1))]))
     # (every scripted policy of the benchmark set is a start: on the tier it searches, the
     # oracle is then at least as good as each of them on every seed)
     if args.across:
         return _across(args, full_env, n_passes, limits, starts)
     results = []
     t0 = time.perf_counter()
-    for seed in tqdm(args.seeds, desc="oracle", unit="seed", file=sys.stderr):
-        res = oracle.search(seed, n_passes, args.generations, args.popsize, starts=starts)
-        res["impulse_fast"] = fidelity.run_fast_batch(["impulse"], [seed])[0]
-        if args.refine_full:
-            # CMA-ES on the full env itself, from the fast tier's schedule (and the scripted starts)
-            ref = oracle.search(
-                seed,
-                n_passes,
-                args.refine_full,
-                6,
-                sigma0=0.15,
-                starts=[np.array(res["u"]), *starts],
-                evaluate=oracle.full_env_evaluator(full_env),
-                x0=np.array(res["u"]),
-            )
-            res["fast_u"], res["u"], res["refined_evaluations"] = res["u"], ref["u"], ref["evaluations"]
-        res["schedule"] = oracle.Schedule(np.array(res["u"]), n_passes).describe(limits)
-        if not args.no_verify:
-            schedule = oracle.Schedule(np.array(res["u"]), n_passes)
-            res["full"] = fidelity.summary_of(full_env, schedule, seed, "oracle")
-            res["impulse_full"] = fidelity.summary(full_env, "impulse", seed)
-        results.append(res)
+    jobs = [(seed, args, starts) for seed in args.seeds]
+    if args.workers > 1:
+        import multiprocessing as mp
+
+        with mp.get_context("spawn").Pool(args.workers) as pool:
+            it = pool.imap(_one_seed, jobs)
+            results = list(tqdm(it, total=len(jobs), desc="oracle", unit="seed", file=sys.stderr))
+    else:
+        results = [_one_seed(j) for j in tqdm(jobs, desc="oracle", unit="seed", file=sys.stderr)]
     wall = time.perf_counter() - t0
     print(
         f"{'seed':>5s} {'tier':5s} {'oracle R':>9s} {'impulse R':>9s} {'VDV':>6s} {'imp VDV':>7s} "
@@ -129,6 +139,7 @@ def main(argv=None) -> int:
             "impulse_return": float(i.mean()),
             "vdv_saved_fraction": float(np.mean(1 - v / vi)),
             "loading_time_change_fraction": float(np.mean(t / ti - 1)),
+            "seeds_within_time_budget": int(np.sum(t <= (1 + args.time_budget) * ti + 1e-9)),
         }
         print(
             f"{name}: oracle return {o.mean():.3f} (impulse {i.mean():.3f}); seat VDV "
@@ -141,8 +152,11 @@ def main(argv=None) -> int:
             args.json,
             {
                 "seeds": args.seeds,
+                "objective": args.objective,
+                "time_budget_fraction": args.time_budget if args.objective == "vdv" else None,
                 "generations": args.generations,
                 "popsize": args.popsize,
+                "refine_full_generations": args.refine_full,
                 "results": results,
                 "summary": summary,
                 "wall_s": wall,
@@ -151,6 +165,58 @@ def main(argv=None) -> int:
         )
         print(f"wrote {args.json}")
     return 0
+
+
+_FULL_ENV = None
+
+
+def _one_seed(job) -> dict:
+    """Search one seed (fast tier, then optionally refined on the full env) and verify it."""
+    import gymnasium as gym
+
+    import hislo_env
+    from hislo_env.envs.contract import ActionLimits
+    from hislo_env.evaluation import fidelity, oracle
+
+    global _FULL_ENV
+    seed, args, starts = job
+    if _FULL_ENV is None:  # one full env per process, reused over its seeds
+        _FULL_ENV = gym.make(hislo_env.ENV_ID)
+    full_env = _FULL_ENV
+    n_passes = full_env.unwrapped.cfg.n_passes
+    limits = ActionLimits.of(full_env)
+    impulse_fast = fidelity.run_fast_batch(["impulse"], [seed])[0]
+    objective = oracle.episode_return
+    if args.objective == "vdv":
+        objective = oracle.vdv_within(args.time_budget, impulse_fast["loading_time_s"])
+    res = oracle.search(seed, n_passes, args.generations, args.popsize, starts=starts, objective=objective)
+    res["impulse_fast"] = impulse_fast
+    verify = not args.no_verify or args.refine_full
+    if verify:
+        res["impulse_full"] = fidelity.summary(full_env, "impulse", seed)
+    if args.refine_full:
+        # CMA-ES on the full env itself, from the fast tier's schedule (and the scripted starts)
+        full_objective = oracle.episode_return
+        if args.objective == "vdv":
+            full_objective = oracle.vdv_within(args.time_budget, res["impulse_full"]["loading_time_s"])
+        ref = oracle.search(
+            seed,
+            n_passes,
+            args.refine_full,
+            6,
+            sigma0=0.15,
+            starts=[np.array(res["u"]), *starts],
+            evaluate=oracle.full_env_evaluator(full_env),
+            x0=np.array(res["u"]),
+            objective=full_objective,
+        )
+        res["fast_u"], res["u"], res["refined_evaluations"] = res["u"], ref["u"], ref["evaluations"]
+        res["full"] = ref["fast"]  # the row of the refined schedule, played on the full env
+    res["schedule"] = oracle.Schedule(np.array(res["u"]), n_passes).describe(limits)
+    if verify and not args.refine_full:
+        schedule = oracle.Schedule(np.array(res["u"]), n_passes)
+        res["full"] = fidelity.summary_of(full_env, schedule, seed, "oracle")
+    return res
 
 
 def _across(args, full_env, n_passes, limits, starts) -> int:

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import shutil
 import sys
 import time
@@ -45,7 +46,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--out", help="with --replot: where to write the plot (default RUN/learning_curves.png)")
     ap.add_argument(
-        "--config", help="zoo hyperparameter YAML (default: the embedded configs/train/<algo>.yaml)"
+        "--config",
+        help="zoo hyperparameter YAML (default: the embedded configs/train/<algo>.yaml, "
+        "<algo>_fast.yaml with --env fast)",
     )
     ap.add_argument("--run", help="run folder (default runs/<algo>-seed<seed>)")
     ap.add_argument("--seed", type=int, default=0)
@@ -70,9 +73,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--env",
         choices=("full", "fast"),
-        default="full",
-        help="full: GentleDump (MuJoCo contacts, one process per env); fast: the reduced-order tier's "
-        "batched vector env (same contract; the same hyperparameter entry)",
+        default="fast",
+        help="fast (default): the reduced-order tier's batched vector env (same contract; minutes, "
+        "evaluate the model on the full env with hislo-eval); full: GentleDump itself (MuJoCo "
+        "contacts, one process per env; hours)",
     )
     ap.add_argument(
         "--preference",
@@ -81,6 +85,12 @@ def main(argv: list[str] | None = None) -> int:
         metavar=("LOW", "HIGH"),
         help="preference-conditioned: each episode draws its time cost per second log-uniformly in "
         "[LOW, HIGH] and the agent observes it (hislo_env.envs.preference)",
+    )
+    ap.add_argument(
+        "--init-from",
+        metavar="MODEL",
+        help="fine-tune: start from this model's weights and statistics (e.g. one trained on the fast "
+        "tier, continued with --env full); the config's network must match it",
     )
     ap.add_argument("--overwrite", action="store_true", help="delete an existing run folder and start over")
     ap.add_argument("--no-subproc", action="store_true", help="DummyVecEnv instead of SubprocVecEnv")
@@ -94,13 +104,19 @@ def main(argv: list[str] | None = None) -> int:
     if not args.algo:
         ap.error("--algo is required")
 
-    config = Path(args.config) if args.config else training.default_config(args.algo)
+    config = Path(args.config) if args.config else training.default_config(args.algo, args.env)
     try:
         hp = training.load_hyperparameters(config, args.algo)
     except (ValueError, FileNotFoundError) as err:
         print(f"hislo-train: {err}", file=sys.stderr)
         return 2
     _check_positive(args, ap)
+    if args.init_from:
+        try:
+            training.check_init_from(args.init_from, args.algo)
+        except training.InitFromError as err:
+            print(f"hislo-train: {err}", file=sys.stderr)
+            return 2
     if args.preference is not None and not 0.0 < args.preference[0] < args.preference[1]:
         ap.error(f"--preference needs 0 < LOW < HIGH, got {args.preference}")
     run = Path(args.run or f"runs/{args.algo}-seed{args.seed}")
@@ -139,6 +155,7 @@ def main(argv: list[str] | None = None) -> int:
         resume=False,
         tier=args.env,
         preference=tuple(args.preference) if args.preference else None,
+        init_from=args.init_from,
     )
 
 
@@ -178,10 +195,42 @@ def resume(args: argparse.Namespace, ap: argparse.ArgumentParser) -> int:
     )
 
 
+def _record_cost(run: Path, start: int, steps: int, wall_s: float, load_start: float | None) -> None:
+    """Add this invocation (env steps ``start`` to ``steps``) to ``run/training_cost.json``:
+    env steps, wall time, steps/s, the machine's cores and its load (a shared machine runs
+    slower: the load says how shared). Steps an interrupted invocation made after its last
+    saved state are played again on resume and counted again, as they cost again."""
+    import platform
+
+    path = run / "training_cost.json"
+    cost = json.loads(path.read_text()) if path.is_file() else {"invocations": []}
+    cost["invocations"].append(
+        {
+            "steps_from": int(start),
+            "steps_to": int(steps),
+            "wall_s": float(wall_s),
+            "load_average_1min_start": load_start,
+            "load_average_1min_end": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
+        }
+    )
+    cost["env_steps"] = int(steps)
+    cost["wall_s"] = float(sum(i["wall_s"] for i in cost["invocations"]))
+    played = sum(i["steps_to"] - i["steps_from"] for i in cost["invocations"])
+    cost["env_steps_played"] = int(played)
+    cost["env_steps_per_s"] = played / cost["wall_s"] if cost["wall_s"] > 0 else None
+    cost["cpu_count"] = os.cpu_count()
+    cost["cpu"] = platform.processor() or platform.machine()
+    path.write_text(json.dumps(cost, indent=1) + "\n")
+
+
 def _run(args: argparse.Namespace, run: Path, hp, **kwargs) -> int:
     from hislo_env.agents import training
 
+    start = 0
+    if kwargs.get("resume") and (state := training.find_state(run)) is not None:
+        start = int(json.loads((state / "state.json").read_text())["num_timesteps"])
     t0 = time.perf_counter()
+    load_start = os.getloadavg()[0] if hasattr(os, "getloadavg") else None
     try:
         result = training.train(
             hp,
@@ -198,7 +247,11 @@ def _run(args: argparse.Namespace, run: Path, hp, **kwargs) -> int:
         saved = f"the last saved state is in {state}/" if state else "no state was saved"
         print(f"hislo-train: interrupted; {saved}", file=sys.stderr)
         return 130
+    except training.InitFromError as err:
+        print(f"hislo-train: {err}", file=sys.stderr)
+        return 2
     wall = time.perf_counter() - t0
+    _record_cost(run, start, result.num_timesteps, wall, load_start)
     if result.interrupted_by is not None:
         print(
             f"hislo-train: {result.interrupted_by} after {wall / 60:.1f} min: "
@@ -221,7 +274,6 @@ TEST_SEED = 1000  # hislo-eval's default first seed: the held-out test episodes
 
 
 def replot(args: argparse.Namespace) -> int:
-    import json
 
     from hislo_env.agents import training
 

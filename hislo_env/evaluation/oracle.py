@@ -14,10 +14,15 @@ the oracle is at least as good as those on the tier it searched (up to the searc
 
 The normalised score of a policy on a seed is 100 (R - R_impulse) / (R_oracle - R_impulse):
 0 is the dissertation's impulse dumping, 100 the oracle of that seed (`normalised_score`).
+
+The search maximises the env's return by default; `vdv_within` makes it minimise the seat
+VDV under a loading-time budget instead (the benchmark's bar: how much VDV *can* be saved
+within +10 % of impulse's loading time on this seed?).
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -75,6 +80,31 @@ def impulse_u(n_passes: int) -> np.ndarray:
     return np.tile([1.0, 0.0, 1.0, 1.0], n_passes)
 
 
+def episode_return(row: dict) -> float:
+    """The default objective: the env's return."""
+    return float(row["return"])
+
+
+def vdv_within(budget_fraction: float, impulse_time_s: float) -> Callable[[dict], float]:
+    """An objective for the VDV bar: minus the seat VDV within ``(1 + budget_fraction) *
+    impulse_time_s`` of loading time; beyond it, below every schedule within it (-100, a
+    seat VDV no episode reaches) and falling with the excess time (10 per 1 %), so that the
+    rank-based search first walks into the budget and then down in VDV. The best is the
+    lowest-VDV schedule within the budget whenever one was found."""
+    if not (0.0 <= budget_fraction < 10.0):
+        raise ValueError(f"budget_fraction must be in [0, 10), got {budget_fraction!r}")
+    if not (impulse_time_s > 0.0):
+        raise ValueError(f"impulse_time_s must be positive, got {impulse_time_s!r}")
+    limit = (1.0 + budget_fraction) * impulse_time_s
+
+    def objective(row: dict) -> float:
+        over = (float(row["loading_time_s"]) - limit) / impulse_time_s
+        vdv = float(row["seat_vdv_total"])
+        return -vdv if over <= 0.0 else -100.0 - 1000.0 * over - vdv
+
+    return objective
+
+
 def _strategy(dim: int, x0, sigma0: float, popsize: int, generations: int, rng_seed: int):
     """CMA-ES in the unit box of the schedule parameters, from ``x0`` (the centre by default)."""
     import cma
@@ -97,11 +127,13 @@ def search(
     rng_seed: int = 0,
     evaluate=None,
     x0: np.ndarray | None = None,
+    objective: Callable[[dict], float] = episode_return,
 ) -> dict:
     """CMA-ES over the schedule of one seed's episode, on the fast tier (each generation's
     population in one batch) or with ``evaluate(actors, seeds) -> rows`` (e.g. the full
-    env, `full_env_evaluator`), from ``x0`` (the centre of the box by default). Returns the
-    best parameters and its row."""
+    env, `full_env_evaluator`), from ``x0`` (the centre of the box by default), maximising
+    ``objective(row)`` (the return by default, `vdv_within` for the VDV bar). Returns the
+    best parameters, its row and its objective value."""
     from hislo_env.evaluation.fidelity import run_actors_fast
 
     if evaluate is None:
@@ -116,19 +148,27 @@ def search(
     best_u, best_row = None, None
     seeded = [impulse_u(n_passes)] + list(starts or [])
     rows = run_actors([Schedule(u, n_passes) for u in seeded], [seed] * len(seeded))
+    best_value = -np.inf
     for u, row in zip(seeded, rows, strict=True):
-        if best_row is None or row["return"] > best_row["return"]:
-            best_u, best_row = np.asarray(u, dtype=float), row
+        if objective(row) > best_value:
+            best_u, best_row, best_value = np.asarray(u, dtype=float), row, objective(row)
     evaluations = len(seeded)
     while not es.stop():
         xs = es.ask()
         rows = run_actors([Schedule(x, n_passes) for x in xs], [seed] * len(xs))
-        es.tell(xs, [-r["return"] for r in rows])
+        values = [objective(r) for r in rows]
+        es.tell(xs, [-v for v in values])
         evaluations += len(xs)
-        for x, row in zip(xs, rows, strict=True):
-            if row["return"] > best_row["return"]:
-                best_u, best_row = np.asarray(x, dtype=float), row
-    return {"seed": int(seed), "u": best_u.tolist(), "fast": best_row, "evaluations": evaluations}
+        for x, row, v in zip(xs, rows, values, strict=True):
+            if v > best_value:
+                best_u, best_row, best_value = np.asarray(x, dtype=float), row, v
+    return {
+        "seed": int(seed),
+        "u": best_u.tolist(),
+        "fast": best_row,
+        "objective": float(best_value),
+        "evaluations": evaluations,
+    }
 
 
 def normalised_score(returns: np.ndarray, impulse: np.ndarray, oracle: np.ndarray) -> np.ndarray:

@@ -48,15 +48,19 @@ def evaluate(
         if first_history is None:
             first_history = ep.history
     env.close()
+    env_id = (
+        env.spec.id if env.spec else ("hislo/GentleDump-v2" if tier == "full" else "hislo/GentleDumpFast-v1")
+    )
+    config = env.unwrapped.cfg.model_dump()
+    summary = summarise(results)
+    summary["normalised_score"] = normalised_score_of(results, env_id, config)
     return {
         "schema_version": SCHEMA_VERSION,
         "policy": {"name": policy_label, "params": params},
-        "env": env.spec.id
-        if env.spec
-        else ("hislo/GentleDump-v2" if tier == "full" else "hislo/GentleDumpFast-v1"),
-        "config": env.unwrapped.cfg.model_dump(),
+        "env": env_id,
+        "config": config,
         "episodes": results,
-        "summary": summarise(results),
+        "summary": summary,
         "reference": {
             "adams_table_6_8_rms_mps2": {s: [list(v) for v in diss.ADAMS_RMS_MPS2[s]] for s in SITES},
             "kumar_table_6_6_rms_mps2": {s: [list(v) for v in diss.KUMAR_RMS_MPS2[s]] for s in SITES},
@@ -64,6 +68,17 @@ def evaluate(
             "window_s": diss.KUMAR_FIRST_PASS_WINDOW_S,
         },
     }, first_history
+
+
+def normalised_score_of(results: list[dict], env_id: str, config: dict) -> dict:
+    """The benchmark's normalised score of these episodes (`hislo_env.evaluation.scores`),
+    or why there is none (another env or config, seeds outside the reference)."""
+    from hislo_env.evaluation import scores
+
+    try:
+        return scores.score({int(r["seed"]): float(r["total_reward"]) for r in results}, env_id, config)
+    except FileNotFoundError:
+        return {"available": False, "reason": f"no score reference shipped ({scores.REFERENCE_FILE})"}
 
 
 def _mean_std(values: list[float]) -> dict:
