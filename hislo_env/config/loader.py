@@ -34,6 +34,8 @@ KINDS: dict[str, Any] = {
     "fast": schema.FastTierConfig,
     "shovel": schema.ShovelConfig,
     "env": schema.EnvConfig,
+    "randomize": schema.RandomizationSpec,
+    "conditions": schema.ConditionSets,
 }
 _RESERVED = ("extends", "sources")
 
@@ -147,6 +149,16 @@ def validate(kind: str, data: Mapping[str, Any], where: str = "<dict>") -> BaseM
     if kind == "env":
         _check_env(model, where)
     return model
+
+
+def validate_as(model: type[BaseModel], data: Mapping[str, Any], where: str = "<dict>") -> Any:
+    """Validate a plain mapping against one schema model, with `validate`'s errors."""
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{where}: expected a mapping of field names to values, got {data!r:.80}")
+    try:
+        return TypeAdapter(model).validate_python(dict(data))
+    except ValidationError as err:
+        raise ConfigError(_format_validation_error(err, where, data)) from None
 
 
 def _check_env(cfg: schema.EnvConfig, where: str) -> None:

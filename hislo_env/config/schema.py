@@ -424,3 +424,88 @@ class FastTierConfig(_Strict):
 class SimulationConfig(_Strict):
     timestep_s: Annotated[float, Field(gt=1e-6, le=0.01)]
     integrator: Literal["implicitfast", "implicit", "Euler", "RK4"]
+
+
+# ------------------------------------------------------------------------ conditions
+Scale = Annotated[float, Field(ge=0.25, le=4.0, allow_inf_nan=False)]
+# MaterialConfig's bounds.
+ParticleDensity = Annotated[float, Field(gt=500.0, lt=5000.0, allow_inf_nan=False)]
+BulkDensity = Annotated[float, Field(gt=300.0, lt=5000.0, allow_inf_nan=False)]
+
+
+class Conditions(_Strict):
+    """One episode's operating conditions (SI units; None keeps the env's configured
+    value): the material's densities and lump-size distribution, the payload already in
+    the truck, the ground config, and the truck's suspension, tires and seat (factors on
+    the configured values where one factor moves parameters derived together, absolute
+    where the documented uncertainty is absolute). `hislo_env.config.conditions` applies
+    them."""
+
+    particle_density_kg_per_m3: ParticleDensity | None = None
+    bulk_density_kg_per_m3: BulkDensity | None = None
+    median_diameter_m: Positive | None = None
+    geometric_std: Annotated[float, Field(ge=1.0, le=5.0, allow_inf_nan=False)] | None = None
+    initial_payload_kg: NonNegative | None = None
+    ground: str | None = None
+    suspension_stiffness_scale: Scale | None = None
+    suspension_damping_scale: Scale | None = None
+    tire_stiffness_scale: Scale | None = None
+    seat_stiffness_n_per_m: Positive | None = None
+    seat_damping_ns_per_m: NonNegative | None = None
+
+
+class Range(_Strict):
+    """A condition drawn uniformly from [low, high]."""
+
+    low: Finite
+    high: Finite
+
+    @model_validator(mode="after")
+    def _ordered(self) -> Range:
+        if self.low > self.high:
+            raise ValueError(f"low = {self.low!r} must not exceed high = {self.high!r}")
+        return self
+
+
+class Choices(_Strict):
+    """A condition drawn uniformly from a set of config names."""
+
+    choices: Annotated[list[str], Field(min_length=1)]
+
+
+class RandomizationSpec(_Strict):
+    """What domain randomisation draws: a range or choices per condition (a condition
+    left out keeps its configured value). Both ends of every range must be valid
+    `Conditions` values."""
+
+    particle_density_kg_per_m3: Range | None = None
+    bulk_density_kg_per_m3: Range | None = None
+    median_diameter_m: Range | None = None
+    geometric_std: Range | None = None
+    initial_payload_kg: Range | None = None
+    ground: Choices | None = None
+    suspension_stiffness_scale: Range | None = None
+    suspension_damping_scale: Range | None = None
+    tire_stiffness_scale: Range | None = None
+    seat_stiffness_n_per_m: Range | None = None
+    seat_damping_ns_per_m: Range | None = None
+
+    @model_validator(mode="after")
+    def _within_bounds(self) -> RandomizationSpec:
+        from pydantic import ValidationError
+
+        for name in type(self).model_fields:
+            spec = getattr(self, name)
+            if isinstance(spec, Range):
+                for end in (spec.low, spec.high):
+                    try:
+                        Conditions(**{name: end})
+                    except ValidationError as err:
+                        raise ValueError(f"{name} = {end!r}: {err.errors()[0]['msg']}") from None
+        return self
+
+
+class ConditionSets(_Strict):
+    """Named condition sets, e.g. held-out corner cases for evaluation."""
+
+    sets: Annotated[dict[str, Conditions], Field(min_length=1)]

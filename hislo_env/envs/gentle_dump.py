@@ -10,8 +10,9 @@ import mujoco
 import numpy as np
 from gymnasium.utils import EzPickle
 
+from hislo_env.config import conditions as conditions_lib
 from hislo_env.config import loader
-from hislo_env.config.schema import EnvConfig
+from hislo_env.config.schema import Conditions, EnvConfig
 from hislo_env.envs import contract
 from hislo_env.envs.contract import OBSERVATION_NAMES, SEAT_TOTAL, ActionLimits
 from hislo_env.simulation.loading import LoadingSim, Phase
@@ -120,6 +121,20 @@ class GentleDumpEnv(gym.Env, EzPickle):
     ``"rgb_array"`` or ``"human"``. ``record=True`` keeps the per-physics-step signals in
     ``env.unwrapped.history()`` for evaluation.
 
+    **Domain randomisation.** ``randomize`` (a shipped name such as ``"default"``, i.e.
+    ``configs/randomize/default.yaml``, a YAML path, a dict or a
+    `hislo_env.config.schema.RandomizationSpec`) draws each episode's conditions
+    (material densities and lump sizes, payload already in the truck, ground, suspension,
+    tires, seat) from the env's ``np_random`` at ``reset``: the same seed gives the same
+    conditions and the same episode. ``reset(options={"conditions": {...}})`` sets them
+    explicitly (a condition left out keeps the configured value), with or without
+    ``randomize``. The scene is recompiled from the episode's configs when they change
+    (the initial payload is written at reset). Such episodes add ``condition_<name>``
+    entries (and ``condition_ground_youngs_modulus_pa``) to the reset's info and
+    ``mass_initial_kg`` to every info (then ``mass_total_kg`` = dug + initial);
+    ``env.unwrapped.conditions`` holds the episode's. Without either, episodes are those
+    of the configured env, bit for bit.
+
     **Version history.** v1 (hislo_env 0.2): lumps carry their own inertia (v0 gave every
     lump the inertia of the largest one, 3,622 kg, while gravity pulled on its real mass;
     lumps sank at 1-4 m/s^2 and hit the body with several times their mass), the payload
@@ -135,9 +150,10 @@ class GentleDumpEnv(gym.Env, EzPickle):
         config: dict[str, Any] | None = None,
         render_mode: str | None = None,
         record: bool = False,
+        randomize: Any = None,
         **kwargs: Any,
     ):
-        EzPickle.__init__(self, config, render_mode, record, **kwargs)
+        EzPickle.__init__(self, config, render_mode, record, randomize=randomize, **kwargs)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode must be one of {self.metadata['render_modes']}, got {render_mode!r}"
@@ -153,7 +169,10 @@ class GentleDumpEnv(gym.Env, EzPickle):
             raise TypeError(f"record must be True or False, got {record!r}")
         self.cfg: EnvConfig = loader.env_config(config, kwargs)
         self.render_mode = render_mode
-        self.sim = self._make_sim(record)
+        self.randomize = None if randomize is None else conditions_lib.randomization_spec(randomize)
+        self.sim = self._base_sim = self._make_sim(record)
+        self._sims: dict[Conditions, Any] = {}  # the scenes of recent conditions, oldest first
+        self.conditions: Conditions | None = None
         # The contract, published for policies and evaluations (they need not know the simulator).
         d = self.sim.dipper
         self.action_limits = ActionLimits(
@@ -183,18 +202,58 @@ class GentleDumpEnv(gym.Env, EzPickle):
         self._renderer: mujoco.Renderer | None = None
         self._viewer = None
 
-    def _make_sim(self, record: bool):
-        """The simulator behind the contract (the fast tier has its own)."""
-        return LoadingSim(self.cfg, record=record)
+    def _make_sim(self, record: bool, conditions: Conditions | None = None):
+        """The simulator behind the contract (the fast tier has its own), compiled from
+        the configs as ``conditions`` change them (all but the initial payload)."""
+        return LoadingSim(self.cfg, record=record, conditions=conditions)
+
+    # How many scenes of earlier conditions are kept for reuse (held-out evaluation
+    # plays several seeds per condition set).
+    SCENE_CACHE = 4
+
+    def _episode_conditions(self, options: dict[str, Any] | None) -> Conditions | None:
+        """This episode's conditions: explicit ones from ``options``, else drawn from the
+        spec with the env's generator, else None (the configured env)."""
+        explicit = (options or {}).get("conditions")
+        if explicit is not None:
+            cond = conditions_lib.conditions(explicit)
+        elif self.randomize is not None:
+            cond = conditions_lib.draw(self.randomize, self.np_random)
+        else:
+            return None
+        return conditions_lib.resolve(cond, self.cfg)
+
+    def _use_conditions(self, cond: Conditions | None) -> None:
+        """Switch to the scene of ``cond`` (built the first time it is needed)."""
+        if cond is None:
+            sim = self._base_sim
+        else:
+            key = cond.model_copy(update={"initial_payload_kg": None})
+            sim = self._sims.pop(key, None) or self._make_sim(self.recording, key)
+            self._sims[key] = sim
+            if len(self._sims) > self.SCENE_CACHE:
+                self._sims.pop(next(iter(self._sims)))
+        if sim is not self.sim:
+            self.close()  # a renderer or viewer shows the previous scene's model
+            self.sim = sim
+        self.conditions = cond
 
     # --------------------------------------------------------------- gymnasium
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         self._was_reset = True
-        self.sim.reset(self.np_random)
+        cond = self._episode_conditions(options)
+        self._use_conditions(cond)
+        if cond is None:
+            self.sim.reset(self.np_random)
+        else:
+            self.sim.reset(self.np_random, cond.initial_payload_kg)
         snap = self.sim.snapshot()
         self._exposure = self._measure(snap)
         obs, info = self._observation(snap), self._info(snap, 0.0, 0.0, 0.0, None)
+        if cond is not None:
+            info.update(conditions_lib.flat(cond))
+            info["condition_ground_youngs_modulus_pa"] = float(self.sim.truck.setup.ground.youngs_modulus_pa)
         if self.render_mode == "human":
             self.render()
         return obs, info

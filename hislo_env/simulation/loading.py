@@ -16,6 +16,7 @@ emitted at the physics step their mass has flowed through the door.
 
 from __future__ import annotations
 
+import dataclasses
 from collections import deque
 from dataclasses import dataclass
 from enum import Enum
@@ -23,9 +24,11 @@ from enum import Enum
 import mujoco
 import numpy as np
 
+from hislo_env.config import conditions as conditions_lib
 from hislo_env.config import loader
-from hislo_env.config.schema import EnvConfig
+from hislo_env.config.schema import Conditions, EnvConfig
 from hislo_env.measurement.vibration import StepVibration, VibrationMeter
+from hislo_env.model.layout import Box, RigidPart, box_part
 from hislo_env.model.scene import LoadingScene
 from hislo_env.model.truck import TruckModel, TruckSetup
 from hislo_env.simulation.dipper import Dipper, DoorPlan
@@ -72,11 +75,18 @@ class StepReport:
 
 
 class LoadingSim:
-    def __init__(self, cfg: EnvConfig, record: bool = False):
+    """One loading scene and its cycle. ``conditions`` (`hislo_env.config.conditions`)
+    change the material, ground and truck the scene is compiled from; the initial payload
+    is `reset`'s (the compiled model does not depend on it)."""
+
+    def __init__(self, cfg: EnvConfig, record: bool = False, conditions: Conditions | None = None):
         self.cfg = cfg
-        setup = TruckSetup.default(cfg.truck, cfg.ground, cfg.operator, cfg.simulation)
+        self.conditions = conditions
+        c = conditions or Conditions()
+        setup = TruckSetup.default(cfg.truck, c.ground or cfg.ground, cfg.operator, cfg.simulation)
+        setup = dataclasses.replace(setup, truck=conditions_lib.truck(c, setup.truck))
         self.truck = TruckModel(setup)
-        self.material_cfg = loader.load("material", cfg.material)
+        self.material_cfg = conditions_lib.material(c, loader.load("material", cfg.material))
         self.shovel = loader.load("shovel", cfg.shovel)
         self.scene = LoadingScene(self.truck, self.material_cfg, self.shovel, cfg.n_lumps)
         self.model = self.scene.model
@@ -87,6 +97,8 @@ class LoadingSim:
         self.material = MaterialModel(
             self.scene, self.data, self.pile, cfg.absorb_settled, cfg.settle_speed_mps
         )
+        self.material.track_initial = conditions is not None
+        self._initial_states: dict[float, tuple[np.ndarray, RigidPart, np.ndarray]] = {}
         self.sizer = LumpSizer(self.material_cfg)
         self.meter = VibrationMeter(self.scene, record)
         self.qpos0 = self.model.qpos0.copy()
@@ -109,15 +121,49 @@ class LoadingSim:
         mujoco.mj_kinematics(self.model, data)
         return float(data.site("body_floor_center").xpos[2])
 
+    def initial_state(self, payload_kg: float) -> tuple[np.ndarray, RigidPart, np.ndarray]:
+        """Material already in the truck, at rest: the pile's column heights (a cone at
+        the angle of repose on the payload centre), the rigid payload they make at the
+        bulk density (each column a box), and the truck's static pose carrying it."""
+        if payload_kg not in self._initial_states:
+            grid, bulk = self.pile.grid, self.material_cfg.bulk_density_kg_per_m3
+            heights = self.pile.cone(payload_kg / bulk, self.truck.layout.payload_cg_x_m)
+            cx, cy = grid.centers()
+            dx, dy = np.diff(grid.x_edges_m)[0], np.diff(grid.y_edges_m)[0]
+            ix, iy = np.nonzero(heights > 0.0)
+            volumes = heights[ix, iy] * grid.cell_area_m2
+            parts = [
+                box_part(Box("column", (cx[i], cy[j], grid.floor_z_m + h / 2), (dx, dy, h)), payload_kg * v)
+                for i, j, h, v in zip(ix, iy, heights[ix, iy], volumes / volumes.sum(), strict=True)
+            ]
+            combined = RigidPart.combine(parts)
+            part = RigidPart(float(payload_kg), combined.com_m, combined.inertia_kg_m2)
+            self.truck.set_payload(part)
+            try:
+                qpos = self.truck.static_pose()
+            finally:
+                self.truck.set_payload(None)
+            self._initial_states[payload_kg] = (heights, part, qpos)
+        return self._initial_states[payload_kg]
+
     # ----------------------------------------------------------------- reset
-    def reset(self, rng: np.random.Generator) -> None:
+    def reset(self, rng: np.random.Generator, initial_payload_kg: float = 0.0) -> None:
+        """A new episode drawing from ``rng``, with ``initial_payload_kg`` of material
+        already in the body at rest (in the payload, the pile and the ledger; the truck
+        starts in its static pose carrying it)."""
         self.rng = rng
         # Episodes change the model (lump sizes and masses, pile columns, the payload,
         # contact bits): an episode must not depend on the ones before it.
         self.scene.runtime.restore()
         mujoco.mj_resetData(self.model, self.data)
         self.data.qpos[:] = self.qpos0
+        initial = self.initial_state(initial_payload_kg) if initial_payload_kg > 0 else None
+        if initial is not None:
+            self.data.qpos[: self.truck.model.nq] = initial[2]
         self.material.reset()
+        if initial is not None:
+            self.pile.fill(initial[0])
+            self.material.preload(initial[1])
         self.meter.reset()
         self.dipper.reset()
         self.pass_index = 0

@@ -19,8 +19,10 @@ woken) about a metre above whatever lies under it -> hitting, bouncing, piling (
 With ``absorb=False`` settled lumps stay free bodies to the end: the full-contact model
 that the absorption shortcut is validated against.
 
-Ledger (kg): dug = in dipper + airborne + in body + spilled, exactly, at every check;
-"in body" is the absorbed payload plus the loose lumps inside the body volume.
+Ledger (kg): dug + initial = in dipper + airborne + in body + spilled, exactly, at every
+check; "in body" is the initial payload (material already in the truck at the start, 0
+unless the episode's conditions set one) plus the absorbed payload plus the loose lumps
+inside the body volume.
 """
 
 from __future__ import annotations
@@ -108,6 +110,7 @@ class Ledger:
     """Where the dug material is (kg)."""
 
     dug_kg: float = 0.0
+    initial_kg: float = 0.0  # in the body at the start (domain randomisation's initial payload)
     dipper_kg: float = 0.0
     absorbed_kg: float = 0.0
     spilled_kg: float = 0.0
@@ -141,6 +144,8 @@ class MaterialModel:
         self.settle_checks = settle_checks
         self.material = scene.material
         self.truck = scene.truck
+        # Report the initial payload in the ledger (an env built with conditions).
+        self.track_initial = False
         g = self.truck.setup.truck.geometry
         # Body volume in the truck frame at the design pose (x from tail to canopy front).
         self._inside_x = (g.body_tail_x_m - 0.2, g.body_canopy_front_x_m + 0.2)
@@ -161,6 +166,13 @@ class MaterialModel:
             self._park(slot)
         self.pile.reset()
         self.truck.write_payload(self.scene.runtime, None)
+
+    def preload(self, payload: RigidPart) -> None:
+        """Material already in the body at the start, at rest: part of the rigid payload
+        (the pile columns hold its volume, `Pile.fill`) and of the ledger's body mass."""
+        self.payload = payload
+        self.ledger.initial_kg = payload.mass_kg
+        self.truck.write_payload(self.scene.runtime, payload)
 
     def load_pass(self, mass_kg: float) -> None:
         """A new pass fills the dipper (it has been dug)."""
@@ -385,8 +397,8 @@ class MaterialModel:
             masses = np.array([lump.mass_kg for lump in self.active.values()])
             loose = float(masses[inside].sum())
             airborne += float(masses[~inside].sum())
-        body = ledger.absorbed_kg + loose
-        return {
+        body = ledger.initial_kg + ledger.absorbed_kg + loose
+        out = {
             "mass_dipper_kg": ledger.dipper_kg,
             "mass_airborne_kg": airborne,
             "mass_body_kg": body,
@@ -395,3 +407,6 @@ class MaterialModel:
             "mass_total_kg": ledger.dipper_kg + airborne + body + ledger.spilled_kg,
             "mass_dug_kg": ledger.dug_kg,
         }
+        if self.track_initial:
+            out["mass_initial_kg"] = ledger.initial_kg  # total = dug + initial
+        return out

@@ -58,6 +58,32 @@ class Pile:
         self.pending_m3[:] = 0.0
         self._write(np.ones(self.grid.shape, dtype=bool))
 
+    def fill(self, heights_m: np.ndarray) -> None:
+        """Start from a settled heap of these column heights (material already in the truck)."""
+        self.heights_m[:] = heights_m
+        self.pending_m3[:] = 0.0
+        self._write(np.ones(self.grid.shape, dtype=bool))
+
+    def cone(self, volume_m3: float, centre_x_m: float) -> np.ndarray:
+        """Column heights of a heap of ``volume_m3`` at rest: a cone at the angle of repose
+        centred at (``centre_x_m``, 0) on the floor, cut by the walls (the columns hold
+        exactly the volume)."""
+        cx, cy = self.grid.centers()
+        rho = np.hypot(cx[:, None] - centre_x_m, cy[None, :])
+        area = self.grid.cell_area_m2
+
+        def heights(apex: float) -> np.ndarray:
+            return np.clip(apex - self.max_slope * rho, 0.0, self.grid.max_height_m)
+
+        lo, hi = 0.0, self.grid.max_height_m + self.max_slope * float(rho.max())
+        if heights(hi).sum() * area < volume_m3:
+            raise ValueError(f"a heap of {volume_m3:.4g} m^3 does not fit in the body")
+        for _ in range(100):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if heights(mid).sum() * area < volume_m3 else (lo, mid)
+        h = heights(hi)
+        return h * (volume_m3 / (h.sum() * area)) if volume_m3 > 0 else h
+
     def cell_of(self, x_m: np.ndarray, y_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Column indices of truck-frame points, and whether each point is over the floor."""
         ix = np.floor((np.asarray(x_m) - self._x0) / self._dx).astype(int)
