@@ -341,20 +341,9 @@ def absorption_equilibrium(n_lumps: int = 6, diameter_m: float = 0.9) -> CheckRe
 
 
 # ---------------------------------------------------------- derived constants
-def derived_constants(sim: LoadingSim | None = None, n_lumps: int = 8, seed: int = 0) -> CheckResult:
-    """Lumps of random sizes, a payload and pile columns written at run time, then every
-    numeric array of the model against a copy on which `mj_setConst` ran."""
-    sim = sim or make_sim()
-    rng = np.random.default_rng(seed)
-    sim.reset(rng)
-    for k in range(n_lumps):
-        mass, radius = sim.sizer.draw(rng, 1e9)
-        _emit(sim, (OPEN_GROUND_XY_M[0] - 3.0 * k, OPEN_GROUND_XY_M[1], 10.0), (0, 0, 0), mass, radius)
-    sim.material._park(sim.scene.n_lumps - 1)
-    sim.truck.write_payload(sim.scene.runtime, sim.truck.layout.payload(80e3))
-    sim.pile.pending_m3[2:8, 1:4] = rng.uniform(0.5, 3.0, size=(6, 3))
-    sim.pile.grow(np.zeros((0, 3)), np.zeros(0))
-    model = sim.model
+def setconst_difference(model: mujoco.MjModel) -> tuple[float, str]:
+    """Largest relative difference between ``model``'s numeric arrays (and statistics)
+    and those of a copy on which `mj_setConst` ran, and where it is."""
     reference = copy.deepcopy(model)
     mujoco.mj_setConst(reference, mujoco.MjData(reference))
     worst, where = 0.0, "none"
@@ -374,6 +363,23 @@ def derived_constants(sim: LoadingSim | None = None, n_lumps: int = 8, seed: int
         )
         if err > worst:
             worst, where = err, f"stat.{stat}"
+    return worst, where
+
+
+def derived_constants(sim: LoadingSim | None = None, n_lumps: int = 8, seed: int = 0) -> CheckResult:
+    """Lumps of random sizes, a payload and pile columns written at run time, then every
+    numeric array of the model against a copy on which `mj_setConst` ran."""
+    sim = sim or make_sim()
+    rng = np.random.default_rng(seed)
+    sim.reset(rng)
+    for k in range(n_lumps):
+        mass, radius = sim.sizer.draw(rng, 1e9)
+        _emit(sim, (OPEN_GROUND_XY_M[0] - 3.0 * k, OPEN_GROUND_XY_M[1], 10.0), (0, 0, 0), mass, radius)
+    sim.material._park(sim.scene.n_lumps - 1)
+    sim.truck.write_payload(sim.scene.runtime, sim.truck.layout.payload(80e3))
+    sim.pile.pending_m3[2:8, 1:4] = rng.uniform(0.5, 3.0, size=(6, 3))
+    sim.pile.grow(np.zeros((0, 3)), np.zeros(0))
+    worst, where = setconst_difference(sim.model)
     sim.reset(np.random.default_rng(0))
     return CheckResult(
         "run-time writes vs mj_setConst",
