@@ -242,3 +242,82 @@ def test_scene_cache_is_bounded(env):
         env.reset(seed=0, options={"conditions": {"seat_damping_ns_per_m": 600.0 + k}})
     assert len(env.unwrapped._sims) == env.unwrapped.SCENE_CACHE
     assert mujoco.mj_name2id(env.unwrapped.sim.model, mujoco.mjtObj.mjOBJ_BODY, "payload") >= 0
+
+
+# ---------------------------------------------------------------------- fast tier
+FAST_SPEC = {
+    "particle_density_kg_per_m3": {"low": 2000.0, "high": 2100.0},
+    "bulk_density_kg_per_m3": {"low": 1600.0, "high": 1800.0},
+    "median_diameter_m": {"low": 0.75, "high": 1.05},
+    "initial_payload_kg": {"low": 0.0, "high": 50000.0},
+}
+
+
+def _fast_episode(env, seed, options=None):
+    obs, info = env.reset(seed=seed, options=options)
+    trace, infos = [obs], [info]
+    done = False
+    while not done:
+        obs, r, te, tr, info = env.step(np.array([1.0, 1.0]))
+        trace += [obs, np.array([r])]
+        infos.append(info)
+        done = te or tr
+    return np.concatenate(trace), infos
+
+
+def test_fast_tier_randomises_material_and_initial_payload():
+    e = gym.make("hislo/GentleDumpFast-v1", randomize=FAST_SPEC)
+    a, infos = _fast_episode(e, 11)
+    b, _ = _fast_episode(e, 11)
+    assert np.array_equal(a, b)
+    first = infos[0]
+    for name, r in FAST_SPEC.items():
+        assert r["low"] <= first[f"condition_{name}"] <= r["high"]
+    payload = first["condition_initial_payload_kg"]
+    assert first["mass_body_kg"] == first["mass_initial_kg"] == payload
+    sim = e.unwrapped.sim.batch
+    for info in infos:
+        parts = sum(
+            info[k] for k in ("mass_dipper_kg", "mass_airborne_kg", "mass_body_kg", "mass_spilled_kg")
+        )
+        assert parts == pytest.approx(info["mass_dug_kg"] + info["mass_initial_kg"], rel=1e-9)
+    # at rest in its static pose: the seat sits lower than with an empty body
+    e.reset(seed=0, options={"conditions": {"initial_payload_kg": 50e3, "bulk_density_kg_per_m3": 1650.0}})
+    assert sim.heap_m3[0] == pytest.approx(50e3 / 1650.0, rel=1e-12)
+    loaded = float(sim.stroke_m[0])
+    e.reset(seed=0, options={"conditions": {"initial_payload_kg": 0.0}})
+    assert loaded != float(sim.stroke_m[0])
+    e.close()
+
+
+def test_fast_batch_env_k_plays_single_env_seed_plus_k():
+    from hislo_env.envs.gentle_dump_fast import GentleDumpFastVectorEnv
+
+    vec = GentleDumpFastVectorEnv(3, randomize=FAST_SPEC)
+    _, vinfo = vec.reset(seed=20)
+    single = gym.make("hislo/GentleDumpFast-v1", randomize=FAST_SPEC)
+    for k in range(3):
+        _, info = single.reset(seed=20 + k)
+        for name in FAST_SPEC:
+            assert vinfo[f"condition_{name}"][k] == info[f"condition_{name}"]
+        assert vinfo["mass_body_kg"][k] == info["mass_body_kg"]
+
+
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        ({"randomize": "default"}, ["ground", "suspension_stiffness_scale", "linearised"]),
+        ({"randomize": {"tire_stiffness_scale": {"low": 0.9, "high": 1.1}}}, ["tire_stiffness_scale"]),
+    ],
+)
+def test_fast_tier_refuses_what_it_cannot_randomise(kwargs, words):
+    with pytest.raises(ConfigError) as exc:
+        gym.make("hislo/GentleDumpFast-v1", **kwargs)
+    assert all(w in str(exc.value) for w in words), str(exc.value)
+
+
+def test_fast_tier_refuses_explicit_truck_conditions():
+    e = gym.make("hislo/GentleDumpFast-v1")
+    with pytest.raises(ConfigError, match="ground"):
+        e.reset(seed=0, options={"conditions": {"ground": "soft"}})
+    e.close()

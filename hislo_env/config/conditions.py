@@ -170,7 +170,7 @@ def resolve(cond: Conditions, env: schema.EnvConfig) -> Conditions:
     # Cross-field rules (bulk density <= particle density, the median inside the clip range) fail here.
     material(out, base_material)
     truck(out, base_truck)
-    limit = MAX_LOAD_SHARE * base_truck.masses.rated_payload_kg - env.n_passes * shovel.pass_mass_kg
+    limit = max_initial_payload_kg(env)
     if out.initial_payload_kg > limit:
         raise loader.ConfigError(
             f"conditions: initial_payload_kg = {out.initial_payload_kg!r} plus {env.n_passes} pass(es) of "
@@ -178,3 +178,10 @@ def resolve(cond: Conditions, env: schema.EnvConfig) -> Conditions:
             f"{base_truck.masses.rated_payload_kg:g} kg (at most {max(limit, 0.0):g} kg)"
         )
     return out
+
+
+def max_initial_payload_kg(env: schema.EnvConfig) -> float:
+    """The most material that may be in the truck at the start: every pass on top of it
+    keeps the load within MAX_LOAD_SHARE of the rated payload."""
+    rated = loader.load("truck", env.truck).masses.rated_payload_kg
+    return MAX_LOAD_SHARE * rated - env.n_passes * loader.load("shovel", env.shovel).pass_mass_kg

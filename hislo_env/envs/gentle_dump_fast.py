@@ -24,8 +24,9 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from hislo_env.config import conditions as conditions_lib
 from hislo_env.config import loader
-from hislo_env.config.schema import EnvConfig, FastTierConfig
+from hislo_env.config.schema import Conditions, EnvConfig, FastTierConfig
 from hislo_env.envs import contract
 from hislo_env.envs.contract import SEAT_TOTAL, ActionLimits
 from hislo_env.envs.gentle_dump import GentleDumpEnv
@@ -34,6 +35,49 @@ from hislo_env.simulation.loading import Phase, StepReport
 from hislo_env.simulation.snapshot import Snapshot
 
 _PHASES = {i: Phase(name) for i, name in enumerate(fast_sim.PHASES)}
+
+# The conditions the fast tier randomises: the material and the payload already in the
+# truck change each episode's lumps, heap and static pose, not the linear truck. The
+# ground and the truck's parameters would need the truck linearised again (about 2 s for
+# the payload grid, against 0.15 s for an episode), so they are refused.
+FAST_CONDITIONS = (
+    "particle_density_kg_per_m3",
+    "bulk_density_kg_per_m3",
+    "median_diameter_m",
+    "geometric_std",
+    "initial_payload_kg",
+)
+
+
+def _refuse(names: list[str], where: str) -> None:
+    if names:
+        raise loader.ConfigError(
+            f"{where}: GentleDumpFast-v1 does not randomise {', '.join(names)}: its linear truck is "
+            "linearised from the MuJoCo truck of the configured ground and truck parameters (about 2 s "
+            "per distinct truck, against 0.15 s per episode). It randomises only "
+            f"{', '.join(FAST_CONDITIONS)}; randomise the others on GentleDump-v2, or make one fast env "
+            "per ground (ground='soft')"
+        )
+
+
+def check_fast_spec(spec) -> None:
+    """A randomisation spec the fast tier can draw from (errors name what it cannot)."""
+    if spec is not None:
+        names = [n for n in conditions_lib.NAMES if n not in FAST_CONDITIONS and getattr(spec, n) is not None]
+        _refuse(names, "randomize")
+
+
+def check_fast_conditions(cond: Conditions, cfg: EnvConfig) -> None:
+    """Resolved conditions the fast tier can play (the others at their configured values)."""
+    nominal = conditions_lib.resolve(Conditions(), cfg)
+    _refuse(
+        [
+            n
+            for n in conditions_lib.NAMES
+            if n not in FAST_CONDITIONS and getattr(cond, n) != getattr(nominal, n)
+        ],
+        "conditions",
+    )
 
 
 def fast_config(fast: str | Mapping | FastTierConfig | None) -> FastTierConfig:
@@ -57,9 +101,11 @@ def fast_config(fast: str | Mapping | FastTierConfig | None) -> FastTierConfig:
 class _SingleSim:
     """One env of a `FastLoadingSim`, with `LoadingSim`'s interface for `GentleDumpEnv`."""
 
-    def __init__(self, cfg: EnvConfig, fast: FastTierConfig, record: bool):
-        self.batch = fast_sim.FastLoadingSim(cfg, fast, 1, record=record)
+    def __init__(self, cfg: EnvConfig, fast: FastTierConfig, record: bool, conditioned: bool = False):
+        max_initial = conditions_lib.max_initial_payload_kg(cfg) if conditioned else None
+        self.batch = fast_sim.FastLoadingSim(cfg, fast, 1, record=record, max_initial_payload_kg=max_initial)
         self.cfg = cfg
+        self.episode_material = None  # the episode's MaterialConfig (conditioned sims)
         b = self.batch
         self.shovel, self.truck = b.shovel, b.truck
         self.dipper = b.dipper_limits
@@ -71,8 +117,11 @@ class _SingleSim:
     def phase(self) -> Phase:
         return _PHASES[int(self.batch.phase[0])]
 
-    def reset(self, rng: np.random.Generator) -> None:
-        self.batch.reset_envs(self._k, [rng])
+    def reset(self, rng: np.random.Generator, initial_payload_kg: float = 0.0) -> None:
+        if self.episode_material is None:
+            self.batch.reset_envs(self._k, [rng])
+        else:
+            self.batch.reset_envs(self._k, [rng], [self.episode_material], np.array([initial_payload_kg]))
 
     def step(self, *, rate_kg_per_s: float, height_m: float) -> StepReport:
         r = self.batch.step(self._k, np.array([rate_kg_per_s]), np.array([height_m]))
@@ -139,7 +188,14 @@ class GentleDumpFastEnv(GentleDumpEnv):
     ``configs/fast/default.yaml``). There is nothing to render (no MuJoCo scene of the
     material): ``render_mode`` must be None. ``info["pool_waits"]`` is always 0 (the
     door never waits) and ``info["mass_loose_kg"]`` 0 (a landed lump joins the payload
-    at the end of its control step)."""
+    at the end of its control step).
+
+    ``randomize`` and ``reset(options={"conditions": ...})`` as on GentleDump-v2, for the
+    conditions in `FAST_CONDITIONS` (material densities, lump sizes, the initial payload;
+    one linear truck, its payload grid extended to the load limit, serves them all); the
+    ground and the truck parameters are refused with an error saying why. The linear
+    truck's payload inertia keeps the configured bulk density (the heap's volume and the
+    door's exit speed use the episode's)."""
 
     metadata = {"render_modes": [], "render_fps": 10}
 
@@ -154,12 +210,29 @@ class GentleDumpFastEnv(GentleDumpEnv):
         if render_mode is not None:
             raise ValueError("GentleDumpFast has nothing to render: render_mode must be None")
         self.fast_cfg = fast_config(fast)
+        self._conditioned: _SingleSim | None = None
         super().__init__(config, render_mode=None, record=record, **kwargs)
+        check_fast_spec(self.randomize)
         # EzPickle: keep the fast parameters too.
         self._ezpickle_kwargs = {**self._ezpickle_kwargs, "fast": self.fast_cfg.model_dump()}
 
-    def _make_sim(self, record: bool):
-        return _SingleSim(self.cfg, self.fast_cfg, record)
+    def _make_sim(self, record: bool, conditions: Conditions | None = None):
+        return _SingleSim(self.cfg, self.fast_cfg, record, conditioned=conditions is not None)
+
+    def _use_conditions(self, cond: Conditions | None) -> None:
+        """One conditioned simulator serves every condition set (the material is the
+        episode's, the payload the reset's)."""
+        if cond is None:
+            self.sim = self._base_sim
+        else:
+            check_fast_conditions(cond, self.cfg)
+            if self._conditioned is None:
+                self._conditioned = self._make_sim(self.recording, cond)
+            self._conditioned.episode_material = conditions_lib.material(
+                cond, loader.load("material", self.cfg.material)
+            )
+            self.sim = self._conditioned
+        self.conditions = cond
 
     def render(self):
         gym.logger.warn("GentleDumpFast has nothing to render")
@@ -217,13 +290,19 @@ class FastBatch:
     `GentleDumpFastVectorEnv` (Gymnasium) and `FastVecEnv` (Stable-Baselines3).
     Per-env episode step counts give the config's TimeLimit truncation."""
 
-    def __init__(self, n_envs: int, config: dict | None = None, fast=None, **kwargs: Any):
+    def __init__(self, n_envs: int, config: dict | None = None, fast=None, randomize=None, **kwargs: Any):
         if config is not None and not isinstance(config, Mapping):
             raise TypeError(f"config must be a mapping of EnvConfig fields, got {config!r:.80}")
         self.cfg = loader.env_config(config, kwargs)
         self.fast_cfg = fast_config(fast)
         self.n = int(n_envs)
-        self.sim = fast_sim.FastLoadingSim(self.cfg, self.fast_cfg, self.n)
+        self.randomize = None if randomize is None else conditions_lib.randomization_spec(randomize)
+        check_fast_spec(self.randomize)
+        max_initial = None if self.randomize is None else conditions_lib.max_initial_payload_kg(self.cfg)
+        self.sim = fast_sim.FastLoadingSim(
+            self.cfg, self.fast_cfg, self.n, max_initial_payload_kg=max_initial
+        )
+        self._material = loader.load("material", self.cfg.material)
         s = self.sim
         self.action_limits = ActionLimits(
             max_rate_kg_per_s=s.shovel.max_release_rate_kg_per_s,
@@ -262,14 +341,41 @@ class FastBatch:
             return snap.weighted_energy
         return snap.spine_dose_mps2
 
-    def reset(self, idx: np.ndarray, seeds: list[int | None]) -> tuple[np.ndarray, dict]:
+    def reset(self, idx: np.ndarray, seeds: list[int | None], conditions=None) -> tuple[np.ndarray, dict]:
+        """New episodes in envs ``idx``; with ``randomize`` each env draws its conditions
+        from its own generator first (env k of a batch seeded with s plays the episode of
+        a single env reset with s + k), or all take the explicit ``conditions``."""
         rngs = [np.random.default_rng(s) for s in seeds]
-        self.sim.reset_envs(idx, rngs)
+        if conditions is not None and self.randomize is None:
+            raise ValueError(
+                "conditions need a batch built with randomize=... (it sizes the linear truck's "
+                "payload grid for an initial payload)"
+            )
+        conds = None
+        if self.randomize is not None:
+            given = None if conditions is None else conditions_lib.conditions(conditions)
+            conds = [
+                conditions_lib.resolve(given or conditions_lib.draw(self.randomize, rng), self.cfg)
+                for rng in rngs
+            ]
+            for c in conds:
+                check_fast_conditions(c, self.cfg)
+            self.sim.reset_envs(
+                idx,
+                rngs,
+                [conditions_lib.material(c, self._material) for c in conds],
+                np.array([c.initial_payload_kg for c in conds]),
+            )
+        else:
+            self.sim.reset_envs(idx, rngs)
         self.steps[idx] = 0
         snap = batch_snapshot(self.sim, idx)
         self.exposure[idx] = self.measure(snap)
         zeros = np.zeros(idx.size)
         info = self._info(snap, zeros, zeros, zeros, None)
+        if conds is not None:
+            flat = [conditions_lib.flat(c) for c in conds]
+            info.update({k: np.array([f[k] for f in flat]) for k in flat[0]})
         return contract.observation_batch(snap, self.scales, self.low, self.high), info
 
     def step(self, idx: np.ndarray, actions: np.ndarray):
@@ -333,10 +439,12 @@ class GentleDumpFastVectorEnv(gym.vector.VectorEnv):
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.NEXT_STEP, "render_modes": []}
 
-    def __init__(self, num_envs: int = 1, config: dict | None = None, fast=None, **kwargs: Any):
+    def __init__(
+        self, num_envs: int = 1, config: dict | None = None, fast=None, randomize=None, **kwargs: Any
+    ):
         if not isinstance(num_envs, int) or num_envs < 1:
             raise ValueError(f"num_envs must be a positive integer, got {num_envs!r}")
-        self.batch = FastBatch(num_envs, config, fast, **kwargs)
+        self.batch = FastBatch(num_envs, config, fast, randomize, **kwargs)
         self.num_envs = num_envs
         self.single_action_space = self.batch.single_action_space
         self.single_observation_space = self.batch.single_observation_space
@@ -361,7 +469,7 @@ class GentleDumpFastVectorEnv(gym.vector.VectorEnv):
         if seeds[0] is None:
             seeds = [int(s) for s in self.np_random.integers(0, 2**31 - 1, size=self.num_envs)]
         self._was_reset = True
-        obs, info = self.batch.reset(self.batch.all, seeds)
+        obs, info = self.batch.reset(self.batch.all, seeds, (options or {}).get("conditions"))
         self._needs_reset[:] = False
         return obs, self._merge({}, info, self.batch.all)
 

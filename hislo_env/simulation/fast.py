@@ -256,14 +256,27 @@ class FastLoadingSim:
     MAX_PULSES = 256
     PERIOD_BLOCK = 10  # substeps per block of the closed-form control period (at most)
 
-    def __init__(self, cfg: EnvConfig, fast: FastTierConfig, n_envs: int, record: bool = False):
+    def __init__(
+        self,
+        cfg: EnvConfig,
+        fast: FastTierConfig,
+        n_envs: int,
+        record: bool = False,
+        max_initial_payload_kg: float | None = None,
+    ):
+        """``max_initial_payload_kg`` (None: no initial payload) extends the linear
+        truck's payload grid for episodes that start with material in the truck, and
+        reports ``mass_initial_kg`` in the ledger."""
         if n_envs < 1:
             raise ValueError(f"n_envs must be >= 1, got {n_envs}")
         self.cfg, self.fast, self.n = cfg, fast, int(n_envs)
         self.record = bool(record)
         self.material = loader.load("material", cfg.material)
         self.shovel = loader.load("shovel", cfg.shovel)
-        max_kg = cfg.n_passes * self.shovel.pass_mass_kg + fast.payload_step_kg
+        self.track_initial = max_initial_payload_kg is not None
+        max_kg = (
+            cfg.n_passes * self.shovel.pass_mass_kg + fast.payload_step_kg + (max_initial_payload_kg or 0.0)
+        )
         self.truck, self.modal = _truck_models(
             (cfg.truck, cfg.ground, cfg.operator, cfg.simulation, cfg.material), fast.payload_step_kg, max_kg
         )
@@ -286,9 +299,10 @@ class FastLoadingSim:
             self.heap_centre_x_m,
             fast.pile_repose_deg,
         )
-        self.min_lump_kg = float(
-            sphere_mass_kg(self.material.min_diameter_m, self.material.particle_density_kg_per_m3)
-        )
+        # Each env's material (domain randomisation changes it per episode, `reset_envs`).
+        self.env_material = [self.material] * self.n
+        self.min_lump_kg = np.full(self.n, self._min_lump_kg(self.material))
+        self.bulk_density = np.full(self.n, self.material.bulk_density_kg_per_m3)
         self.door_half = np.array([self.shovel.door_length_m, self.shovel.door_width_m]) / 2
         self.out_idx = _ALL if self.record else _HOT
         # Columns of the outputs computed at every step (all of them when recording).
@@ -312,6 +326,16 @@ class FastLoadingSim:
         self.rngs = [np.random.default_rng(k) for k in range(self.n)]
         self._alloc()
         self.reset_envs(np.arange(self.n), self.rngs)
+
+    def _min_lump_kg(self, mat) -> float:
+        """The smallest lump's mass; a pass must fit in MAX_LUMPS of them."""
+        kg = float(sphere_mass_kg(mat.min_diameter_m, mat.particle_density_kg_per_m3))
+        if self.shovel.pass_mass_kg / kg > self.MAX_LUMPS:
+            raise ValueError(
+                f"particle_density_kg_per_m3 = {mat.particle_density_kg_per_m3!r}: a pass of "
+                f"{self.shovel.pass_mass_kg:g} kg could need more than the fast tier's {self.MAX_LUMPS} lumps"
+            )
+        return kg
 
     # ------------------------------------------------------------------ state
     def _alloc(self) -> None:
@@ -337,7 +361,7 @@ class FastLoadingSim:
         self.p_on = z((n, Q), dtype=bool)
         self.p_t, self.p_j, self.p_tau, self.p_x, self.p_y = (z((n, Q)) for _ in range(5))
         self.p_head = z(n, dtype=int)
-        self.dug_kg, self.body_kg, self.spilled_kg = z(n), z(n), z(n)
+        self.dug_kg, self.body_kg, self.spilled_kg, self.initial_kg = z(n), z(n), z(n), z(n)
         self.heap_m3, self.heap_centre = z(n), np.tile([self.heap_centre_x_m, 0.0], (n, 1))
         self.heap_moment = z((n, 2))  # sum of m (x, y) of the heap's lumps: its centre
         self.torque_fix = z((n, 2))  # moment (x, y) of the payload's offsets from the model heap
@@ -353,11 +377,24 @@ class FastLoadingSim:
         self.last_bed_n, self.last_peak_n, self.stroke_m = z(n), z(n), z(n)
         self.history: list[dict] = [dict(t=[], acc=[], w=[], bed=[]) for _ in range(n)] if self.record else []
 
-    def reset_envs(self, idx: np.ndarray, rngs: list[np.random.Generator]) -> None:
-        """Start new episodes in envs ``idx`` with their generators (one per env)."""
+    def reset_envs(
+        self,
+        idx: np.ndarray,
+        rngs: list[np.random.Generator],
+        materials: list | None = None,
+        initial_payload_kg: np.ndarray | None = None,
+    ) -> None:
+        """Start new episodes in envs ``idx`` with their generators (one per env), and
+        optionally their materials (MaterialConfig) and payloads already in the truck
+        (kg, at rest: in the body's mass, the heap's volume and the static pose)."""
         idx = np.asarray(idx, dtype=int)
         for k, rng in zip(idx.tolist(), rngs, strict=True):
             self.rngs[k] = rng
+        if materials is not None:
+            for k, mat in zip(idx.tolist(), materials, strict=True):
+                self.min_lump_kg[k] = self._min_lump_kg(mat)
+                self.env_material[k] = mat
+                self.bulk_density[k] = mat.bulk_density_kg_per_m3
         for arr in (
             self.time_s,
             self.arrival_s,
@@ -371,6 +408,7 @@ class FastLoadingSim:
             self.spilled_kg,
             self.heap_m3,
             self.model_payload_kg,
+            self.initial_kg,
             self.last_cab_rms,
             self.last_bed_n,
             self.last_peak_n,
@@ -393,7 +431,20 @@ class FastLoadingSim:
         for arr in (self.last_w_rms, self.last_seat_acc, self.last_seat_rms):
             arr[idx] = 0.0
         self.stroke_m[idx] = self.modal.lin.y_static[0, linear_truck.SEAT_STROKE]
+        if initial_payload_kg is not None:
+            p = np.asarray(initial_payload_kg, dtype=float)
+            if np.any(p > self.modal.lin.payloads_kg[-1] - self.cfg.n_passes * self.shovel.pass_mass_kg):
+                raise ValueError(
+                    f"initial_payload_kg = {p.max()!r} is beyond the linear truck's payload grid "
+                    "(max_initial_payload_kg of FastLoadingSim)"
+                )
+            self.initial_kg[idx] = self.body_kg[idx] = self.model_payload_kg[idx] = p
+            self.heap_m3[idx] = p / self.bulk_density[idx]
+            self.heap_moment[idx, 0] = p * self.heap_centre_x_m
+            self.basis[idx] = self.modal.nearest(p)
         self._set_static(idx)
+        if initial_payload_kg is not None:
+            self.stroke_m[idx] = self.stroke_static_m[idx]
         self.seat_meter.reset(idx)
         self.spine.reset(idx)
         if self.record:
@@ -404,9 +455,9 @@ class FastLoadingSim:
     def _arrive(self, idx: np.ndarray) -> None:
         """A full dipper arrives over each of ``idx`` at the top height, door shut; the
         pass's randomness is drawn from the env's own generator."""
-        mat, sh = self.material, self.shovel
+        sh = self.shovel
         for k in idx.tolist():
-            rng = self.rngs[k]
+            rng, mat = self.rngs[k], self.env_material[k]
             self.spot_m[k] = np.array([self.heap_centre_x_m, 0.0]) + sh.spot_noise_m * rng.uniform(
                 -1, 1, size=2
             )
@@ -418,7 +469,7 @@ class FastLoadingSim:
             m = sphere_mass_kg(d, mat.particle_density_kg_per_m3)
             cum = np.cumsum(m)
             # The lump after which less than the smallest lump would be left takes the rest.
-            last = int(np.argmax(sh.pass_mass_kg - cum < self.min_lump_kg))
+            last = int(np.argmax(sh.pass_mass_kg - cum < self.min_lump_kg[k]))
             m[last] = sh.pass_mass_kg - (cum[last - 1] if last else 0.0)
             m[last + 1 :] = 0.0
             cum = np.cumsum(m)
@@ -582,12 +633,7 @@ class FastLoadingSim:
         phi = (r_launch / self.shovel.max_release_rate_kg_per_s) ** 0.4
         exit_speed = np.where(
             phi > 0,
-            r_launch
-            / (
-                self.material.bulk_density_kg_per_m3
-                * np.maximum(phi, 1e-12)
-                * self.dipper_limits.door_area_m2
-            ),
+            r_launch / (self.bulk_density[env] * np.maximum(phi, 1e-12) * self.dipper_limits.door_area_m2),
             0.0,
         )
         slot = (self.f_head[env] + np.arange(rows.size) - np.searchsorted(rows, rows)) % self.MAX_FLYING
@@ -744,7 +790,7 @@ class FastLoadingSim:
             re = env[rest]
             mr = mass[rest]
             np.add.at(self.body_kg, re, mr)
-            np.add.at(self.heap_m3, re, mr / self.material.bulk_density_kg_per_m3)
+            np.add.at(self.heap_m3, re, mr / self.bulk_density[re])
             np.add.at(self.heap_moment[:, 0], re, mr * x[rest])
             np.add.at(self.heap_moment[:, 1], re, mr * y[rest])
             # Its weight now acts at the model heap's centre: keep the moment of the offset.
@@ -1028,7 +1074,7 @@ class FastLoadingSim:
             "mass_spilled_kg": self.spilled_kg[idx].copy(),
             "mass_total_kg": self.dipper_kg[idx] + air + self.body_kg[idx] + self.spilled_kg[idx],
             "mass_dug_kg": self.dug_kg[idx].copy(),
-        }
+        } | ({"mass_initial_kg": self.initial_kg[idx].copy()} if self.track_initial else {})
 
     def history_of(self, k: int) -> dict[str, np.ndarray]:
         hist = self.history[k]
