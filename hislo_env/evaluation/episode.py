@@ -56,15 +56,15 @@ def usable_cores() -> int:
     return max(1, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (os.cpu_count() or 1))
 
 
-def run_episode(env: gym.Env, actor: Actor, seed: int) -> Episode:
-    """Play one episode of ``actor`` on ``env`` from ``reset(seed=seed)``, keeping the
-    `RECORDED` info entries of every step."""
+def run_episode(env: gym.Env, actor: Actor, seed: int, options: dict[str, Any] | None = None) -> Episode:
+    """Play one episode of ``actor`` on ``env`` from ``reset(seed=seed, options=options)``,
+    keeping the `RECORDED` info entries of every step."""
     records: list[dict[str, float]] = []
 
     def record(step: Step) -> None:
         records.append({k: float(step.next_info[k]) for k in RECORDED})
 
-    r = rollout(env, actor, seed, on_step=record)
+    r = rollout(env, actor, seed, on_step=record, options=options)
     return Episode(
         seed, r.steps, r.terminated, r.truncated, r.total_reward, r.final_info, r.wall_s, records, r.history
     )

@@ -66,7 +66,8 @@ def evaluate(
     }, first_history
 
 
-def _mean_std(values: list[float]) -> dict:
+def mean_std(values: list[float]) -> dict:
+    """Mean, sample standard deviation (0 for one value) and count."""
     arr = np.asarray(values, dtype=float)
     return {
         "mean": float(arr.mean()),
@@ -77,7 +78,7 @@ def _mean_std(values: list[float]) -> dict:
 
 def summarise(results: list[dict]) -> dict:
     out = {
-        key: _mean_std([r[key] for r in results])
+        key: mean_std([r[key] for r in results])
         for key in (
             "total_reward",
             "seat_vdv_total",
@@ -89,8 +90,8 @@ def summarise(results: list[dict]) -> dict:
             "bed_force_peak_n",
         )
     }
-    out["a8_mps2"] = _mean_std([r["seat_exposure"]["a8"] for r in results])
-    out["vdv_daily"] = _mean_std([r["seat_exposure"]["vdv_daily"] for r in results])
+    out["a8_mps2"] = mean_std([r["seat_exposure"]["a8"] for r in results])
+    out["vdv_daily"] = mean_std([r["seat_exposure"]["vdv_daily"] for r in results])
     n_pass = max(len(r["passes"]) for r in results)
     passes = []
     for k in range(n_pass):
@@ -101,17 +102,17 @@ def summarise(results: list[dict]) -> dict:
         entry = {"pass": k + 1, "episodes": len(got)}
         for key in ("rms_mps2", "rms_band_mps2"):
             entry[key] = {
-                site: [_mean_std([g[key][site][ax] for g in got]) for ax in range(3)]
+                site: [mean_std([g[key][site][ax] for g in got]) for ax in range(3)]
                 for site in (*SITES, *Z_SITES)
                 if all(key in g for g in got)
             }
         sw = {
-            key: [_mean_std([g["seat_weighted"][key][ax] for g in got]) for ax in range(3)]
+            key: [mean_std([g["seat_weighted"][key][ax] for g in got]) for ax in range(3)]
             for key in ("aw_mps2", "vdv", "mtvv_mps2", "crest_factor")
         }
-        sw["a_v_mps2"] = _mean_std([g["seat_weighted"]["a_v_mps2"] for g in got])
+        sw["a_v_mps2"] = mean_std([g["seat_weighted"]["a_v_mps2"] for g in got])
         entry["seat_weighted"] = sw
-        entry["bed_force_peak_n"] = _mean_std([g["bed_force_peak_n"] for g in got])
+        entry["bed_force_peak_n"] = mean_std([g["bed_force_peak_n"] for g in got])
         passes.append(entry)
     out["passes"] = passes
     return out

@@ -70,15 +70,16 @@ def rollout(
     on_reset: Callable[[np.ndarray, dict[str, Any]], None] | None = None,
     on_step: Callable[[Step], bool | None] | None = None,
     max_steps: int | None = None,
+    options: dict[str, Any] | None = None,
 ) -> Rollout:
-    """Play one episode of ``actor`` on ``env`` from ``reset(seed=seed)``; the env's own
-    limit (TimeLimit) or ``max_steps`` end it if it does not terminate."""
+    """Play one episode of ``actor`` on ``env`` from ``reset(seed=seed, options=options)``;
+    the env's own limit (TimeLimit) or ``max_steps`` end it if it does not terminate."""
     limits = ActionLimits.of(env)
     if hasattr(actor, "check_limits"):
         actor.check_limits(limits)
     if hasattr(actor, "reset"):
         actor.reset()
-    obs, info = env.reset(seed=seed)
+    obs, info = env.reset(seed=seed, options=options)
     if on_reset is not None:
         on_reset(obs, info)
     total, steps = 0.0, 0
