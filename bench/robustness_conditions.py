@@ -9,6 +9,7 @@ set and over all sets, and writes them with every episode as JSON (``--json``).
     python bench/robustness_conditions.py --policy impulse \\
         --policy lower-then-release:height_m=3.5,rate_fraction=1 --seeds 5 \\
         --json docs/results/robustness_conditions_scripted.json
+    python bench/robustness_conditions.py --from-json docs/results/robustness_conditions_scripted.json
     python bench/robustness_conditions.py --policy run/best/best_model.zip --draw 10 --no-named
     python bench/robustness_conditions.py --env fast --conditions my_sets.yaml --seeds 20
 """
@@ -42,10 +43,10 @@ def table(results: list[dict]) -> str:
     from rich.console import Console
     from rich.table import Table
 
-    console = Console(record=True, width=160, file=io.StringIO())
+    console = Console(record=True, width=200, file=io.StringIO())
     t = Table(title="Held-out conditions: mean ± std over the seeds")
     for head in ("policy", "condition set", *(c[0] for c in COLUMNS), "VDV vs first set"):
-        t.add_column(head, justify="left" if head in ("policy", "condition set") else "right")
+        t.add_column(head, justify="left" if head in ("policy", "condition set") else "right", no_wrap=True)
     for res in results:
         sets = list(res["by_set"])
         ref = res["by_set"][sets[0]]["seat_vdv_total"]["mean"]
@@ -60,10 +61,10 @@ def table(results: list[dict]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--from-json", type=Path, help="print the table of a results file written by --json")
     ap.add_argument(
         "--policy",
         action="append",
-        required=True,
         help="NAME, NAME:K=V,K=V or MODEL.zip (repeatable), as hislo-sweep and hislo-dataset take them",
     )
     ap.add_argument("--conditions", default="heldout", help="named condition sets: shipped name or YAML path")
@@ -86,6 +87,13 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--trust-pickle", action="store_true", help="see hislo-eval --help")
     ap.add_argument("--quiet", action="store_true")
     args = ap.parse_args(argv)
+    if args.from_json:
+        import json
+
+        print(table(json.loads(args.from_json.read_text())["results"]), end="")
+        return 0
+    if not args.policy:
+        ap.error("--policy is required (or --from-json)")
     try:
         if args.seeds < 1 or args.draw < 0 or args.first_seed < 0 or args.condition_seed < 0:
             raise ValueError("--seeds must be >= 1; --draw, --first-seed and --condition-seed >= 0")
