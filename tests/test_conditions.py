@@ -321,3 +321,17 @@ def test_fast_tier_refuses_explicit_truck_conditions():
     with pytest.raises(ConfigError, match="ground"):
         e.reset(seed=0, options={"conditions": {"ground": "soft"}})
     e.close()
+
+
+def test_randomised_env_passes_gymnasium_checker_and_pickles():
+    import pickle
+
+    from gymnasium.utils.env_checker import check_env
+
+    e = gym.make("hislo/GentleDump-v2", config={"n_passes": 1}, randomize="default")
+    check_env(e.unwrapped, skip_render_check=True)
+    copy = pickle.loads(pickle.dumps(e.unwrapped))
+    a, info_a = e.unwrapped.reset(seed=5)
+    b, info_b = copy.reset(seed=5)
+    assert np.array_equal(a, b) and info_a["condition_ground"] == info_b["condition_ground"]
+    e.close()

@@ -1,6 +1,7 @@
 # Held-out condition sets for robustness evaluation (bench/robustness_conditions.py):
-# named corner cases, most of them outside the training ranges of
-# configs/randomize/default.yaml. A condition left out keeps the configured value.
+# the configured env and three named corner cases, each with at least one condition
+# outside the training ranges of configs/randomize/default.yaml. A condition left out
+# keeps the configured value.
 sets:
   nominal:
     initial_payload_kg: 0.0
@@ -28,5 +29,5 @@ sets:
 sources:
   sets.nominal: "the env as configured (configs/env/gentle_dump.yaml), the reference of the others"
   sets.soft_dense_50t: "corner case: soft summer ground (Diss. section 6.2), material 20 % denser than the configured 2,050 / 1,700 kg/m^3 (outside the documented 2.0-2.1 and 1.6-1.8 t/m^3 of hislo-facts.md section 4), 50 t already in the body"
-  sets.medium_coarse_soft_truck: "corner case: thawing ground (Diss. Appendix B), coarser lumps (median 1.1 m and spread 1.6, beyond the training range), struts and tires at -15 %, the softest seat of the calibration range"
+  sets.medium_coarse_soft_truck: "corner case: thawing ground (Diss. Appendix B), coarser lumps (median 1.1 m, beyond the training range, at its widest spread 1.6), struts and tires at the low end of their training ranges (-15 %), the softest seat of the calibration range"
   sets.frozen_fine_stiff_truck: "corner case: frozen ground, the lightest documented material (2.0 / 1.6 t/m^3), finer lumps (median 0.7 m, below the training range), stiff struts (+15 %) with light damping (-25 %), the stiffest and least damped seat of the calibration ranges"
