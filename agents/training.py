@@ -240,11 +240,13 @@ class _EnvFactory:
         seed: int,
         worker: bool = False,
         preference: tuple[float, float] | None = None,
+        randomize: str | None = None,
     ):
         self.env_kwargs = env_kwargs
         self.seed = seed
         self.worker = worker
         self.preference = preference
+        self.randomize = randomize
 
     def __call__(self) -> gym.Env:
         from stable_baselines3.common.monitor import Monitor
@@ -257,7 +259,7 @@ class _EnvFactory:
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, signal.SIG_IGN)
         # As gym.make builds it: the configuration's own TimeLimit.
-        env = make_gentle_dump(self.env_kwargs)
+        env = make_gentle_dump(self.env_kwargs, randomize=self.randomize)
         if self.preference is not None:
             from hislo_env.envs.preference import PreferenceConditioned
 
@@ -278,10 +280,12 @@ def _vec_env(
     subproc: bool,
     tier: str = "full",
     preference: tuple[float, float] | None = None,
+    randomize: str | None = None,
 ):
     """``n_envs`` envs of ``tier``: the full env in processes (one per env) or in this one,
     or the fast tier's batch (one ``VecEnv`` stepping them together); with ``preference``,
-    every episode draws its own time price (`hislo_env.envs.preference`)."""
+    every episode draws its own time price (`hislo_env.envs.preference`); with
+    ``randomize`` (a name or path of configs/randomize/), its own conditions."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor
 
     if tier not in TIERS:
@@ -290,6 +294,8 @@ def _vec_env(
         from hislo_env.agents.fast_vec import FastVecEnv
 
         kwargs = dict(env_kwargs)
+        if randomize is not None:
+            kwargs["randomize"] = randomize
         venv = FastVecEnv(n_envs, config=kwargs.pop("config", None), **kwargs)
         venv.seed(seed)
         if preference is not None:
@@ -301,13 +307,16 @@ def _vec_env(
     if subproc and n_envs > 1:
         return SubprocVecEnv(
             [
-                _EnvFactory(dict(env_kwargs), seed + i, worker=True, preference=preference)
+                _EnvFactory(dict(env_kwargs), seed + i, True, preference=preference, randomize=randomize)
                 for i in range(n_envs)
             ],
             start_method="forkserver",
         )
     return DummyVecEnv(
-        [_EnvFactory(dict(env_kwargs), seed + i, preference=preference) for i in range(n_envs)]
+        [
+            _EnvFactory(dict(env_kwargs), seed + i, preference=preference, randomize=randomize)
+            for i in range(n_envs)
+        ]
     )
 
 
@@ -543,6 +552,7 @@ def train(
     tier: str = "full",
     preference: tuple[float, float] | None = None,
     init_from: str | Path | None = None,
+    randomize: str | None = None,
 ) -> TrainResult:
     """Train and save everything in ``run_dir``; returns what was saved last.
 
@@ -583,11 +593,17 @@ def train(
     torch.set_num_threads(1)  # the envs use the cores; a small MLP gains nothing from threads
 
     # A resumed run starts new episodes: seeded past the ones already played.
-    env = _vec_env(hp.env_kwargs, n_envs, seed + start_steps, subproc, tier, preference)
+    env = _vec_env(hp.env_kwargs, n_envs, seed + start_steps, subproc, tier, preference, randomize)
     # One eval env per held-out episode, reseeded before every evaluation, so every
     # evaluation plays the same episodes (seeds EVAL_SEED_OFFSET + seed + i).
     eval_env = _vec_env(
-        hp.env_kwargs, eval_episodes, EVAL_SEED_OFFSET + seed, subproc=False, tier=tier, preference=preference
+        hp.env_kwargs,
+        eval_episodes,
+        EVAL_SEED_OFFSET + seed,
+        subproc=False,
+        tier=tier,
+        preference=preference,
+        randomize=randomize,  # model selection on the training distribution of conditions
     )
     if hp.normalize is not None:
         env = VecNormalize(env, **hp.normalize)
@@ -627,6 +643,7 @@ def train(
         "command": " ".join(sys.argv),
         "started": datetime.datetime.now().isoformat(timespec="seconds"),
         "init_from": str(init_from) if init_from is not None else None,
+        "randomize": randomize,
     }
     if state is None:
         (run / "config.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False))
@@ -672,7 +689,11 @@ def train(
     on_policy = hp.algo == "ppo"
     # What a loader needs to feed the model: the tier it learned on and, for a
     # preference-conditioned model, the price range its last observation entry spans.
-    extra_meta = {"tier": tier, "preference_time_cost_per_s": list(preference) if preference else None}
+    extra_meta = {
+        "tier": tier,
+        "preference_time_cost_per_s": list(preference) if preference else None,
+        "randomize": randomize,
+    }
 
     class SaveNormalizationWithBest(BaseCallback):
         def _on_step(self) -> bool:
@@ -893,6 +914,7 @@ def resume_settings(run: str | Path) -> dict[str, Any]:
         "preference": (
             tuple(cfg["preference_time_cost_per_s"]) if cfg.get("preference_time_cost_per_s") else None
         ),
+        "randomize": cfg.get("randomize"),
     }
 
 

@@ -402,3 +402,33 @@ def test_fine_tuning_starts_from_the_source_models_weights_and_statistics(tmp_pa
         training.check_init_from(first.model, "ppo")
     with pytest.raises(training.InitFromError, match="no model file"):
         training.check_init_from(tmp_path / "nothing.zip", "sac")
+
+
+def test_domain_randomised_training_records_its_spec_and_refuses_what_the_tier_cannot(tmp_path, capsys):
+    """hislo-train --randomize: the run's envs draw conditions from the spec (the fast tier's
+    batch holds it), config.yaml records it; the fast tier refuses a spec with ground or
+    truck ranges before any work, naming them."""
+    from hislo_env.cli import train as cli
+
+    hp = training.load_hyperparameters(_tiny_zoo(tmp_path, "ppo"), "ppo")
+    run = tmp_path / "run"
+    training.train(
+        hp,
+        run,
+        seed=0,
+        eval_freq=100,
+        eval_episodes=1,
+        checkpoint_freq=100,
+        subproc=False,
+        progress_bar=False,
+        tier="fast",
+        randomize="material",
+    )
+    assert yaml.safe_load((run / "config.yaml").read_text())["randomize"] == "material"
+    venv = training._vec_env(hp.env_kwargs, 2, 0, False, "fast", None, "material")
+    assert venv.venv.batch.randomize is not None
+    venv.close()
+    bad = tmp_path / "bad"
+    assert cli.main(["--algo", "ppo", "--env", "fast", "--randomize", "default", "--run", str(bad)]) == 2
+    err = capsys.readouterr().err
+    assert "--randomize" in err and "ground" in err and not bad.exists()

@@ -12,6 +12,7 @@ against impulse's. The search starts from impulse and from the best scripted sch
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import sys
 import time
@@ -65,6 +66,12 @@ def main(argv=None) -> int:
         help="with --objective vdv: the loading time allowed over impulse's, a fraction (0.10)",
     )
     ap.add_argument("--workers", type=int, default=1, help="seeds searched in parallel processes")
+    ap.add_argument(
+        "--rows",
+        type=Path,
+        default=None,
+        help="append each seed's result to this JSONL as it is done, and skip the seeds already in it",
+    )
     ap.add_argument("--json", type=Path, default=None)
     args = ap.parse_args(argv)
     if not (0.0 <= args.time_budget < 10.0):
@@ -98,17 +105,36 @@ def main(argv=None) -> int:
     # oracle is then at least as good as each of them on every seed)
     if args.across:
         return _across(args, full_env, n_passes, limits, starts)
-    results = []
     t0 = time.perf_counter()
-    jobs = [(seed, args, starts) for seed in args.seeds]
+    # Every seed's result is appended to --rows as it finishes: a long run that is stopped
+    # keeps its seeds, and the same command continues with the seeds not yet done.
+    done: dict[int, dict] = {}
+    if args.rows and args.rows.is_file():
+        for line in args.rows.read_text().splitlines():
+            if line.strip():
+                res = json.loads(line)
+                done[int(res["seed"])] = res
+        print(f"{len(done)} seeds already in {args.rows}: {sorted(done)}", file=sys.stderr)
+    jobs = [(seed, args, starts) for seed in args.seeds if seed not in done]
+
+    def keep(res: dict) -> None:
+        done[int(res["seed"])] = res
+        if args.rows:
+            with open(args.rows, "a") as fh:
+                fh.write(json.dumps(res) + "\n")
+
     if args.workers > 1:
         import multiprocessing as mp
 
         with mp.get_context("spawn").Pool(args.workers) as pool:
-            it = pool.imap(_one_seed, jobs)
-            results = list(tqdm(it, total=len(jobs), desc="oracle", unit="seed", file=sys.stderr))
+            for res in tqdm(
+                pool.imap(_one_seed, jobs), total=len(jobs), desc="oracle", unit="seed", file=sys.stderr
+            ):
+                keep(res)
     else:
-        results = [_one_seed(j) for j in tqdm(jobs, desc="oracle", unit="seed", file=sys.stderr)]
+        for j in tqdm(jobs, desc="oracle", unit="seed", file=sys.stderr):
+            keep(_one_seed(j))
+    results = [done[s] for s in args.seeds]
     wall = time.perf_counter() - t0
     print(
         f"{'seed':>5s} {'tier':5s} {'oracle R':>9s} {'impulse R':>9s} {'VDV':>6s} {'imp VDV':>7s} "
@@ -180,6 +206,7 @@ def _one_seed(job) -> dict:
 
     global _FULL_ENV
     seed, args, starts = job
+    t0 = time.perf_counter()
     if _FULL_ENV is None:  # one full env per process, reused over its seeds
         _FULL_ENV = gym.make(hislo_env.ENV_ID)
     full_env = _FULL_ENV
@@ -216,6 +243,7 @@ def _one_seed(job) -> dict:
     if verify and not args.refine_full:
         schedule = oracle.Schedule(np.array(res["u"]), n_passes)
         res["full"] = fidelity.summary_of(full_env, schedule, seed, "oracle")
+    res["seed_wall_s"] = time.perf_counter() - t0
     return res
 
 

@@ -87,6 +87,12 @@ def main(argv: list[str] | None = None) -> int:
         "[LOW, HIGH] and the agent observes it (hislo_env.envs.preference)",
     )
     ap.add_argument(
+        "--randomize",
+        metavar="SPEC",
+        help="domain randomisation: every episode draws its conditions from SPEC (a name of "
+        "configs/randomize/, e.g. material, or a YAML path); the fast tier takes material and payload only",
+    )
+    ap.add_argument(
         "--init-from",
         metavar="MODEL",
         help="fine-tune: start from this model's weights and statistics (e.g. one trained on the fast "
@@ -117,6 +123,19 @@ def main(argv: list[str] | None = None) -> int:
         except training.InitFromError as err:
             print(f"hislo-train: {err}", file=sys.stderr)
             return 2
+    if args.randomize:
+        from hislo_env.config import conditions as conditions_lib
+        from hislo_env.config.loader import ConfigError
+
+        try:
+            spec = conditions_lib.randomization_spec(args.randomize)
+            if args.env == "fast":
+                from hislo_env.envs.gentle_dump_fast import check_fast_spec
+
+                check_fast_spec(spec)
+        except (ConfigError, ValueError) as err:
+            print(f"hislo-train: --randomize: {err}", file=sys.stderr)
+            return 2
     if args.preference is not None and not 0.0 < args.preference[0] < args.preference[1]:
         ap.error(f"--preference needs 0 < LOW < HIGH, got {args.preference}")
     run = Path(args.run or f"runs/{args.algo}-seed{args.seed}")
@@ -139,6 +158,7 @@ def main(argv: list[str] | None = None) -> int:
     print(
         f"training {args.algo.upper()} on {training.ENV_ID if args.env == 'full' else training.FAST_ENV_ID}"
         + (f" (time price {args.preference[0]:g}-{args.preference[1]:g} per s)" if args.preference else "")
+        + (f" (conditions drawn from {args.randomize})" if args.randomize else "")
         + f" from {config} into {run}/ "
         f"({args.timesteps or hp.n_timesteps} steps, {args.n_envs or hp.n_envs} envs, seed {args.seed})"
     )
@@ -156,6 +176,7 @@ def main(argv: list[str] | None = None) -> int:
         tier=args.env,
         preference=tuple(args.preference) if args.preference else None,
         init_from=args.init_from,
+        randomize=args.randomize,
     )
 
 
@@ -192,6 +213,7 @@ def resume(args: argparse.Namespace, ap: argparse.ArgumentParser) -> int:
         resume=True,
         tier=settings["tier"],
         preference=settings["preference"],
+        randomize=settings["randomize"],
     )
 
 
