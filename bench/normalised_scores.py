@@ -63,6 +63,36 @@ def _eval_file(path: Path, seeds: set[int]) -> tuple[str, dict[int, dict]]:
     }
 
 
+def _markdown(table: list[dict], seeds: list[int], ref) -> str:
+    imp = next(r for r in table if r["policy"] == "impulse")
+    lines = [
+        f"Full env, {len(seeds)} held-out seeds ({seeds[0]}-{seeds[-1]}), means; "
+        "score: 0 = impulse, 100 = the oracle of each seed, mean ± std over the seeds; "
+        "'> 100': seeds where the policy beat the oracle; "
+        "'dominated by': scripted policies with both a lower seat VDV and a shorter loading time.",
+        "",
+        "| policy | score | score of the means | > 100 | return | seat VDV, m/s^1.75 | vs impulse "
+        "| loading time, s | vs impulse | dominated by |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in sorted(table, key=lambda row: -row["normalised_score"]):
+        vdv, t = r.get("seat_vdv_total"), r.get("loading_time_s")
+        dom = r["dominated_by"]
+        lines.append(
+            f"| {r['policy']} | {r['normalised_score']:.0f} ± {r['normalised_score_std']:.0f} | "
+            f"{r['normalised_score_of_means']:.0f} | {r['seeds_above_oracle']} | {r['return']:.2f} | "
+            + (
+                f"{vdv:.2f} | {100 * (vdv / imp['seat_vdv_total'] - 1):+.0f} % | "
+                if vdv is not None and imp.get("seat_vdv_total")
+                else "| | "
+            )
+            + (f"{t:.1f} | {100 * (t / imp['loading_time_s'] - 1):+.1f} % | " if t is not None else "| | ")
+            + ("" if dom is None else (", ".join(dom) if dom else "none"))
+            + " |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--oracle", type=Path, default=Path("docs/results/oracle_v2.json"))
@@ -74,6 +104,7 @@ def main(argv=None) -> int:
     ap.add_argument("--rows", type=Path, default=Path("docs/results/fidelity_full_rows.jsonl"))
     ap.add_argument("--eval", type=Path, nargs="*", default=[])
     ap.add_argument("--json", type=Path, default=None)
+    ap.add_argument("--markdown", type=Path, default=None, help="also write the table as Markdown")
     args = ap.parse_args(argv)
     import hislo_env
 
@@ -113,6 +144,7 @@ def main(argv=None) -> int:
             "scripted": name in scripted,
             "normalised_score": sc["mean"],
             "normalised_score_std": sc["std"],
+            "normalised_score_of_means": sc["of_means"],
             "seeds_above_oracle": sc["above_oracle"],
             "return": float(r.mean()),
         }
@@ -136,15 +168,20 @@ def main(argv=None) -> int:
     )
     if gapless:
         print(f"the oracle is no better than impulse on seeds {gapless}: left out of every score")
-    head = f"{'policy':58s} {'score':>7s} {'+-':>6s} {'>100':>5s} {'return':>8s} {'VDV':>6s} {'T s':>6s}"
+    head = f"{'policy':58s} {'score':>7s} {'+-':>6s} {'means':>6s} {'>100':>5s} {'return':>8s}"
+    head += f" {'VDV':>6s} {'T s':>6s}"
     print(head + " dominated")
     for row in table:
         dom = row["dominated_by"]
         print(
             f"{row['policy'][:58]:58s} {row['normalised_score']:7.1f} {row['normalised_score_std']:6.1f} "
+            f"{row['normalised_score_of_means']:6.1f} "
             f"{row['seeds_above_oracle']:5d} {row['return']:8.3f} {row.get('seat_vdv_total', np.nan):6.3f} "
             f"{row.get('loading_time_s', np.nan):6.1f} {'' if dom is None else (len(dom) or 'no')}"
         )
+    if args.markdown:
+        args.markdown.write_text(_markdown(table, seeds, ref))
+        print(f"wrote {args.markdown}")
     if args.json:
         write_json(
             args.json,

@@ -147,6 +147,9 @@ def test_eval_json_has_the_documented_schema(tmp_path):
     assert row["vdv_saved"] == pytest.approx(1 - res["summary"]["seat_vdv_total"]["mean"] / impulse_vdv)
     assert row["meets_bars"] == (row["vdv_saved"] >= 0.5 and row["time_added"] <= 0.1)
     assert f"| {row['vdv_saved']:.0%} |" in md.read_text() and "| reference |" in md.read_text()
+    # A shortened config changes the episodes: the normalised score's reference does not apply.
+    ns = res["summary"]["normalised_score"]
+    assert ns["available"] is False and "config" in ns["reason"] and row["normalised_score"] is None
     other_seed = tmp_path / "other.json"
     assert (
         ev.main(

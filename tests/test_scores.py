@@ -25,6 +25,8 @@ def test_score_is_zero_at_impulse_and_hundred_at_the_oracle():
     assert s["available"] and s["n"] == 2
     assert s["per_seed"] == {"1000": pytest.approx(0.0), "1001": pytest.approx(100.0)}
     assert s["mean"] == pytest.approx(50.0)
+    # score of the means: (mean R - mean impulse) / (mean oracle - mean impulse) = 1 / 1.5
+    assert s["of_means"] == pytest.approx(100.0 * (-7.0 + 7.5) / (-6.0 + 7.5))
     half = scores.score({1000: -7.0}, hislo_env.ENV_ID, default_config(), REF)
     assert half["mean"] == pytest.approx(50.0)
     above = scores.score({1001: -5.0}, hislo_env.ENV_ID, None, REF)
@@ -72,3 +74,16 @@ def test_shipped_reference_matches_this_install():
     assert np.all(gap > 0), (
         f"oracle not above impulse on seeds {[s for s, g in zip(ref.seeds, gap, strict=True) if g <= 0]}"
     )
+
+
+def test_impulse_scores_zero_through_hislo_eval():
+    """The path a user takes: hislo-eval's evaluation of impulse on a reference seed scores
+    0 (its return is the reference's own, to 1e-9): a physics or version change that moves
+    the episode breaks this, and the shipped reference must then be measured again."""
+    from hislo_env.agents.scripted import make_policy
+    from hislo_env.evaluation.policy_eval import evaluate
+
+    res, _ = evaluate(make_policy("impulse"), "impulse", {}, {}, 1, 1000, 8.0, progress=False)
+    ns = res["summary"]["normalised_score"]
+    assert ns["available"], ns
+    assert ns["n"] == 1 and abs(ns["mean"]) < 1e-6

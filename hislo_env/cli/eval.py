@@ -113,6 +113,7 @@ def render(res: dict) -> str:
             f"{ns['mean']:.1f}",
             f"{ns['std']:.1f}",
         )
+        c.add_row("normalised score of the means", f"{ns['of_means']:.1f}", "")
     console.print(c)
     if not ns["available"]:
         console.print(f"normalised score: none ({ns['reason']})")

@@ -4,6 +4,12 @@ env), averaged over the seeds, like the normalised scores of D4RL and Atari.
 
     score(seed) = 100 (R - R_impulse(seed)) / (R_oracle(seed) - R_impulse(seed))
 
+Where the oracle gains little over impulse on a seed (on the full env the gap is a few
+tenths of a return unit, the size of the return's seed-to-seed scatter from spillage), that
+seed's score is large in either direction and the mean over seeds is noisy; the score of
+the means, 100 (mean R - mean R_impulse) / (mean R_oracle - mean R_impulse), is reported
+beside it (``of_means``) as the steadier figure.
+
 The two reference returns of every seed are shipped in ``hislo_env/reference/
 score_reference_v2.json`` (written by ``python bench/normalised_scores.py
 --write-reference`` from ``hislo-oracle --json``), so that ``hislo-eval`` and
@@ -127,9 +133,13 @@ def score(
     )
     ok = np.isfinite(per_seed)
     values = per_seed[ok]
+    kept = [s for s, good in zip(seeds, ok, strict=True) if good]
+    r, i, o = (np.array([d[s] for s in kept]) for d in (returns_by_seed, ref.impulse, ref.oracle))
+    of_means = 100.0 * (r.mean() - i.mean()) / (o.mean() - i.mean()) if kept else float("nan")
     return {
         "available": True,
         "mean": float(values.mean()) if values.size else float("nan"),
+        "of_means": float(of_means),
         "std": float(values.std(ddof=1)) if values.size > 1 else 0.0,
         "n": int(values.size),
         "per_seed": {
