@@ -48,10 +48,11 @@ def _eval_file(path: Path, seeds: set[int]) -> tuple[str, dict[int, dict]]:
     d = json.loads(path.read_text())
     name = d["policy"]["name"]
     params = d["policy"].get("params") or {}
-    if str(name).endswith(".zip"):
-        name = f"{Path(name).parent.parent.name}/{Path(name).name}"  # run folder / model
+    if str(name).endswith(".zip"):  # "<run folder> (best|final)"
+        model = Path(name)
+        name = f"{model.parent.parent.name} ({model.parent.name})"
     if "time_cost_per_s" in params:
-        name = f"{name}@{params['time_cost_per_s']:g}/s"
+        name = f"{name}@{float(params['time_cost_per_s']):g}/s"
     return name, {
         e["seed"]: {
             "return": e["total_reward"],

@@ -253,8 +253,8 @@ def main() -> None:
             ax.plot([p[1] for p in pts_sorted], [p[0] for p in pts_sorted], style, label=lab)
         for v, t, n in agent:
             ax.annotate(n.split(", ")[1], (t, v), textcoords="offset points", xytext=(4, 4), fontsize=7)
-        for v, t, n in oracles:
-            ax.plot([t], [v], "*", color="C3", markersize=12, label=n)
+        for k, (v, t, n) in enumerate(oracles):
+            ax.plot([t], [v], "*D"[k % 2], color=("C3", "C2")[k % 2], markersize=(13, 9)[k % 2], label=n)
         for v, t, n in scripted:
             ax.annotate(
                 n.split(":")[0], (t, v), textcoords="offset points", xytext=(4, -9), fontsize=6, color="C0"
@@ -270,7 +270,10 @@ def main() -> None:
         )
         ax.set_xlabel("loading time, s")
         ax.set_ylabel("seat VDV total (ISO 2631-1, health), m/s$^{1.75}$")
-        ax.set_title(f"full env, seeds {args.seeds[0]}-{args.seeds[-1]}: the agent at several time prices")
+        ax.set_title(
+            f"full env, seeds {args.seeds[0]}-{args.seeds[-1]}: the agent at several time prices"
+            + (", and the oracle (knows the seed)" if oracles else "")
+        )
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
         fig.tight_layout()

@@ -64,15 +64,17 @@ def test_reference_round_trip_and_from_the_oracle():
 
 def test_shipped_reference_matches_this_install():
     """The shipped reference was measured on this env id and this MuJoCo version (another
-    version moves the episodes: the reference must be re-measured with it), and its oracle
-    beats impulse on every seed (else the score's 100 is not above its 0 there)."""
+    version moves the episodes: the reference must be re-measured with it), it covers the
+    20 held-out seeds, and on none is the oracle below impulse (its search starts from
+    impulse's schedule, so it cannot end below it; where it found nothing better, the seed
+    has no gap and is left out of the score, as the synthetic case above checks)."""
     ref = scores.load_reference()
     assert ref.env_id == hislo_env.ENV_ID
     assert ref.mujoco == mujoco.__version__
     assert ref.seeds == list(range(1000, 1020))
     gap = np.array([ref.oracle[s] - ref.impulse[s] for s in ref.seeds])
-    assert np.all(gap > 0), (
-        f"oracle not above impulse on seeds {[s for s, g in zip(ref.seeds, gap, strict=True) if g <= 0]}"
+    assert np.all(gap >= 0.0), (
+        f"oracle below impulse on seeds {[s for s, g in zip(ref.seeds, gap, strict=True) if g < 0]}"
     )
 
 
