@@ -3,6 +3,8 @@ against their exact counterparts, and its contract against GentleDump-v2's."""
 
 from __future__ import annotations
 
+import json
+
 import gymnasium as gym
 import mujoco
 import numpy as np
@@ -372,3 +374,21 @@ def test_oracle_vdv_objective_prefers_the_budget():
     assert res["fast"]["loading_time_s"] <= 44.0 + 1e-9  # feasible
     assert res["fast"]["seat_vdv_total"] < 1.75  # near the budget's best: u0 = 0.6, VDV 1.6
     assert res["objective"] == pytest.approx(-res["fast"]["seat_vdv_total"])
+
+
+def test_oracle_rows_keep_seeds_and_refuse_another_objective(tmp_path, capsys):
+    """hislo-oracle --rows: each seed is appended when done, a second run with more seeds
+    searches only the new one, and a rows file of another objective is refused by name."""
+    from hislo_env.cli import oracle as cli
+
+    rows = tmp_path / "rows.jsonl"
+    base = ["--generations", "1", "--popsize", "4", "--no-verify", "--rows", str(rows)]
+    assert cli.main(["--seeds", "7", *base, "--json", str(tmp_path / "a.json")]) == 0
+    assert len(rows.read_text().splitlines()) == 1
+    assert cli.main(["--seeds", "7", "8", *base, "--json", str(tmp_path / "b.json")]) == 0
+    lines = [json.loads(x) for x in rows.read_text().splitlines()]
+    assert [r["seed"] for r in lines] == [7, 8] and lines[0]["search_objective"] == "return"
+    assert [r["seed"] for r in json.loads((tmp_path / "b.json").read_text())["results"]] == [7, 8]
+    with pytest.raises(SystemExit):
+        cli.main(["--seeds", "7", *base, "--objective", "vdv"])
+    assert "another rows file" in capsys.readouterr().err

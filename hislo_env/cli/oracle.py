@@ -113,6 +113,16 @@ def main(argv=None) -> int:
         for line in args.rows.read_text().splitlines():
             if line.strip():
                 res = json.loads(line)
+                budget = args.time_budget if args.objective == "vdv" else None
+                if "search_objective" in res and (res["search_objective"], res["search_time_budget"]) != (
+                    args.objective,
+                    budget,
+                ):
+                    ap.error(
+                        f"--rows {args.rows}: seed {res['seed']} was searched with --objective "
+                        f"{res['search_objective']} (time budget {res['search_time_budget']}), this run asks "
+                        f"for {args.objective} ({budget}): use another rows file"
+                    )
                 done[int(res["seed"])] = res
         print(f"{len(done)} seeds already in {args.rows}: {sorted(done)}", file=sys.stderr)
     jobs = [(seed, args, starts) for seed in args.seeds if seed not in done]
@@ -244,6 +254,8 @@ def _one_seed(job) -> dict:
         schedule = oracle.Schedule(np.array(res["u"]), n_passes)
         res["full"] = fidelity.summary_of(full_env, schedule, seed, "oracle")
     res["seed_wall_s"] = time.perf_counter() - t0
+    res["search_objective"] = args.objective
+    res["search_time_budget"] = args.time_budget if args.objective == "vdv" else None
     return res
 
 
