@@ -44,25 +44,17 @@ def checkpoints(run: Path) -> list[tuple[int, Path]]:
 
 
 def _full_episode(job):
-    model, seed = job
+    """One full-env episode of a model file or of a scripted policy spec (``impulse``)."""
+    policy, seed = job
     from hislo_env.agents.learned import LearnedPolicy
     from hislo_env.envs import make_gentle_dump
     from hislo_env.evaluation import fidelity
 
     env = make_gentle_dump({})
     try:
-        return fidelity.summary_of(env, LearnedPolicy.load(model), seed, str(model))
-    finally:
-        env.close()
-
-
-def _full_impulse(seed):
-    from hislo_env.envs import make_gentle_dump
-    from hislo_env.evaluation import fidelity
-
-    env = make_gentle_dump({})
-    try:
-        return fidelity.summary(env, "impulse", seed)
+        if policy.endswith(".zip"):
+            return fidelity.summary_of(env, LearnedPolicy.load(policy), seed, policy)
+        return fidelity.summary(env, policy, seed)
     finally:
         env.close()
 
@@ -89,7 +81,7 @@ def main(argv=None) -> int:
         full_rows = list(
             tqdm(pool.map(_full_episode, jobs), total=len(jobs), desc="full-env episodes", unit="episode")
         )
-        impulse_full = list(pool.map(_full_impulse, args.seeds))
+        impulse_full = list(pool.map(_full_episode, [("impulse", s) for s in args.seeds]))
     full = {}
     for (model, seed), row in zip(jobs, full_rows, strict=True):
         full.setdefault(model, {})[seed] = row

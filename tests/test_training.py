@@ -36,6 +36,23 @@ def _tiny_zoo(tmp_path: Path, algo: str) -> Path:
     return path
 
 
+def _train_fast(tmp_path: Path, algo: str, run: Path, seed: int, eval_episodes: int = 1, **kwargs):
+    """A tiny `training.train` run on the fast tier's batch, in this process."""
+    hp = training.load_hyperparameters(_tiny_zoo(tmp_path, algo), algo)
+    return hp, training.train(
+        hp,
+        run,
+        seed=seed,
+        eval_freq=100,
+        eval_episodes=eval_episodes,
+        checkpoint_freq=100,
+        subproc=False,
+        progress_bar=False,
+        tier="fast",
+        **kwargs,
+    )
+
+
 @pytest.mark.parametrize("algo", ["ppo", "sac"])
 def test_embedded_zoo_files_parse(algo):
     hp = training.load_hyperparameters(training.default_config(algo), algo)
@@ -309,20 +326,8 @@ def test_sigterm_saves_the_state_and_exits_with_one_line(tmp_path):
 def test_preference_conditioned_training_on_the_fast_tier(tmp_path):
     """hislo-train --env fast --preference: the batched fast tier with a per-episode time price;
     the saved model records the range, observes the price it is told, and evaluates on the full env."""
-    hp = training.load_hyperparameters(_tiny_zoo(tmp_path, "ppo"), "ppo")
     run = tmp_path / "run"
-    result = training.train(
-        hp,
-        run,
-        seed=2,
-        eval_freq=100,
-        eval_episodes=2,
-        checkpoint_freq=100,
-        subproc=False,
-        progress_bar=False,
-        tier="fast",
-        preference=(0.1, 2.0),
-    )
+    _, result = _train_fast(tmp_path, "ppo", run, seed=2, eval_episodes=2, preference=(0.1, 2.0))
     assert result.interrupted_by is None
     resolved = yaml.safe_load((run / "config.yaml").read_text())
     assert resolved["tier"] == "fast" and resolved["preference_time_cost_per_s"] == [0.1, 2.0]
@@ -374,18 +379,7 @@ def test_fine_tuning_starts_from_the_source_models_weights_and_statistics(tmp_pa
 
     from hislo_env.agents import sb3_files
 
-    hp = training.load_hyperparameters(_tiny_zoo(tmp_path, "sac"), "sac")
-    first = training.train(
-        hp,
-        tmp_path / "a",
-        seed=1,
-        eval_freq=100,
-        eval_episodes=1,
-        checkpoint_freq=100,
-        subproc=False,
-        progress_bar=False,
-        tier="fast",
-    )
+    hp, first = _train_fast(tmp_path, "sac", tmp_path / "a", seed=1)
     env = VecNormalize(training._vec_env(hp.env_kwargs, 2, 9, False, "full", None), **hp.normalize)
     model = sb3.SAC(hp.policy, env, seed=5, **copy.deepcopy(hp.algo_kwargs))
     src = sb3_files.load_model(first.model, "sac", fresh=model)
@@ -410,20 +404,8 @@ def test_domain_randomised_training_records_its_spec_and_refuses_what_the_tier_c
     truck ranges before any work, naming them."""
     from hislo_env.cli import train as cli
 
-    hp = training.load_hyperparameters(_tiny_zoo(tmp_path, "ppo"), "ppo")
     run = tmp_path / "run"
-    training.train(
-        hp,
-        run,
-        seed=0,
-        eval_freq=100,
-        eval_episodes=1,
-        checkpoint_freq=100,
-        subproc=False,
-        progress_bar=False,
-        tier="fast",
-        randomize="material",
-    )
+    hp, _ = _train_fast(tmp_path, "ppo", run, seed=0, randomize="material")
     assert yaml.safe_load((run / "config.yaml").read_text())["randomize"] == "material"
     venv = training._vec_env(hp.env_kwargs, 2, 0, False, "fast", None, "material")
     assert venv.venv.batch.randomize is not None

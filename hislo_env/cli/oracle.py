@@ -133,6 +133,8 @@ def main(argv=None) -> int:
             with open(args.rows, "a") as fh:
                 fh.write(json.dumps(res) + "\n")
 
+    global _FULL_ENV
+    _FULL_ENV = full_env  # this process's seeds reuse it (spawned workers build their own)
     if args.workers > 1:
         import multiprocessing as mp
 

@@ -150,8 +150,8 @@ def search(
     rows = run_actors([Schedule(u, n_passes) for u in seeded], [seed] * len(seeded))
     best_value = -np.inf
     for u, row in zip(seeded, rows, strict=True):
-        if objective(row) > best_value:
-            best_u, best_row, best_value = np.asarray(u, dtype=float), row, objective(row)
+        if (value := objective(row)) > best_value:
+            best_u, best_row, best_value = np.asarray(u, dtype=float), row, value
     evaluations = len(seeded)
     while not es.stop():
         xs = es.ask()
