@@ -1,4 +1,4 @@
-"""The fast tier (hislo/GentleDumpFast-v1): its linear truck against MuJoCo's, its parts
+"""The fast tier (hislo/GentleDumpFast-v2): its linear truck against MuJoCo's, its parts
 against their exact counterparts, and its contract against GentleDump-v2's."""
 
 from __future__ import annotations
@@ -392,3 +392,59 @@ def test_oracle_rows_keep_seeds_and_refuse_another_objective(tmp_path, capsys):
     with pytest.raises(SystemExit):
         cli.main(["--seeds", "7", *base, "--objective", "vdv"])
     assert "another rows file" in capsys.readouterr().err
+
+
+def test_contact_pulse_delivers_its_impulse_and_reads_like_a_sensor():
+    """A landing's pulse: its step means add up to the impulse J (momentum balance) and are
+    the exact means of the force it reads at any instant; the read value is zero before the
+    landing and, at the first step after it, the critically damped contact's
+    J (2 - u) exp(-u) / (G tau); a mean over the landing step is diluted below it."""
+    dt, tau, j, t_land = 0.002, 0.008, 1.0e4, 0.0013
+    ts = np.arange(-5, 30) * dt
+    mean, read = fast_sim.contact_pulse(ts, np.full(ts.shape, t_land), np.full(ts.shape, tau), j, dt)
+    assert mean.sum() * dt == pytest.approx(j, rel=1e-12)
+    assert np.all(read[ts < t_land] == 0.0) and np.all(mean[ts + dt <= t_land] == 0.0)
+    u = (dt - t_land) / tau  # the first step start after the landing
+    first = int(np.flatnonzero(ts >= t_land)[0])
+    assert read[first] == pytest.approx(j * (2 - u) * np.exp(-u) / (fast_sim._G_END * tau), rel=1e-12)
+    from scipy.integrate import quad
+
+    def force(t):
+        return float(fast_sim.contact_pulse(np.array([t]), t_land, tau, j, dt)[1][0])
+
+    for k in range(ts.size):
+        exact, _ = quad(force, ts[k], ts[k] + dt, points=[t_land, t_land + 2 * tau], epsabs=1e-6 * j)
+        assert mean[k] == pytest.approx(exact / dt, rel=1e-9, abs=1e-6 * j / dt)
+    assert read.max() > 1.2 * mean.max()
+
+
+def test_fast_tier_contacts_are_the_full_envs():
+    """The fast tier's pulses are the full env's critically damped lump contacts: the same
+    time constants as the material's MuJoCo contacts on steel and on material."""
+    fast = loader.load("fast", "default")
+    mat = loader.load("material", loader.env_config().material)
+    assert fast.steel_timeconst_s == mat.on_steel.timeconst_s
+    assert fast.material_timeconst_s == mat.on_material.timeconst_s
+    assert mat.on_steel.damping_ratio == mat.on_material.damping_ratio == 1.0
+
+
+def test_fit_fast_loss_is_the_weighted_relative_error():
+    from hislo_env.cli import fit_fast
+
+    full = [
+        dict(
+            policy="p",
+            seed=s,
+            seat_vdv_total=2.0,
+            seat_aw_z_mps2=0.3,
+            loading_time_s=40.0,
+            bed_force_peak_n=4e6,
+            spilled_kg=1000.0,
+        )
+        for s in (1, 2)
+    ]
+    assert fit_fast.loss(full, full) == 0.0
+    off = [dict(r, seat_vdv_total=2.2, bed_force_peak_n=5e6) for r in full]
+    assert fit_fast.loss(full, off) == pytest.approx(0.1**2 + 0.25 * 0.25**2)
+    with pytest.raises(SystemExit):
+        fit_fast.main(["--fit", "no_such_parameter"])

@@ -3,10 +3,11 @@
 The full env's episodes (rows of `hislo_env.evaluation.fidelity.summary`, kept as JSON
 lines by ``bench/fidelity_gap.py``) of the fit seeds are replayed on the fast tier (one
 batch, same policies and seeds) and the parameters minimise, by Nelder-Mead
-(scipy.optimize), the mean over episodes of the squared relative differences of seat
-VDV (total), seat a_w z, loading time (weight 4), the peak bed force (weight 0.25) and
-spillage (relative to the mean spillage, weight 0.1). The fitted parameters are written
-with their provenance (seeds, policies, loss, MuJoCo version, command) to a
+(scipy.optimize), the mean over policies of the squared relative differences of the
+policies' means of seat VDV (total), seat a_w z, loading time (weight 4), the peak bed
+force (weight 0.25) and spillage (relative to the mean spillage, weight 0.1) (`loss`).
+The contact time constants are the full env's own and are not fitted by default. The
+fitted parameters are written with their provenance (seeds, policies, loss, MuJoCo version, command) to a
 ``configs/fast`` YAML; the held-out comparison is ``bench/fidelity_gap.py``'s.
 
     hislo-fit-fast --rows docs/results/fidelity_full_rows.jsonl --seeds 100 101 102 103 \\
@@ -26,45 +27,70 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
 
-# (name, lower, upper): fitted inside physically defensible ranges, mapped to (-inf, inf)
-FITTED = (
-    ("steel_timeconst_s", 0.002, 0.03),
-    ("material_timeconst_s", 0.005, 0.08),
-    ("restitution", 0.0, 0.8),
-    ("pile_repose_deg", 25.0, 45.0),
-    ("spill_per_mps", 0.0, 0.05),
-    ("door_throughput_kg_per_s", 15000.0, 50000.0),
-)
+# name: (lower, upper), the physically defensible range a parameter is fitted in (mapped to
+# (-inf, inf) for the optimiser)
+BOUNDS = {
+    "steel_timeconst_s": (0.002, 0.03),
+    "material_timeconst_s": (0.005, 0.08),
+    "restitution": (0.0, 0.8),
+    "pile_repose_deg": (25.0, 45.0),
+    "spill_per_mps": (0.0, 0.05),
+    "door_throughput_kg_per_s": (15000.0, 50000.0),
+}
+# Fitted by default. The contact time constants are not: they are the full env's own
+# (the material's MuJoCo solref time constants on steel and on material), which the
+# fast tier's pulses reproduce (a critically damped contact); fitted on 4 seeds they
+# drifted to whatever traded the peak force against the seat measures, and the peak force
+# then missed on the held-out seeds (docs/environment.md, "Fast tier").
+DEFAULT_FIT = ("restitution", "pile_repose_deg", "spill_per_mps", "door_throughput_kg_per_s")
 
 
-def _to_free(values: dict) -> np.ndarray:
+def _to_free(values: dict, names: tuple[str, ...]) -> np.ndarray:
     out = []
-    for name, lo, hi in FITTED:
+    for name in names:
+        lo, hi = BOUNDS[name]
         p = (values[name] - lo) / (hi - lo)
         p = min(max(p, 1e-4), 1 - 1e-4)
         out.append(np.log(p / (1 - p)))
     return np.array(out)
 
 
-def _from_free(x: np.ndarray) -> dict:
+def _from_free(x: np.ndarray, names: tuple[str, ...]) -> dict:
     return {
-        name: float(lo + (hi - lo) / (1.0 + np.exp(-v))) for (name, lo, hi), v in zip(FITTED, x, strict=True)
+        name: float(BOUNDS[name][0] + (BOUNDS[name][1] - BOUNDS[name][0]) / (1.0 + np.exp(-v)))
+        for name, v in zip(names, x, strict=True)
     }
 
 
 def loss(full: list[dict], fast: list[dict]) -> float:
+    """The mean over policies of the squared relative errors of the policy's means over the
+    seeds: seat VDV (total), seat a_w z, loading time (weight 4), the peak bed force
+    (weight 0.25: its goal is twice as wide) and spillage (relative to the mean spillage,
+    weight 0.1). Policy means, not episodes: the two tiers draw their lumps differently, so
+    episode by episode they differ by a scatter no parameter removes (the bench's "floor"),
+    and a squared relative error per episode is smallest below the truth (it divides by
+    the full env's own value), which biased the earlier fits low."""
     key = {(r["policy"], r["seed"]): r for r in fast}
     spill_scale = max(np.mean([a["spilled_kg"] for a in full]), 1.0)
+    weights = {
+        "seat_vdv_total": 1.0,
+        "seat_aw_z_mps2": 1.0,
+        "loading_time_s": 4.0,
+        "bed_force_peak_n": 0.25,
+    }
     terms = []
-    for a in full:
-        b = key[(a["policy"], a["seed"])]
-        terms.append(
-            ((b["seat_vdv_total"] - a["seat_vdv_total"]) / a["seat_vdv_total"]) ** 2
-            + ((b["seat_aw_z_mps2"] - a["seat_aw_z_mps2"]) / a["seat_aw_z_mps2"]) ** 2
-            + 4.0 * ((b["loading_time_s"] - a["loading_time_s"]) / a["loading_time_s"]) ** 2
-            + 0.25 * ((b["bed_force_peak_n"] - a["bed_force_peak_n"]) / a["bed_force_peak_n"]) ** 2
-            + 0.1 * ((b["spilled_kg"] - a["spilled_kg"]) / spill_scale) ** 2
+    for policy in sorted({a["policy"] for a in full}):
+        a_rows = [a for a in full if a["policy"] == policy]
+        b_rows = [key[(a["policy"], a["seed"])] for a in a_rows]
+
+        def mean(rows, name):
+            return float(np.mean([r[name] for r in rows]))
+
+        term = sum(
+            w * ((mean(b_rows, k) - mean(a_rows, k)) / mean(a_rows, k)) ** 2 for k, w in weights.items()
         )
+        term += 0.1 * ((mean(b_rows, "spilled_kg") - mean(a_rows, "spilled_kg")) / spill_scale) ** 2
+        terms.append(term)
     return float(np.mean(terms))
 
 
@@ -81,7 +107,16 @@ def main(argv=None) -> int:
     ap.add_argument("--start", default="default", help="fast config to start from (name or path)")
     ap.add_argument("--out", type=Path, default=None, help="YAML to write (default: print only)")
     ap.add_argument("--max-evals", type=int, default=80)
+    ap.add_argument(
+        "--fit",
+        nargs="+",
+        choices=sorted(BOUNDS),
+        default=list(DEFAULT_FIT),
+        metavar="NAME",
+        help=f"parameters to fit (default: {' '.join(DEFAULT_FIT)}); the others keep the start's values",
+    )
     args = ap.parse_args(argv)
+    names = tuple(dict.fromkeys(args.fit))
     if not args.rows.exists():
         ap.error(
             f"--rows {args.rows}: no such file (run bench/fidelity_gap.py --tier full --seeds ... first)"
@@ -99,19 +134,19 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
 
     def objective(x: np.ndarray) -> float:
-        params = {**base, **_from_free(x)}
+        params = {**base, **_from_free(x, names)}
         params.pop("provenance", None)
         fast = fidelity.run_fast_batch(specs, args.seeds, fast=params)
         value = loss(full, fast)
         history.append(value)
         print(
             f"eval {len(history):3d}  loss {value:.5f}  "
-            + "  ".join(f"{k}={v:.4g}" for k, v in _from_free(x).items()),
+            + "  ".join(f"{k}={v:.4g}" for k, v in _from_free(x, names).items()),
             file=sys.stderr,
         )
         return value
 
-    x0 = _to_free(base)
+    x0 = _to_free(base, names)
     first = objective(x0)
     # A simplex of one logit unit per parameter: the start's own 5 % would barely move
     # parameters that start near a bound (spillage at 0).
@@ -122,7 +157,7 @@ def main(argv=None) -> int:
         method="Nelder-Mead",
         options={"maxfev": args.max_evals, "xatol": 1e-3, "fatol": 1e-5, "initial_simplex": simplex},
     )
-    fitted = _from_free(res.x)
+    fitted = _from_free(res.x, names)
     final = {**base, **fitted}
     final.pop("provenance", None)
     fast_rows = fidelity.run_fast_batch(specs, args.seeds, fast=final)
@@ -133,7 +168,7 @@ def main(argv=None) -> int:
         "command": "hislo-fit-fast " + " ".join(argv if argv is not None else sys.argv[1:]),
         "fit_seeds": " ".join(map(str, args.seeds)),
         "policies": "; ".join(specs),
-        "fitted": ", ".join(name for name, _, _ in FITTED),
+        "fitted": ", ".join(names),
         "loss": f"{res.fun:.5f} (start {first:.5f}, {len(history)} evaluations, "
         f"{time.perf_counter() - t0:.0f} s)",
         "fit_errors": ", ".join(
@@ -146,14 +181,15 @@ def main(argv=None) -> int:
     print("fitted: " + ", ".join(f"{k} = {v:.4g}" for k, v in fitted.items()))
     if args.out:
         sources = dict(sources)
-        for name, lo, hi in FITTED:
+        for name in names:
+            lo, hi = BOUNDS[name]
             sources[name] = (
                 f"fitted by hislo-fit-fast to full-env episodes (seeds {final['provenance']['fit_seeds']}), "
                 f"bounded to [{lo:g}, {hi:g}]"
             )
         loader.validate("fast", final, where=str(args.out))
         header = (
-            "# GentleDumpFast-v1: the fast tier's parameters, written by hislo-fit-fast (see provenance).\n"
+            "# GentleDumpFast-v2: the fast tier's parameters, written by hislo-fit-fast (see provenance).\n"
         )
         args.out.write_text(
             header + yaml.safe_dump({**final, "sources": sources}, sort_keys=False, width=120)

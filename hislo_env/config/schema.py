@@ -404,7 +404,7 @@ class EnvConfig(_Strict):
 
 # ------------------------------------------------------------------------- fast tier
 class FastTierConfig(_Strict):
-    """The reduced-order tier (hislo/GentleDumpFast-v1): the linear truck's payload grid
+    """The reduced-order tier (hislo/GentleDumpFast-v2): the linear truck's payload grid
     and the few parameters of its load model, fitted to full-env episodes
     (``hislo-fit-fast``), with the fit's provenance."""
 

@@ -1,4 +1,4 @@
-"""The reduced-order loading cycle of the fast tier (``hislo/GentleDumpFast-v1``): many
+"""The reduced-order loading cycle of the fast tier (``hislo/GentleDumpFast-v2``): many
 loading cycles stepped at once with array operations.
 
 What it keeps from the full env (`hislo_env.simulation.loading`): the same dipper
@@ -79,6 +79,23 @@ def _pulse_integral(u: np.ndarray) -> np.ndarray:
     """Integral of (2 - v) exp(-v) from 0 to u (u clipped to [0, 2])."""
     u = np.clip(u, 0.0, 2.0)
     return (u - 1.0) * np.exp(-u) + 1.0
+
+
+def contact_pulse(
+    ts_s: np.ndarray, t_land_s: np.ndarray, tau_s: np.ndarray, impulse_ns: np.ndarray, dt_s: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """The vertical force (N) of a critically damped contact of time constant ``tau_s`` that
+    starts at ``t_land_s`` and delivers ``impulse_ns``: F(t) = J (2 - u) exp(-u) / (G tau),
+    u = (t - t_land) / tau in [0, 2), G its integral over [0, 2]. Returns its exact mean over
+    each step [ts, ts + dt) (what drives the truck: the steps' impulses add up to J) and its
+    value at ts (what a contact sensor reads at the state of that step; 0 before the landing)."""
+    u0 = (ts_s - t_land_s) / tau_s
+    mean = impulse_ns * (_pulse_integral(u0 + dt_s / tau_s) - _pulse_integral(u0))
+    mean /= _G_END * dt_s
+    on = (u0 >= 0.0) & (u0 < 2.0)
+    u_on = np.where(on, u0, 0.0)
+    sampled = np.where(on, impulse_ns * (2.0 - u_on) * np.exp(-u_on) / (_G_END * tau_s), 0.0)
+    return mean, sampled
 
 
 _SPARSE_SUM_MIN = 256  # rows: below, np.add.at is faster than building the sparse matrix
@@ -714,37 +731,47 @@ class FastLoadingSim:
         # mean over the substep) and the weight of the lumps that came to rest.
         ts = t0[:, None] + dt * np.arange(n)  # substep starts
         wp = self.wrench_point(idx)
-        # (force, moment x, moment y) of the material over each substep
-        fm = np.zeros((m_env, n, 3))
+        # (force, moment x, moment y) of the material over each substep, and the force a
+        # contact sensor reads at each substep's start (column 3). The truck is driven by the
+        # means, which carry each pulse's impulse exactly; the bed force reported (info,
+        # observation, peak) is the sampled one, as the full env's contact sensor reads
+        # MuJoCo's contact force at the state of each physics step: a pulse's mean over the
+        # substep it starts in is diluted by the part of the substep before the landing, so
+        # the means' largest is about a quarter below the contact's peak.
+        fm = np.zeros((m_env, n, 4))
         parts: list[tuple[np.ndarray, np.ndarray]] = []
 
-        def add(r, px, py, force):
+        def add(r, px, py, force, sampled):
             rx = (px - wp[r, 0])[:, None]
             ry = (py - wp[r, 1])[:, None]
-            parts.append((r, np.stack((force, -ry * force, rx * force), axis=2)))
+            parts.append((r, np.stack((force, -ry * force, rx * force, sampled), axis=2)))
 
         pr, ps = np.nonzero(self.p_on[idx])
         if pr.size:
             pe = idx[pr]
             tau = self.p_tau[pe, ps][:, None]
-            u0 = (ts[pr] - self.p_t[pe, ps][:, None]) / tau
-            mean = self.p_j[pe, ps][:, None] * (_pulse_integral(u0 + dt / tau) - _pulse_integral(u0))
-            mean /= _G_END * dt
-            add(pr, self.p_x[pe, ps], self.p_y[pe, ps], mean)
+            mean, sampled = contact_pulse(
+                ts[pr], self.p_t[pe, ps][:, None], tau, self.p_j[pe, ps][:, None], dt
+            )
+            add(pr, self.p_x[pe, ps], self.p_y[pe, ps], mean, sampled)
             ended = ts[pr, -1] + dt >= self.p_t[pe, ps] + 2.0 * tau[:, 0]
             self.p_on[pe[ended], ps[ended]] = False
         rest = ~spill
         if rest.any():
-            frac = np.clip((ts[rows[rest]] + dt - t_land[rest][:, None]) / dt, 0.0, 1.0)
-            add(rows[rest], x[rest], y[rest], mass[rest][:, None] * g * frac)
+            tr = ts[rows[rest]]
+            tl = t_land[rest][:, None]
+            weight = mass[rest][:, None] * g
+            frac = np.clip((tr + dt - tl) / dt, 0.0, 1.0)
+            add(rows[rest], x[rest], y[rest], weight * frac, np.where(tr >= tl, weight, 0.0))
         if parts:
             fm = _sum_rows(
                 np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]), m_env
             )
         f = fm[:, :, 0]
-        w = np.empty_like(fm)
+        f_sensor = fm[:, :, 3]
+        w = np.empty((m_env, n, 3))
         w[:, :, 0] = -f
-        w[:, :, 1:] = fm[:, :, 1:] + self.torque_fix[idx][:, None, :]
+        w[:, :, 1:] = fm[:, :, 1:3] + self.torque_fix[idx][:, None, :]
         # The linear truck over the whole control period in closed form (output before each
         # step's update, as MuJoCo's sensors): y_s = Re(C lambda^s z0) + sum_j<s H_(s-1-j) w_j
         # + D w_s, z_n = lambda^n z0 + sum_j lambda^(n-1-j) B w_j, per basis with its tables.
@@ -767,8 +794,8 @@ class FastLoadingSim:
         self.last_seat_rms[idx] = np.sqrt(np.mean(seat**2, axis=1))
         self.last_cab_rms[idx] = np.sqrt(np.mean(cab**2, axis=1))
         self.last_seat_acc[idx] = seat[:, -1]
-        self.last_bed_n[idx] = f[:, -1]
-        self.last_peak_n[idx] = f.max(axis=1)
+        self.last_bed_n[idx] = f_sensor[:, -1]
+        self.last_peak_n[idx] = f_sensor.max(axis=1)
         self.stroke_m[idx] = Y[:, -1, self._c_stroke]
         recent = self.recent[idx]
         recent[:, :-1] = recent[:, 1:]
@@ -781,7 +808,7 @@ class FastLoadingSim:
                 hist["t"].append(ts[j])
                 hist["acc"].append(Y[j, :, :18].reshape(n, 6, 3))
                 hist["w"].append(weighted[:, j])
-                hist["bed"].append(f[j])
+                hist["bed"].append(f_sensor[j])
         self.time_s[idx] = t0 + n * dt
         # Landed lumps: spilled ones leave the ledger's body, the rest join the payload.
         if rows.size:
