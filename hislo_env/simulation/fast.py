@@ -318,6 +318,8 @@ class FastLoadingSim:
         self._CmT = np.ascontiguousarray(self.modal.Cm[:, self.out_idx].transpose(0, 2, 1))  # (K, n, n_out)
         self._DT = np.ascontiguousarray(self.modal.D[:, self.out_idx].transpose(0, 2, 1))  # (K, 3, n_out)
         self._tables: dict[int, tuple[np.ndarray, ...]] = {}
+        # V^-1's columns of the pose coordinates, transposed: a static pose change in modal form
+        self._VinvT_q = np.ascontiguousarray(self.modal.Vinv[:, :, : self.modal.lin.nv].transpose(0, 2, 1))
         # substeps per block of the closed-form period: the largest divisor of n_sub up to 10
         self._block = max(d for d in range(1, min(self.n_sub, self.PERIOD_BLOCK) + 1) if self.n_sub % d == 0)
         self._ring: dict[int, SimpleNamespace] = {}
@@ -819,33 +821,54 @@ class FastLoadingSim:
         """Carry the truck state of ``idx`` to its new payload: same physical motion,
         measured from the new static pose, in the basis of the nearest grid payload."""
         nv = self.modal.lin.nv
-        x = np.empty(self.z[idx].shape)
-        for key, rows in _groups(self.basis[idx]):
-            x[rows] = (self.z[idx[rows]] @ self.modal.V[key].T).real
+        old_basis = self.basis[idx]
         q_old = self.q_static[idx]
         self.model_payload_kg[idx] = self.body_kg[idx]
         self._set_static(idx)
-        x[:, :nv] -= self.q_static[idx] - q_old  # the change of the static pose
-        self.basis[idx] = self.modal.nearest(self.body_kg[idx])
+        dq = self.q_static[idx] - q_old  # the change of the static pose
+        new_basis = self.modal.nearest(self.body_kg[idx])
+        self.basis[idx] = new_basis
+        # Most landings leave an env in its basis: then z - V^-1 (dq, 0) is the same state as
+        # V^-1 (Re(V z) - (dq, 0)) (without the round trip through the physical coordinates,
+        # whose products dominate the rebase; they differ by rounding only).
+        same = old_basis == new_basis
+        if same.any():
+            i_same = idx[same]
+            for key, rows in _groups(new_basis[same]):
+                e = i_same[rows]
+                self.z[e] -= dq[same][rows] @ self._VinvT_q[key]
+        if same.all():
+            return
+        moved = ~same
+        i_mv = idx[moved]
+        x = np.empty(self.z[i_mv].shape)
+        for key, rows in _groups(old_basis[moved]):
+            x[rows] = (self.z[i_mv[rows]] @ self.modal.V[key].T).real
+        x[:, :nv] -= dq[moved]
         z = np.empty(x.shape, dtype=complex)
-        for key, rows in _groups(self.basis[idx]):
+        for key, rows in _groups(new_basis[moved]):
             z[rows] = x[rows] @ self.modal.Vinv[key].T
-        self.z[idx] = z
+        self.z[i_mv] = z
 
     def _period(self, key: int, z0: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """One control period of envs in basis ``key`` in closed form: the outputs (m, S*n_out)
         before each substep's update (as MuJoCo's sensors) and the final modal state, from the
         modal states ``z0`` (m, n) and the inputs ``w`` (m, S*3), block after block of
-        `_period_tables`."""
+        `_period_tables`. The blocks' matrix products are made once for all blocks (one product
+        per table, not one per block: fewer, larger products); only the modal state's carry
+        from block to block is a loop (elementwise)."""
         G, T, E, lam_l = self._period_tables(key)
         blocks = self.n_sub // self._block
-        m = z0.shape[0]
-        Y = np.empty((m, blocks, G.shape[1]))
-        wb = w.reshape(m, blocks, T.shape[0])
-        z = np.ascontiguousarray(z0)
-        for b in range(blocks):
-            Y[:, b] = z.view(float) @ G + wb[:, b] @ T
-            z = z * lam_l + (wb[:, b] @ E).view(complex)
+        m, n = z0.shape
+        wb = w.reshape(m * blocks, T.shape[0])
+        # the inputs' effect on each block's final state, and the states at the blocks' starts
+        push = (wb @ E).view(complex).reshape(m, blocks, n)
+        Z = np.empty((m, blocks, n), dtype=complex)
+        Z[:, 0] = z0
+        for b in range(blocks - 1):
+            Z[:, b + 1] = Z[:, b] * lam_l + push[:, b]
+        z = Z[:, -1] * lam_l + push[:, -1]
+        Y = Z.view(float).reshape(m * blocks, 2 * n) @ G + wb @ T
         return Y.reshape(m, -1), z
 
     def _period_tables(self, key: int) -> tuple[np.ndarray, ...]:
