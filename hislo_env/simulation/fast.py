@@ -183,15 +183,19 @@ class ModalTruck:
         return np.clip(np.rint((np.asarray(payload_kg) - p[0]) / (p[1] - p[0])).astype(int), 0, len(p) - 1)
 
 
-def _groups(keys: np.ndarray):
-    """(key, positions) of each distinct value of ``keys``."""
-    if keys.size and np.all(keys == keys[0]):
-        yield int(keys[0]), np.arange(keys.size)
-        return
-    order = np.argsort(keys, kind="stable")
-    uniq, starts = np.unique(keys[order], return_index=True)
-    for u, a, b in zip(uniq.tolist(), starts.tolist(), [*starts[1:].tolist(), keys.size], strict=True):
-        yield u, order[a:b]
+def _runs(keys: np.ndarray) -> tuple[np.ndarray | None, list[tuple[int, int, int]]]:
+    """``keys`` sorted into runs of equal values: (the stable sorting order, None if ``keys``
+    are sorted already; (key, start, stop) of each run in that order). Per-key work on
+    contiguous slices of the sorted rows needs no gathers and scatters per key."""
+    if keys.size and np.all(keys[1:] >= keys[:-1]):
+        order, sk = None, keys
+    else:
+        order = np.argsort(keys, kind="stable")
+        sk = keys[order]
+    cut = np.flatnonzero(sk[1:] != sk[:-1]) + 1
+    starts = [0, *cut.tolist()]
+    stops = [*cut.tolist(), keys.size]
+    return order, [(int(sk[a]), a, b) for a, b in zip(starts, stops, strict=True)]
 
 
 @lru_cache(maxsize=8)
@@ -457,33 +461,46 @@ class FastLoadingSim:
     def _arrive(self, idx: np.ndarray) -> None:
         """A full dipper arrives over each of ``idx`` at the top height, door shut; the
         pass's randomness is drawn from the env's own generator."""
-        sh = self.shovel
-        for k in idx.tolist():
-            rng, mat = self.rngs[k], self.env_material[k]
-            self.spot_m[k] = np.array([self.heap_centre_x_m, 0.0]) + sh.spot_noise_m * rng.uniform(
-                -1, 1, size=2
-            )
-            d = np.clip(
-                mat.median_diameter_m * mat.geometric_std ** rng.standard_normal(self.MAX_LUMPS),
-                mat.min_diameter_m,
-                mat.max_diameter_m,
-            )
-            m = sphere_mass_kg(d, mat.particle_density_kg_per_m3)
-            cum = np.cumsum(m)
-            # The lump after which less than the smallest lump would be left takes the rest.
-            last = int(np.argmax(sh.pass_mass_kg - cum < self.min_lump_kg[k]))
-            m[last] = sh.pass_mass_kg - (cum[last - 1] if last else 0.0)
-            m[last + 1 :] = 0.0
-            cum = np.cumsum(m)
-            cum[last] = sh.pass_mass_kg
-            cum[last + 1 :] = np.inf
-            self.lump_m[k], self.lump_cum[k] = m, cum
-            self.lump_r[k] = np.where(
-                m > 0, (6.0 * m / (np.pi * mat.particle_density_kg_per_m3)) ** (1.0 / 3.0) / 2.0, 0.0
-            )
-            half = np.maximum(self.door_half - self.lump_r[k][:, None], 0.0)
-            self.lump_off[k] = half * rng.uniform(-1.0, 1.0, size=(self.MAX_LUMPS, 2))
-            self.lump_u[k] = rng.uniform(size=self.MAX_LUMPS)
+        sh, K, ne = self.shovel, self.MAX_LUMPS, idx.size
+        # Each env's draws from its own generator, in the order the pass uses them; the
+        # arithmetic on them below is elementwise (the same floats as env by env).
+        u_spot, gauss = np.empty((ne, 2)), np.empty((ne, K))
+        u_off, u_lump = np.empty((ne, K, 2)), np.empty((ne, K))
+        mats = [self.env_material[k] for k in idx.tolist()]
+        for j, k in enumerate(idx.tolist()):
+            rng = self.rngs[k]
+            u_spot[j] = rng.uniform(-1, 1, size=2)
+            gauss[j] = rng.standard_normal(K)
+            u_off[j] = rng.uniform(-1.0, 1.0, size=(K, 2))
+            u_lump[j] = rng.uniform(size=K)
+
+        def col(name):
+            return np.array([getattr(mat, name) for mat in mats], dtype=float)[:, None]
+
+        rho = col("particle_density_kg_per_m3")
+        self.spot_m[idx] = np.array([self.heap_centre_x_m, 0.0]) + sh.spot_noise_m * u_spot
+        d = np.clip(
+            col("median_diameter_m") * col("geometric_std") ** gauss,
+            col("min_diameter_m"),
+            col("max_diameter_m"),
+        )
+        m = sphere_mass_kg(d, rho)
+        cum = np.cumsum(m, axis=1)
+        # The lump after which less than the smallest lump would be left takes the rest.
+        rows = np.arange(ne)
+        last = np.argmax(sh.pass_mass_kg - cum < self.min_lump_kg[idx][:, None], axis=1)
+        m[rows, last] = sh.pass_mass_kg - np.where(last > 0, cum[rows, np.maximum(last - 1, 0)], 0.0)
+        after = np.arange(K)[None, :] > last[:, None]
+        m[after] = 0.0
+        cum = np.cumsum(m, axis=1)
+        cum[rows, last] = sh.pass_mass_kg
+        cum[after] = np.inf
+        self.lump_m[idx], self.lump_cum[idx] = m, cum
+        r = np.where(m > 0, (6.0 * m / (np.pi * rho)) ** (1.0 / 3.0) / 2.0, 0.0)
+        self.lump_r[idx] = r
+        half = np.maximum(self.door_half - r[:, :, None], 0.0)
+        self.lump_off[idx] = half * u_off
+        self.lump_u[idx] = u_lump
         self.next_lump[idx] = 0
         self.last_launch_s[idx] = -np.inf
         self.present[idx] = True
@@ -750,14 +767,20 @@ class FastLoadingSim:
         # The linear truck over the whole control period in closed form (output before each
         # step's update, as MuJoCo's sensors): y_s = Re(C lambda^s z0) + sum_j<s H_(s-1-j) w_j
         # + D w_s, z_n = lambda^n z0 + sum_j lambda^(n-1-j) B w_j, per basis with its tables.
-        k = self.basis[idx]
         n_out = self.out_idx.size
-        Y = np.empty((m_env, n * n_out))
-        z_end = np.empty((m_env, self.z.shape[1]), dtype=complex)
+        order, runs = _runs(self.basis[idx])
+        ii = idx if order is None else idx[order]
         wf = w.reshape(m_env, n * 3)
-        for key, rows_k in _groups(k):
-            Y[rows_k], z_end[rows_k] = self._period(int(key), self.z[idx[rows_k]], wf[rows_k])
-        self.z[idx] = z_end
+        if order is not None:
+            wf = wf[order]
+        z0 = self.z[ii]
+        Y = np.empty((m_env, n * n_out))
+        z_end = np.empty(z0.shape, dtype=complex)
+        for key, a, b in runs:
+            Y[a:b], z_end[a:b] = self._period(key, z0[a:b], wf[a:b])
+        self.z[ii] = z_end
+        if order is not None:
+            Y[order] = Y.copy()
         Y = Y.reshape(m_env, n, n_out)
         Y[:, :, self._c_stroke] += self.stroke_static_m[idx][:, None]
         seat = Y[:, :, self._c_seat]
@@ -833,21 +856,31 @@ class FastLoadingSim:
         # whose products dominate the rebase; they differ by rounding only).
         same = old_basis == new_basis
         if same.any():
-            i_same = idx[same]
-            for key, rows in _groups(new_basis[same]):
-                e = i_same[rows]
-                self.z[e] -= dq[same][rows] @ self._VinvT_q[key]
+            i_same, dq_same = idx[same], dq[same]
+            order, runs = _runs(new_basis[same])
+            if order is not None:
+                i_same, dq_same = i_same[order], dq_same[order]
+            z = self.z[i_same]
+            for key, a, b in runs:
+                z[a:b] -= dq_same[a:b] @ self._VinvT_q[key]
+            self.z[i_same] = z
         if same.all():
             return
         moved = ~same
-        i_mv = idx[moved]
-        x = np.empty(self.z[i_mv].shape)
-        for key, rows in _groups(old_basis[moved]):
-            x[rows] = (self.z[i_mv[rows]] @ self.modal.V[key].T).real
-        x[:, :nv] -= dq[moved]
-        z = np.empty(x.shape, dtype=complex)
-        for key, rows in _groups(new_basis[moved]):
-            z[rows] = x[rows] @ self.modal.Vinv[key].T
+        i_mv, dq_mv, old_mv, new_mv = idx[moved], dq[moved], old_basis[moved], new_basis[moved]
+        order, runs = _runs(old_mv)
+        if order is not None:
+            i_mv, dq_mv, new_mv = i_mv[order], dq_mv[order], new_mv[order]
+        z = self.z[i_mv]
+        x = np.empty(z.shape)
+        for key, a, b in runs:
+            x[a:b] = (z[a:b] @ self.modal.V[key].T).real
+        x[:, :nv] -= dq_mv
+        order, runs = _runs(new_mv)
+        if order is not None:
+            i_mv, x = i_mv[order], x[order]
+        for key, a, b in runs:
+            z[a:b] = x[a:b] @ self.modal.Vinv[key].T
         self.z[i_mv] = z
 
     def _period(self, key: int, z0: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
