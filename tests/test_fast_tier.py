@@ -99,6 +99,29 @@ def test_batch_weighting_equals_streaming():
     np.testing.assert_allclose(bs.dose_mps2, [s.dose_mps2 for s in sp], rtol=1e-12)
 
 
+def test_compiled_spine_scan_equals_its_numpy_reference():
+    """`_kernels.spine_accumulate` (numba) and `BatchSpineDose.accumulate_numpy` agree on
+    chunks of every length (empty and one sample included), strided or not, over subsets of
+    the records, with excursions left open across chunks."""
+    from hislo_env.iso2631 import _kernels
+
+    if _kernels.spine_accumulate is None:
+        pytest.skip("numba is not installed (the numpy form is then the only one)")
+    rng = np.random.default_rng(11)
+    compiled, reference = BatchSpineDose(500.0, 30), BatchSpineDose(500.0, 30)
+    for i in range(600):
+        n = int(rng.integers(0, 40))
+        records = rng.choice(30, size=int(rng.integers(1, 30)), replace=False)
+        x = rng.standard_normal((n, records.size)) + rng.uniform(-1.0, 1.0)
+        if i % 2:
+            x = np.asfortranarray(x)
+        compiled.accumulate(x, records=records)
+        reference.accumulate_numpy(x, records=records)
+    np.testing.assert_allclose(compiled._closed, reference._closed, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(compiled._open, reference._open, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(compiled.dose_mps2, reference.dose_mps2, rtol=1e-9, atol=0)
+
+
 def test_ring_down_equals_stepping(monkeypatch):
     """The closed-form free vibration between passes (and the period's closed form) equals
     stepping the modal recursion sample by sample."""

@@ -23,6 +23,7 @@ from __future__ import annotations
 import numpy as np
 from scipy import signal
 
+from . import _kernels
 from ._checks import positive_number
 from .metrics import total_value
 from .spine import DOSE_FACTOR, dose_from_sixth_powers, positive_excursions, spine_sos
@@ -425,7 +426,18 @@ class BatchSpineDose:
         return response
 
     def accumulate(self, response: np.ndarray, records=None) -> None:
-        """Add spine-response samples (n_samples, n_records), already filtered, to the peaks."""
+        """Add spine-response samples (n_samples, n_records), already filtered, to the peaks
+        (compiled when numba is there: `_kernels.spine_accumulate`; else `accumulate_numpy`,
+        its reference)."""
+        if _kernels.spine_accumulate is None:
+            self.accumulate_numpy(response, records)
+            return
+        sel = np.arange(self.n_records) if records is None else np.asarray(records, dtype=np.int64)
+        response = np.asarray(response, dtype=float)
+        _kernels.spine_accumulate(response, sel, self._closed, self._open)
+
+    def accumulate_numpy(self, response: np.ndarray, records=None) -> None:
+        """`accumulate` in array form (the reference of the compiled scan)."""
         sel = np.arange(self.n_records) if records is None else np.asarray(records)
         n, m = response.shape
         flat = response.T.ravel()  # record after record

@@ -1,0 +1,53 @@
+"""Compiled (numba) forms of sequential scans of `streaming`, each with its pure-numpy
+reference beside it in `streaming` (tests/test_fast_tier.py checks that they agree).
+
+A scan over the samples of a record, e.g. the peaks of its positive excursions, is a few
+numpy calls per chunk in array form, each on few samples for the fast tier's many small
+chunks: call overhead, not arithmetic. Compiled, it is one call. ``cache=True`` keeps the
+machine code on disk (``__pycache__``): compiled once per install, not per process.
+Without numba, `streaming` uses the numpy forms (the same results).
+"""
+
+from __future__ import annotations
+
+import math
+
+try:
+    import numba
+except ImportError:  # pragma: no cover - numba is a dependency; numpy forms otherwise
+    numba = None
+
+
+def _spine_accumulate(response, records, closed, open_peak):  # pragma: no cover - compiled
+    """`BatchSpineDose.accumulate` in place: for each column c of ``response`` (n, m),
+    record ``records[c]``'s closed peaks^6 (``closed``) and open excursion (``open_peak``)."""
+    n, m = response.shape
+    for c in range(m):
+        r = records[c]
+        old_open = open_peak[r]
+        added = 0.0
+        peak = 0.0
+        in_run = False
+        continued = False
+        for t in range(n):
+            x = response[t, c]
+            if x > 0.0:
+                if not in_run:
+                    in_run = True
+                    peak = x
+                    if t == 0:
+                        # a run at the chunk's start continues the excursion left open
+                        peak = max(peak, old_open)
+                        continued = True
+                elif x > peak:
+                    peak = x
+            elif in_run:
+                added += math.pow(peak, 6.0)
+                in_run = False
+        if old_open > 0.0 and not continued:
+            added += math.pow(old_open, 6.0)
+        closed[r] += added
+        open_peak[r] = peak if in_run else 0.0
+
+
+spine_accumulate = numba.njit(cache=True, nogil=True)(_spine_accumulate) if numba is not None else None
