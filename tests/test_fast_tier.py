@@ -250,6 +250,46 @@ def test_period_closed_form_equals_the_recursion():
     np.testing.assert_allclose(z_end, z, rtol=1e-9, atol=1e-12 * np.abs(z).max())
 
 
+def test_compiled_period_and_rebase_equal_their_numpy_references(monkeypatch):
+    """`_kernels.period` and `_kernels.rebase` (numba) give what their array forms give
+    (`FastLoadingSim._period` per basis, `_rebase_numpy`) to 1e-9 of the largest value, for
+    envs in several bases, in and out of order, some staying in their basis and some not."""
+    from hislo_env.simulation import _kernels
+
+    if _kernels.period is None:
+        pytest.skip("numba is not installed (the numpy forms are then the only ones)")
+    sim = fast_sim.FastLoadingSim(loader.env_config(None, {}), loader.load("fast", "default"), 12)
+    rng = np.random.default_rng(4)
+    n, K = sim.z.shape[1], sim.modal.lam.shape[0]
+    keys = np.array([40, 3, 40, 7, 7, 90, 3, 40, 12, 12, 0, K - 1])
+    x = rng.standard_normal((keys.size, n))
+    z0 = np.einsum("eij,ej->ei", sim.modal.Vinv[keys], x)  # real physical states
+    w = rng.standard_normal((keys.size, sim.n_sub * 3)) * 1e5
+    idx = np.array([5, 0, 11, 2, 7, 1, 3, 10, 4, 9, 8, 6])  # not in order
+
+    def periods():
+        sim.z[idx], sim.basis[idx] = z0, keys
+        return sim._periods(idx, w), sim.z[idx].copy()
+
+    y_compiled, z_compiled = periods()
+    monkeypatch.setattr(_kernels, "period", None)
+    y_numpy, z_numpy = periods()
+    np.testing.assert_allclose(y_compiled, y_numpy, rtol=0, atol=1e-9 * np.abs(y_numpy).max())
+    np.testing.assert_allclose(z_compiled, z_numpy, rtol=0, atol=1e-9 * np.abs(z_numpy).max())
+
+    new = np.where(np.arange(keys.size) % 3 == 0, np.minimum(keys + 1, K - 1), keys)
+    dq = rng.standard_normal((keys.size, sim.modal.lin.nv)) * 1e-3
+    sim.z[idx] = z0
+    sim._rebase_numpy(idx, keys, new, dq)
+    z_numpy = sim.z[idx].copy()
+    sim.z[idx], sim.basis[idx] = z0, keys
+    monkeypatch.undo()
+    # the compiled branch of _rebase, with the same change of basis and static pose
+    sim._transposed_bases(np.union1d(keys, new))
+    _kernels.rebase(sim.z, idx, keys, new, dq, *sim._VT, *sim._VinvT, sim._VinvT_q)
+    np.testing.assert_allclose(sim.z[idx], z_numpy, rtol=0, atol=1e-9 * np.abs(z_numpy).max())
+
+
 def test_fast_tier_matches_its_reference_episodes():
     """Every step's observation, reward and info value of three fixed-seed episodes equals
     the stored reference (tests/fast_reference.py, written before the speed work on the

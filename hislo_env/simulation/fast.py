@@ -53,6 +53,7 @@ from hislo_env.config.schema import EnvConfig, FastTierConfig
 from hislo_env.measurement.vibration import HEALTH_K, BatchSpineDose, BatchWeighting
 from hislo_env.model import linear_truck
 from hislo_env.model.truck import TruckModel, TruckSetup
+from hislo_env.simulation import _kernels
 from hislo_env.simulation.dipper import Dipper
 from hislo_env.simulation.material import sphere_mass_kg
 from hislo_env.simulation.pile import LUMP_GAP_M
@@ -322,16 +323,33 @@ class FastLoadingSim:
         self._CmT = np.ascontiguousarray(self.modal.Cm[:, self.out_idx].transpose(0, 2, 1))  # (K, n, n_out)
         self._DT = np.ascontiguousarray(self.modal.D[:, self.out_idx].transpose(0, 2, 1))  # (K, 3, n_out)
         self._tables: dict[int, tuple[np.ndarray, ...]] = {}
+        # The same tables of every basis side by side, for the compiled period (`_kernels`);
+        # a basis's are filled when first built (the zeros are not touched before).
+        K, nx = self.modal.lam.shape
+        L, n_out = self._block_of(self.n_sub), self.out_idx.size
+        self._G_all = np.zeros((K, 2 * nx, L * n_out))
+        self._T_all = np.zeros((K, 3 * L, L * n_out))
+        self._E_all = np.zeros((K, 3 * L, 2 * nx))
+        self._lam_l_all = np.zeros((K, nx), dtype=complex)
+        self._built = np.zeros(K, dtype=bool)
+        # V^T and V^-T of each basis, real and imaginary parts apart, for the compiled rebase
+        # (filled when a basis is first left or entered)
+        self._VT, self._VinvT = np.zeros((2, K, nx, nx)), np.zeros((2, K, nx, nx))
+        self._v_built = np.zeros(K, dtype=bool)
         # V^-1's columns of the pose coordinates, transposed: a static pose change in modal form
         self._VinvT_q = np.ascontiguousarray(self.modal.Vinv[:, :, : self.modal.lin.nv].transpose(0, 2, 1))
-        # substeps per block of the closed-form period: the largest divisor of n_sub up to 10
-        self._block = max(d for d in range(1, min(self.n_sub, self.PERIOD_BLOCK) + 1) if self.n_sub % d == 0)
+        self._block = self._block_of(self.n_sub)
         self._ring: dict[int, SimpleNamespace] = {}
         self.seat_meter = BatchWeighting(self.fs_hz, self.n, ("Wd", "Wd", "Wk"), HEALTH_K)
         self.spine = BatchSpineDose(self.fs_hz, self.n)
         self.rngs = [np.random.default_rng(k) for k in range(self.n)]
         self._alloc()
         self.reset_envs(np.arange(self.n), self.rngs)
+
+    def _block_of(self, n_sub: int) -> int:
+        """Substeps per block of the closed-form period: the largest divisor of n_sub up to
+        PERIOD_BLOCK."""
+        return max(d for d in range(1, min(n_sub, self.PERIOD_BLOCK) + 1) if n_sub % d == 0)
 
     def _min_lump_kg(self, mat) -> float:
         """The smallest lump's mass; a pass must fit in MAX_LUMPS of them."""
@@ -767,21 +785,8 @@ class FastLoadingSim:
         # The linear truck over the whole control period in closed form (output before each
         # step's update, as MuJoCo's sensors): y_s = Re(C lambda^s z0) + sum_j<s H_(s-1-j) w_j
         # + D w_s, z_n = lambda^n z0 + sum_j lambda^(n-1-j) B w_j, per basis with its tables.
-        n_out = self.out_idx.size
-        order, runs = _runs(self.basis[idx])
-        ii = idx if order is None else idx[order]
-        wf = w.reshape(m_env, n * 3)
-        if order is not None:
-            wf = wf[order]
-        z0 = self.z[ii]
-        Y = np.empty((m_env, n * n_out))
-        z_end = np.empty(z0.shape, dtype=complex)
-        for key, a, b in runs:
-            Y[a:b], z_end[a:b] = self._period(key, z0[a:b], wf[a:b])
-        self.z[ii] = z_end
-        if order is not None:
-            Y[order] = Y.copy()
-        Y = Y.reshape(m_env, n, n_out)
+        Y = self._periods(idx, w.reshape(m_env, n * 3))
+        Y = Y.reshape(m_env, n, self.out_idx.size)
         Y[:, :, self._c_stroke] += self.stroke_static_m[idx][:, None]
         seat = Y[:, :, self._c_seat]
         cab = Y[:, :, self._c_cab]
@@ -843,7 +848,6 @@ class FastLoadingSim:
     def _rebase(self, idx: np.ndarray) -> None:
         """Carry the truck state of ``idx`` to its new payload: same physical motion,
         measured from the new static pose, in the basis of the nearest grid payload."""
-        nv = self.modal.lin.nv
         old_basis = self.basis[idx]
         q_old = self.q_static[idx]
         self.model_payload_kg[idx] = self.body_kg[idx]
@@ -854,6 +858,27 @@ class FastLoadingSim:
         # Most landings leave an env in its basis: then z - V^-1 (dq, 0) is the same state as
         # V^-1 (Re(V z) - (dq, 0)) (without the round trip through the physical coordinates,
         # whose products dominate the rebase; they differ by rounding only).
+        if _kernels.rebase is not None:
+            moved = old_basis != new_basis
+            if moved.any():
+                self._transposed_bases(np.union1d(old_basis[moved], new_basis[moved]))
+            VT, VinvT = self._VT, self._VinvT
+            _kernels.rebase(
+                self.z, idx, old_basis, new_basis, dq, VT[0], VT[1], VinvT[0], VinvT[1], self._VinvT_q
+            )
+            return
+        self._rebase_numpy(idx, old_basis, new_basis, dq)
+
+    def _transposed_bases(self, keys: np.ndarray) -> None:
+        """Fill `_VT` and `_VinvT` of bases ``keys`` (those not filled yet)."""
+        for key in keys[~self._v_built[keys]].tolist():
+            self._VT[:, key] = self.modal.V[key].T.real, self.modal.V[key].T.imag
+            self._VinvT[:, key] = self.modal.Vinv[key].T.real, self.modal.Vinv[key].T.imag
+            self._v_built[key] = True
+
+    def _rebase_numpy(self, idx, old_basis, new_basis, dq) -> None:
+        """`_rebase`'s change of modal state in array form (the reference of the compiled one)."""
+        nv = self.modal.lin.nv
         same = old_basis == new_basis
         if same.any():
             i_same, dq_same = idx[same], dq[same]
@@ -882,6 +907,36 @@ class FastLoadingSim:
         for key, a, b in runs:
             z[a:b] = x[a:b] @ self.modal.Vinv[key].T
         self.z[i_mv] = z
+
+    def _periods(self, idx: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """One control period of the truck of envs ``idx`` under the inputs ``w`` (m, S*3),
+        each in its basis: the outputs (m, S*n_out) (and the modal states advanced). Compiled
+        (`_kernels.period`) when numba is there; else `_period` per basis (its reference)."""
+        m_env = idx.size
+        keys = self.basis[idx]
+        Y = np.empty((m_env, self.n_sub * self.out_idx.size))
+        if _kernels.period is not None:
+            if not self._built[keys].all():
+                for key in np.unique(keys[~self._built[keys]]).tolist():
+                    self._period_tables(key)
+            z_end = np.empty((m_env, self.z.shape[1]), dtype=complex)
+            _kernels.period(
+                self.z[idx], w, keys, self._G_all, self._T_all, self._E_all, self._lam_l_all, Y, z_end
+            )
+            self.z[idx] = z_end
+            return Y
+        order, runs = _runs(keys)
+        ii = idx if order is None else idx[order]
+        if order is not None:
+            w = w[order]
+        z0 = self.z[ii]
+        z_end = np.empty(z0.shape, dtype=complex)
+        for key, a, b in runs:
+            Y[a:b], z_end[a:b] = self._period(key, z0[a:b], w[a:b])
+        self.z[ii] = z_end
+        if order is not None:
+            Y[order] = Y.copy()
+        return Y
 
     def _period(self, key: int, z0: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """One control period of envs in basis ``key`` in closed form: the outputs (m, S*n_out)
@@ -934,6 +989,8 @@ class FastLoadingSim:
                 pw[:, L],
             )
             self._tables[key] = tables
+            self._G_all[key], self._T_all[key], self._E_all[key], self._lam_l_all[key] = tables
+            self._built[key] = True
         return tables
 
     def _idle(self, idx: np.ndarray, arrival_s: np.ndarray, limit_s: np.ndarray) -> np.ndarray:

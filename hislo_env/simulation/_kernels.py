@@ -1,0 +1,113 @@
+"""Compiled (numba) forms of the fast tier's per-env linear algebra, each with its numpy
+reference in `hislo_env.simulation.fast` (tests/test_fast_tier.py checks that they agree).
+
+The envs of a batch sit in different bases of the linear truck (one per grid payload), so
+in array form the control period and the rebase are a few matrix products per basis
+present: for a few envs per basis, call overhead, not arithmetic. Compiled, one call goes
+through the envs with each env's own tables (the same sums, in another order: the results
+differ by rounding). ``cache=True`` keeps the machine code on disk (``__pycache__``).
+Without numba, `fast` uses the numpy forms.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+try:
+    import numba
+except ImportError:  # pragma: no cover - numba is a dependency; numpy forms otherwise
+    numba = None
+
+
+def _period(z0, w, keys, G, T, E, lam_l, Y, z_end):  # pragma: no cover - compiled
+    """`FastLoadingSim._period` of every env at once, in place: env e (modal state z0[e],
+    inputs w[e] (S*3)) with the block tables of basis keys[e] (G (K, 2n, L*n_out), T (K, 3L,
+    L*n_out), E (K, 3L, 2n), lam_l (K, n)): its outputs into Y[e] (S*n_out), its final
+    state into z_end[e]."""
+    m, n = z0.shape
+    n3 = T.shape[1]
+    ny = G.shape[2]
+    blocks = w.shape[1] // n3
+    free = np.empty(ny)
+    forced = np.empty(ny)
+    push = np.empty(2 * n)
+    z = np.empty(n, dtype=np.complex128)
+    for e in range(m):
+        k = keys[e]
+        Gk, Tk, Ek, lk = G[k], T[k], E[k], lam_l[k]
+        z[:] = z0[e]
+        for b in range(blocks):
+            wb = w[e, b * n3 : (b + 1) * n3]
+            # outputs of the block: Re(sum_i z_i G_i) + wb T
+            free[:] = 0.0
+            for i in range(n):
+                zr, zi = z[i].real, z[i].imag
+                g0, g1 = Gk[2 * i], Gk[2 * i + 1]
+                for j in range(ny):
+                    free[j] += zr * g0[j] + zi * g1[j]
+            forced[:] = 0.0
+            push[:] = 0.0
+            for q in range(n3):
+                a = wb[q]
+                tq, eq = Tk[q], Ek[q]
+                for j in range(ny):
+                    forced[j] += a * tq[j]
+                for j in range(2 * n):
+                    push[j] += a * eq[j]
+            yb = Y[e, b * ny : (b + 1) * ny]
+            for j in range(ny):
+                yb[j] = free[j] + forced[j]
+            for i in range(n):
+                z[i] = z[i] * lk[i] + complex(push[2 * i], push[2 * i + 1])
+        z_end[e] = z
+
+
+def _rebase(z, rows, old_keys, new_keys, dq, VT_re, VT_im, VinvT_re, VinvT_im, VinvT_q):  # pragma: no cover
+    """`FastLoadingSim._rebase`'s change of modal state, in place on z[rows[e]]: in the same
+    basis, z - V^-1 (dq, 0); else V_new^-1 (Re(V_old z) - (dq, 0)). The matrices come
+    transposed, real and imaginary parts apart (V^T of each basis: VT_re + i VT_im), so that
+    the products run along contiguous rows."""
+    n = z.shape[1]
+    nv = dq.shape[1]
+    x = np.empty(n)
+    zr = np.empty(n)
+    zi = np.empty(n)
+    for e in range(rows.size):
+        r = rows[e]
+        ko, kn = old_keys[e], new_keys[e]
+        if ko == kn:
+            for j in range(n):
+                acc = 0.0j
+                for i in range(nv):
+                    acc += dq[e, i] * VinvT_q[kn, i, j]
+                z[r, j] -= acc
+            continue
+        # x = Re(V z) - (dq, 0)
+        x[:] = 0.0
+        ar, ai = VT_re[ko], VT_im[ko]
+        for j in range(n):
+            cr, ci = z[r, j].real, z[r, j].imag
+            rr, ri = ar[j], ai[j]
+            for i in range(n):
+                x[i] += rr[i] * cr - ri[i] * ci
+        for i in range(nv):
+            x[i] -= dq[e, i]
+        # z = V^-1 x
+        zr[:] = 0.0
+        zi[:] = 0.0
+        br, bi = VinvT_re[kn], VinvT_im[kn]
+        for j in range(n):
+            xj = x[j]
+            rr, ri = br[j], bi[j]
+            for i in range(n):
+                zr[i] += rr[i] * xj
+                zi[i] += ri[i] * xj
+        for i in range(n):
+            z[r, i] = complex(zr[i], zi[i])
+
+
+if numba is not None:
+    period = numba.njit(cache=True, nogil=True)(_period)
+    rebase = numba.njit(cache=True, nogil=True)(_rebase)
+else:  # pragma: no cover
+    period = rebase = None
