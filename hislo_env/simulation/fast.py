@@ -635,7 +635,8 @@ class FastLoadingSim:
         W = 64
         cols = self.next_lump[idx][:, None] + np.arange(W)
         cols = np.minimum(cols, self.MAX_LUMPS - 1)
-        cum = np.take_along_axis(self.lump_cum[idx], cols, axis=1) * (1 - 1e-12)
+        # (the lumps' entries of the envs' rows, without gathering the whole rows first)
+        cum = self.lump_cum[idx[:, None], cols] * (1 - 1e-12)
         # the door has let through enough for them by the end of the step, in order
         valid = (before.max(axis=1)[:, None] >= cum) & (cols >= self.next_lump[idx][:, None])
         valid &= np.cumsum(~valid, axis=1) == 0
@@ -649,7 +650,7 @@ class FastLoadingSim:
         # t_k = max(release_k, t_(k-1) + m_k / throughput), i.e. (max-plus, per env)
         # t_k = S_k + max(t_last, cummax_j(release_j - S_j)) with S the cumulated m / throughput.
         t0 = self.time_s[idx][:, None]
-        m_w = np.take_along_axis(self.lump_m[idx], cols, axis=1)
+        m_w = self.lump_m[idx[:, None], cols]
         S = np.cumsum(m_w / self.fast.door_throughput_kg_per_s, axis=1)
         release = t0 + sub * dt
         t_k = S + np.maximum(self.last_launch_s[idx][:, None], np.maximum.accumulate(release - S, axis=1))
@@ -689,10 +690,7 @@ class FastLoadingSim:
         np.subtract.at(self.dipper_kg, env, m)  # (env repeats: a plain -= would count each env once)
         np.maximum(self.dipper_kg, 0.0, out=self.dipper_kg)
         done = self.next_lump[idx] > 0
-        done &= (
-            np.take_along_axis(self.lump_cum[idx], np.maximum(self.next_lump[idx] - 1, 0)[:, None], 1)[:, 0]
-            >= self.shovel.pass_mass_kg
-        )
+        done &= self.lump_cum[idx, np.maximum(self.next_lump[idx] - 1, 0)] >= self.shovel.pass_mass_kg
         self.dipper_kg[idx[done]] = 0.0
 
     def _land(self, idx: np.ndarray) -> tuple[np.ndarray, ...]:
