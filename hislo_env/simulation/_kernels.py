@@ -19,11 +19,16 @@ except ImportError:  # pragma: no cover - numba is a dependency; numpy forms oth
     numba = None
 
 
-def _period(z0, w, keys, G, T, E, lam_l, Y, z_end):  # pragma: no cover - compiled
+def _period(z0, w, keys, G, rows, partner, imag, n_rows, T, E, lam_l, Y, z_end):  # pragma: no cover
     """`FastLoadingSim._period` of every env at once, in place: env e (modal state z0[e],
-    inputs w[e] (S*3)) with the block tables of basis keys[e] (G (K, 2n, L*n_out), T (K, 3L,
-    L*n_out), E (K, 3L, 2n), lam_l (K, n)): its outputs into Y[e] (S*n_out), its final
-    state into z_end[e]."""
+    inputs w[e] (S*3)) with the block tables of basis keys[e] (T (K, 3L, L*n_out), E (K, 3L,
+    2n), lam_l (K, n)): its outputs into Y[e] (S*n_out), its final state into z_end[e].
+
+    The free response Re(sum_i z_i G_i) is summed over conjugate pairs: with G_i' = conj(G_i)
+    for the partner i' of mode i, Re(z_i G_i + z_i' G_i') = Re((z_i + conj(z_i')) G_i), so
+    each pair is two real rows of G (Re G_i, -Im G_i) and each real mode one (``n_rows[k]``
+    rows of G (K, R, L*n_out)); row r takes the real (``imag[k, r]`` False) or imaginary part
+    of z[rows[k, r]] + conj(z[partner[k, r]]) (``partner`` -1: the mode alone)."""
     m, n = z0.shape
     n3 = T.shape[1]
     ny = G.shape[2]
@@ -40,11 +45,15 @@ def _period(z0, w, keys, G, T, E, lam_l, Y, z_end):  # pragma: no cover - compil
             wb = w[e, b * n3 : (b + 1) * n3]
             # outputs of the block: Re(sum_i z_i G_i) + wb T
             free[:] = 0.0
-            for i in range(n):
-                zr, zi = z[i].real, z[i].imag
-                g0, g1 = Gk[2 * i], Gk[2 * i + 1]
+            for r in range(n_rows[k]):
+                i, p = rows[k, r], partner[k, r]
+                if imag[k, r]:
+                    a = z[i].imag - z[p].imag if p >= 0 else z[i].imag
+                else:
+                    a = z[i].real + z[p].real if p >= 0 else z[i].real
+                g = Gk[r]
                 for j in range(ny):
-                    free[j] += zr * g0[j] + zi * g1[j]
+                    free[j] += a * g[j]
             forced[:] = 0.0
             push[:] = 0.0
             for q in range(n3):

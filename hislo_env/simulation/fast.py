@@ -327,7 +327,12 @@ class FastLoadingSim:
         # a basis's are filled when first built (the zeros are not touched before).
         K, nx = self.modal.lam.shape
         L, n_out = self._block_of(self.n_sub), self.out_idx.size
-        self._G_all = np.zeros((K, 2 * nx, L * n_out))
+        # G by conjugate pairs (`_kernels.period`, `_pair_rows`): 2 rows a pair, 1 a real mode
+        self._G_pairs = np.zeros((K, 2 * nx, L * n_out))
+        self._g_rows = np.zeros((K, 2 * nx), dtype=np.int64)
+        self._g_partner = np.full((K, 2 * nx), -1, dtype=np.int64)
+        self._g_imag = np.zeros((K, 2 * nx), dtype=np.bool_)
+        self._g_n_rows = np.zeros(K, dtype=np.int64)
         self._T_all = np.zeros((K, 3 * L, L * n_out))
         self._E_all = np.zeros((K, 3 * L, 2 * nx))
         self._lam_l_all = np.zeros((K, nx), dtype=complex)
@@ -917,11 +922,28 @@ class FastLoadingSim:
             if not self._built[keys].all():
                 for key in np.unique(keys[~self._built[keys]]).tolist():
                     self._period_tables(key)
+            # envs of a basis one after the other: its tables stay in cache between them
+            order = np.argsort(keys, kind="stable") if m_env > 1 else np.zeros(1, dtype=int)
+            ii = idx[order]
             z_end = np.empty((m_env, self.z.shape[1]), dtype=complex)
+            Ys = np.empty_like(Y)
             _kernels.period(
-                self.z[idx], w, keys, self._G_all, self._T_all, self._E_all, self._lam_l_all, Y, z_end
+                self.z[ii],
+                w[order],
+                keys[order],
+                self._G_pairs,
+                self._g_rows,
+                self._g_partner,
+                self._g_imag,
+                self._g_n_rows,
+                self._T_all,
+                self._E_all,
+                self._lam_l_all,
+                Ys,
+                z_end,
             )
-            self.z[idx] = z_end
+            self.z[ii] = z_end
+            Y[order] = Ys
             return Y
         order, runs = _runs(keys)
         ii = idx if order is None else idx[order]
@@ -957,6 +979,33 @@ class FastLoadingSim:
         Y = Z.view(float).reshape(m * blocks, 2 * n) @ G + wb @ T
         return Y.reshape(m, -1), z
 
+    def _pair_rows(self, key: int, G: np.ndarray) -> None:
+        """The free-response table of basis ``key`` by conjugate pairs for `_kernels.period`
+        (``G`` (n, L*n_out) complex, the rows of the modes): LAPACK gives each complex pair as
+        consecutive modes, the one with the positive imaginary part first; a pair whose rows
+        of G are exact conjugates takes two rows, a mode with a real row one, any other mode
+        two (its own real and imaginary parts)."""
+        lam = self.modal.lam[key]
+        r, i = 0, 0
+
+        def put(row, mode, partner, imag):
+            self._G_pairs[key, r] = row
+            self._g_rows[key, r], self._g_partner[key, r], self._g_imag[key, r] = mode, partner, imag
+
+        while i < lam.size:
+            if np.all(G[i].imag == 0.0):
+                put(G[i].real, i, -1, False)
+                r, i = r + 1, i + 1
+                continue
+            paired = i + 1 < lam.size and lam[i].imag > 0.0 and np.all(G[i + 1] == np.conj(G[i]))
+            partner = i + 1 if paired else -1
+            put(G[i].real, i, partner, False)
+            r += 1
+            put(-G[i].imag, i, partner, True)
+            r += 1
+            i += 2 if paired else 1
+        self._g_n_rows[key] = r
+
     def _period_tables(self, key: int) -> tuple[np.ndarray, ...]:
         """The closed form of a block of L = ``_block`` substeps of basis ``key`` (built on first
         use; a control period is ``n_sub / L`` blocks: short blocks keep the tables small enough
@@ -987,7 +1036,8 @@ class FastLoadingSim:
                 pw[:, L],
             )
             self._tables[key] = tables
-            self._G_all[key], self._T_all[key], self._E_all[key], self._lam_l_all[key] = tables
+            _, self._T_all[key], self._E_all[key], self._lam_l_all[key] = tables
+            self._pair_rows(key, G)
             self._built[key] = True
         return tables
 
