@@ -10,12 +10,29 @@ Without numba, `streaming` uses the numpy forms (the same results).
 
 from __future__ import annotations
 
+import importlib.util
 import math
 
-try:
-    import numba
-except ImportError:  # pragma: no cover - numba is a dependency; numpy forms otherwise
-    numba = None
+HAVE_NUMBA = importlib.util.find_spec("numba") is not None
+
+
+def compiled(fn):
+    """``fn`` compiled on its first call (numba imported then, not with this module: ~0.5 s
+    that a process without the fast tier does not pay); None without numba."""
+    if not HAVE_NUMBA:
+        return None
+    jitted = None
+
+    def call(*args):
+        nonlocal jitted
+        if jitted is None:
+            import numba
+
+            jitted = numba.njit(cache=True, nogil=True)(fn)
+        return jitted(*args)
+
+    call.__doc__ = fn.__doc__
+    return call
 
 
 def _spine_accumulate(response, records, closed, open_peak):  # pragma: no cover - compiled
@@ -50,4 +67,4 @@ def _spine_accumulate(response, records, closed, open_peak):  # pragma: no cover
         open_peak[r] = peak if in_run else 0.0
 
 
-spine_accumulate = numba.njit(cache=True, nogil=True)(_spine_accumulate) if numba is not None else None
+spine_accumulate = compiled(_spine_accumulate)

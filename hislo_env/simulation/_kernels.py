@@ -13,10 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-try:
-    import numba
-except ImportError:  # pragma: no cover - numba is a dependency; numpy forms otherwise
-    numba = None
+from hislo_env.iso2631._kernels import compiled
 
 
 def _period(z0, w, keys, G, rows, partner, imag, n_rows, T, E, lam_l, Y, z_end):  # pragma: no cover
@@ -115,8 +112,5 @@ def _rebase(z, rows, old_keys, new_keys, dq, VT_re, VT_im, VinvT_re, VinvT_im, V
             z[r, i] = complex(zr[i], zi[i])
 
 
-if numba is not None:
-    period = numba.njit(cache=True, nogil=True)(_period)
-    rebase = numba.njit(cache=True, nogil=True)(_rebase)
-else:  # pragma: no cover
-    period = rebase = None
+period = compiled(_period)
+rebase = compiled(_rebase)
