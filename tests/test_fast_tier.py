@@ -253,7 +253,8 @@ def test_period_closed_form_equals_the_recursion():
 def test_compiled_period_and_rebase_equal_their_numpy_references(monkeypatch):
     """`_kernels.period` and `_kernels.rebase` (numba) give what their array forms give
     (`FastLoadingSim._period` per basis, `_rebase_numpy`) to 1e-9 of the largest value, for
-    envs in several bases, in and out of order, some staying in their basis and some not."""
+    envs in several bases, in and out of order, some staying in their basis and some not
+    (and the period with some bases compiled, the others through `_period`)."""
     from hislo_env.simulation import _kernels
 
     if _kernels.period is None:
@@ -272,10 +273,13 @@ def test_compiled_period_and_rebase_equal_their_numpy_references(monkeypatch):
         return sim._periods(idx, w), sim.z[idx].copy()
 
     y_compiled, z_compiled = periods()
+    sim.PERIOD_BLAS_MIN = 2  # the bases with two envs or more through _period, the rest compiled
+    y_mixed, z_mixed = periods()
     monkeypatch.setattr(_kernels, "period", None)
     y_numpy, z_numpy = periods()
-    np.testing.assert_allclose(y_compiled, y_numpy, rtol=0, atol=1e-9 * np.abs(y_numpy).max())
-    np.testing.assert_allclose(z_compiled, z_numpy, rtol=0, atol=1e-9 * np.abs(z_numpy).max())
+    for y, z in ((y_compiled, z_compiled), (y_mixed, z_mixed)):
+        np.testing.assert_allclose(y, y_numpy, rtol=0, atol=1e-9 * np.abs(y_numpy).max())
+        np.testing.assert_allclose(z, z_numpy, rtol=0, atol=1e-9 * np.abs(z_numpy).max())
 
     new = np.where(np.arange(keys.size) % 3 == 0, np.minimum(keys + 1, K - 1), keys)
     dq = rng.standard_normal((keys.size, sim.modal.lin.nv)) * 1e-3

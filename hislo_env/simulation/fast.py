@@ -260,6 +260,7 @@ class FastLoadingSim:
     MAX_FLYING = 256
     MAX_PULSES = 256
     PERIOD_BLOCK = 10  # substeps per block of the closed-form control period (at most)
+    PERIOD_BLAS_MIN = 12  # envs of one basis from which its period is BLAS products (`_periods`)
 
     def __init__(
         self,
@@ -708,7 +709,8 @@ class FastLoadingSim:
         t0 = self.time_s[env]
         t1 = t0 + self.n_sub * self.dt
         x, y = self.f_x[env, slots], self.f_y[env, slots]
-        h = self.cone.height(self.apex_m(env), self.heap_centre[env], x, y)
+        # (the apex per env, then per lump: np.interp elementwise, the same floats)
+        h = self.cone.height(self.apex_m(idx)[rows], self.heap_centre[env], x, y)
         zc = self.floor_z_m + h + self.f_r[env, slots]
         z0, vz0, tl0 = self.f_z0[env, slots], self.f_vz0[env, slots], self.f_t0[env, slots]
         g = self.g
@@ -922,26 +924,40 @@ class FastLoadingSim:
             if not self._built[keys].all():
                 for key in np.unique(keys[~self._built[keys]]).tolist():
                     self._period_tables(key)
-            # envs of a basis one after the other: its tables stay in cache between them
+            # envs of a basis one after the other: its tables stay in cache between them; a
+            # basis with many envs goes to `_period` (BLAS products beat the compiled loops
+            # from about ten envs on), the others to one compiled call
             order = np.argsort(keys, kind="stable") if m_env > 1 else np.zeros(1, dtype=int)
-            ii = idx[order]
-            z_end = np.empty((m_env, self.z.shape[1]), dtype=complex)
+            ii, ks, ws = idx[order], keys[order], w[order]
+            z0 = self.z[ii]
+            z_end = np.empty(z0.shape, dtype=complex)
             Ys = np.empty_like(Y)
-            _kernels.period(
-                self.z[ii],
-                w[order],
-                keys[order],
-                self._G_pairs,
-                self._g_rows,
-                self._g_partner,
-                self._g_imag,
-                self._g_n_rows,
-                self._T_all,
-                self._E_all,
-                self._lam_l_all,
-                Ys,
-                z_end,
-            )
+            small = np.ones(m_env, dtype=bool)
+            if m_env >= self.PERIOD_BLAS_MIN:
+                for key, a, b in _runs(ks)[1]:
+                    if b - a >= self.PERIOD_BLAS_MIN:
+                        Ys[a:b], z_end[a:b] = self._period(key, z0[a:b], ws[a:b])
+                        small[a:b] = False
+            if small.any():
+                part = slice(None) if small.all() else np.flatnonzero(small)
+                y_part = np.empty((ks[part].size, Y.shape[1]))
+                z_part = np.empty((ks[part].size, z0.shape[1]), dtype=complex)
+                _kernels.period(
+                    z0[part],
+                    ws[part],
+                    ks[part],
+                    self._G_pairs,
+                    self._g_rows,
+                    self._g_partner,
+                    self._g_imag,
+                    self._g_n_rows,
+                    self._T_all,
+                    self._E_all,
+                    self._lam_l_all,
+                    y_part,
+                    z_part,
+                )
+                Ys[part], z_end[part] = y_part, z_part
             self.z[ii] = z_end
             Y[order] = Ys
             return Y
