@@ -99,6 +99,29 @@ def test_batch_weighting_equals_streaming():
     np.testing.assert_allclose(bs.dose_mps2, [s.dose_mps2 for s in sp], rtol=1e-12)
 
 
+def test_compiled_spine_scan_equals_its_numpy_reference():
+    """`_kernels.spine_accumulate` (numba) and `BatchSpineDose.accumulate_numpy` agree on
+    chunks of every length (empty and one sample included), strided or not, over subsets of
+    the records, with excursions left open across chunks."""
+    from hislo_env.iso2631 import _kernels
+
+    if _kernels.spine_accumulate is None:
+        pytest.skip("numba is not installed (the numpy form is then the only one)")
+    rng = np.random.default_rng(11)
+    compiled, reference = BatchSpineDose(500.0, 30), BatchSpineDose(500.0, 30)
+    for i in range(600):
+        n = int(rng.integers(0, 40))
+        records = rng.choice(30, size=int(rng.integers(1, 30)), replace=False)
+        x = rng.standard_normal((n, records.size)) + rng.uniform(-1.0, 1.0)
+        if i % 2:
+            x = np.asfortranarray(x)
+        compiled.accumulate(x, records=records)
+        reference.accumulate_numpy(x, records=records)
+    np.testing.assert_allclose(compiled._closed, reference._closed, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(compiled._open, reference._open, rtol=1e-9, atol=0)
+    np.testing.assert_allclose(compiled.dose_mps2, reference.dose_mps2, rtol=1e-9, atol=0)
+
+
 def test_ring_down_equals_stepping(monkeypatch):
     """The closed-form free vibration between passes (and the period's closed form) equals
     stepping the modal recursion sample by sample."""
@@ -225,6 +248,50 @@ def test_period_closed_form_equals_the_recursion():
         np.testing.assert_allclose(y[s], (z @ cmT).real + w[s] @ dT, rtol=1e-9, atol=1e-9 * np.abs(y).max())
         z = lam * z + bm @ w[s]
     np.testing.assert_allclose(z_end, z, rtol=1e-9, atol=1e-12 * np.abs(z).max())
+
+
+def test_compiled_period_and_rebase_equal_their_numpy_references(monkeypatch):
+    """`_kernels.period` and `_kernels.rebase` (numba) give what their array forms give
+    (`FastLoadingSim._period` per basis, `_rebase_numpy`) to 1e-9 of the largest value, for
+    envs in several bases, in and out of order, some staying in their basis and some not
+    (and the period with some bases compiled, the others through `_period`)."""
+    from hislo_env.simulation import _kernels
+
+    if _kernels.period is None:
+        pytest.skip("numba is not installed (the numpy forms are then the only ones)")
+    sim = fast_sim.FastLoadingSim(loader.env_config(None, {}), loader.load("fast", "default"), 12)
+    rng = np.random.default_rng(4)
+    n, K = sim.z.shape[1], sim.modal.lam.shape[0]
+    keys = np.array([40, 3, 40, 7, 7, 90, 3, 40, 12, 12, 0, K - 1])
+    x = rng.standard_normal((keys.size, n))
+    z0 = np.einsum("eij,ej->ei", sim.modal.Vinv[keys], x)  # real physical states
+    w = rng.standard_normal((keys.size, sim.n_sub * 3)) * 1e5
+    idx = np.array([5, 0, 11, 2, 7, 1, 3, 10, 4, 9, 8, 6])  # not in order
+
+    def periods():
+        sim.z[idx], sim.basis[idx] = z0, keys
+        return sim._periods(idx, w), sim.z[idx].copy()
+
+    y_compiled, z_compiled = periods()
+    sim.PERIOD_BLAS_MIN = 2  # the bases with two envs or more through _period, the rest compiled
+    y_mixed, z_mixed = periods()
+    monkeypatch.setattr(_kernels, "period", None)
+    y_numpy, z_numpy = periods()
+    for y, z in ((y_compiled, z_compiled), (y_mixed, z_mixed)):
+        np.testing.assert_allclose(y, y_numpy, rtol=0, atol=1e-9 * np.abs(y_numpy).max())
+        np.testing.assert_allclose(z, z_numpy, rtol=0, atol=1e-9 * np.abs(z_numpy).max())
+
+    new = np.where(np.arange(keys.size) % 3 == 0, np.minimum(keys + 1, K - 1), keys)
+    dq = rng.standard_normal((keys.size, sim.modal.lin.nv)) * 1e-3
+    sim.z[idx] = z0
+    sim._rebase_numpy(idx, keys, new, dq)
+    z_numpy = sim.z[idx].copy()
+    sim.z[idx], sim.basis[idx] = z0, keys
+    monkeypatch.undo()
+    # the compiled branch of _rebase, with the same change of basis and static pose
+    sim._transposed_bases(np.union1d(keys, new))
+    _kernels.rebase(sim.z, idx, keys, new, dq, *sim._VT, *sim._VinvT, sim._VinvT_q)
+    np.testing.assert_allclose(sim.z[idx], z_numpy, rtol=0, atol=1e-9 * np.abs(z_numpy).max())
 
 
 def test_fast_tier_matches_its_reference_episodes():

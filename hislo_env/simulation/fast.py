@@ -53,6 +53,7 @@ from hislo_env.config.schema import EnvConfig, FastTierConfig
 from hislo_env.measurement.vibration import HEALTH_K, BatchSpineDose, BatchWeighting
 from hislo_env.model import linear_truck
 from hislo_env.model.truck import TruckModel, TruckSetup
+from hislo_env.simulation import _kernels
 from hislo_env.simulation.dipper import Dipper
 from hislo_env.simulation.material import sphere_mass_kg
 from hislo_env.simulation.pile import LUMP_GAP_M
@@ -200,15 +201,19 @@ class ModalTruck:
         return np.clip(np.rint((np.asarray(payload_kg) - p[0]) / (p[1] - p[0])).astype(int), 0, len(p) - 1)
 
 
-def _groups(keys: np.ndarray):
-    """(key, positions) of each distinct value of ``keys``."""
-    if keys.size and np.all(keys == keys[0]):
-        yield int(keys[0]), np.arange(keys.size)
-        return
-    order = np.argsort(keys, kind="stable")
-    uniq, starts = np.unique(keys[order], return_index=True)
-    for u, a, b in zip(uniq.tolist(), starts.tolist(), [*starts[1:].tolist(), keys.size], strict=True):
-        yield u, order[a:b]
+def _runs(keys: np.ndarray) -> tuple[np.ndarray | None, list[tuple[int, int, int]]]:
+    """``keys`` sorted into runs of equal values: (the stable sorting order, None if ``keys``
+    are sorted already; (key, start, stop) of each run in that order). Per-key work on
+    contiguous slices of the sorted rows needs no gathers and scatters per key."""
+    if keys.size and np.all(keys[1:] >= keys[:-1]):
+        order, sk = None, keys
+    else:
+        order = np.argsort(keys, kind="stable")
+        sk = keys[order]
+    cut = np.flatnonzero(sk[1:] != sk[:-1]) + 1
+    starts = [0, *cut.tolist()]
+    stops = [*cut.tolist(), keys.size]
+    return order, [(int(sk[a]), a, b) for a, b in zip(starts, stops, strict=True)]
 
 
 @lru_cache(maxsize=8)
@@ -272,6 +277,7 @@ class FastLoadingSim:
     MAX_FLYING = 256
     MAX_PULSES = 256
     PERIOD_BLOCK = 10  # substeps per block of the closed-form control period (at most)
+    PERIOD_BLAS_MIN = 12  # envs of one basis from which its period is BLAS products (`_periods`)
 
     def __init__(
         self,
@@ -335,14 +341,38 @@ class FastLoadingSim:
         self._CmT = np.ascontiguousarray(self.modal.Cm[:, self.out_idx].transpose(0, 2, 1))  # (K, n, n_out)
         self._DT = np.ascontiguousarray(self.modal.D[:, self.out_idx].transpose(0, 2, 1))  # (K, 3, n_out)
         self._tables: dict[int, tuple[np.ndarray, ...]] = {}
-        # substeps per block of the closed-form period: the largest divisor of n_sub up to 10
-        self._block = max(d for d in range(1, min(self.n_sub, self.PERIOD_BLOCK) + 1) if self.n_sub % d == 0)
+        # The same tables of every basis side by side, for the compiled period (`_kernels`);
+        # a basis's are filled when first built (the zeros are not touched before).
+        K, nx = self.modal.lam.shape
+        L, n_out = self._block_of(self.n_sub), self.out_idx.size
+        # G by conjugate pairs (`_kernels.period`, `_pair_rows`): 2 rows a pair, 1 a real mode
+        self._G_pairs = np.zeros((K, 2 * nx, L * n_out))
+        self._g_rows = np.zeros((K, 2 * nx), dtype=np.int64)
+        self._g_partner = np.full((K, 2 * nx), -1, dtype=np.int64)
+        self._g_imag = np.zeros((K, 2 * nx), dtype=np.bool_)
+        self._g_n_rows = np.zeros(K, dtype=np.int64)
+        self._T_all = np.zeros((K, 3 * L, L * n_out))
+        self._E_all = np.zeros((K, 3 * L, 2 * nx))
+        self._lam_l_all = np.zeros((K, nx), dtype=complex)
+        self._built = np.zeros(K, dtype=bool)
+        # V^T and V^-T of each basis, real and imaginary parts apart, for the compiled rebase
+        # (filled when a basis is first left or entered)
+        self._VT, self._VinvT = np.zeros((2, K, nx, nx)), np.zeros((2, K, nx, nx))
+        self._v_built = np.zeros(K, dtype=bool)
+        # V^-1's columns of the pose coordinates, transposed: a static pose change in modal form
+        self._VinvT_q = np.ascontiguousarray(self.modal.Vinv[:, :, : self.modal.lin.nv].transpose(0, 2, 1))
+        self._block = self._block_of(self.n_sub)
         self._ring: dict[int, SimpleNamespace] = {}
         self.seat_meter = BatchWeighting(self.fs_hz, self.n, ("Wd", "Wd", "Wk"), HEALTH_K)
         self.spine = BatchSpineDose(self.fs_hz, self.n)
         self.rngs = [np.random.default_rng(k) for k in range(self.n)]
         self._alloc()
         self.reset_envs(np.arange(self.n), self.rngs)
+
+    def _block_of(self, n_sub: int) -> int:
+        """Substeps per block of the closed-form period: the largest divisor of n_sub up to
+        PERIOD_BLOCK."""
+        return max(d for d in range(1, min(n_sub, self.PERIOD_BLOCK) + 1) if n_sub % d == 0)
 
     def _min_lump_kg(self, mat) -> float:
         """The smallest lump's mass; a pass must fit in MAX_LUMPS of them."""
@@ -472,33 +502,46 @@ class FastLoadingSim:
     def _arrive(self, idx: np.ndarray) -> None:
         """A full dipper arrives over each of ``idx`` at the top height, door shut; the
         pass's randomness is drawn from the env's own generator."""
-        sh = self.shovel
-        for k in idx.tolist():
-            rng, mat = self.rngs[k], self.env_material[k]
-            self.spot_m[k] = np.array([self.heap_centre_x_m, 0.0]) + sh.spot_noise_m * rng.uniform(
-                -1, 1, size=2
-            )
-            d = np.clip(
-                mat.median_diameter_m * mat.geometric_std ** rng.standard_normal(self.MAX_LUMPS),
-                mat.min_diameter_m,
-                mat.max_diameter_m,
-            )
-            m = sphere_mass_kg(d, mat.particle_density_kg_per_m3)
-            cum = np.cumsum(m)
-            # The lump after which less than the smallest lump would be left takes the rest.
-            last = int(np.argmax(sh.pass_mass_kg - cum < self.min_lump_kg[k]))
-            m[last] = sh.pass_mass_kg - (cum[last - 1] if last else 0.0)
-            m[last + 1 :] = 0.0
-            cum = np.cumsum(m)
-            cum[last] = sh.pass_mass_kg
-            cum[last + 1 :] = np.inf
-            self.lump_m[k], self.lump_cum[k] = m, cum
-            self.lump_r[k] = np.where(
-                m > 0, (6.0 * m / (np.pi * mat.particle_density_kg_per_m3)) ** (1.0 / 3.0) / 2.0, 0.0
-            )
-            half = np.maximum(self.door_half - self.lump_r[k][:, None], 0.0)
-            self.lump_off[k] = half * rng.uniform(-1.0, 1.0, size=(self.MAX_LUMPS, 2))
-            self.lump_u[k] = rng.uniform(size=self.MAX_LUMPS)
+        sh, K, ne = self.shovel, self.MAX_LUMPS, idx.size
+        # Each env's draws from its own generator, in the order the pass uses them; the
+        # arithmetic on them below is elementwise (the same floats as env by env).
+        u_spot, gauss = np.empty((ne, 2)), np.empty((ne, K))
+        u_off, u_lump = np.empty((ne, K, 2)), np.empty((ne, K))
+        mats = [self.env_material[k] for k in idx.tolist()]
+        for j, k in enumerate(idx.tolist()):
+            rng = self.rngs[k]
+            u_spot[j] = rng.uniform(-1, 1, size=2)
+            gauss[j] = rng.standard_normal(K)
+            u_off[j] = rng.uniform(-1.0, 1.0, size=(K, 2))
+            u_lump[j] = rng.uniform(size=K)
+
+        def col(name):
+            return np.array([getattr(mat, name) for mat in mats], dtype=float)[:, None]
+
+        rho = col("particle_density_kg_per_m3")
+        self.spot_m[idx] = np.array([self.heap_centre_x_m, 0.0]) + sh.spot_noise_m * u_spot
+        d = np.clip(
+            col("median_diameter_m") * col("geometric_std") ** gauss,
+            col("min_diameter_m"),
+            col("max_diameter_m"),
+        )
+        m = sphere_mass_kg(d, rho)
+        cum = np.cumsum(m, axis=1)
+        # The lump after which less than the smallest lump would be left takes the rest.
+        rows = np.arange(ne)
+        last = np.argmax(sh.pass_mass_kg - cum < self.min_lump_kg[idx][:, None], axis=1)
+        m[rows, last] = sh.pass_mass_kg - np.where(last > 0, cum[rows, np.maximum(last - 1, 0)], 0.0)
+        after = np.arange(K)[None, :] > last[:, None]
+        m[after] = 0.0
+        cum = np.cumsum(m, axis=1)
+        cum[rows, last] = sh.pass_mass_kg
+        cum[after] = np.inf
+        self.lump_m[idx], self.lump_cum[idx] = m, cum
+        r = np.where(m > 0, (6.0 * m / (np.pi * rho)) ** (1.0 / 3.0) / 2.0, 0.0)
+        self.lump_r[idx] = r
+        half = np.maximum(self.door_half - r[:, :, None], 0.0)
+        self.lump_off[idx] = half * u_off
+        self.lump_u[idx] = u_lump
         self.next_lump[idx] = 0
         self.last_launch_s[idx] = -np.inf
         self.present[idx] = True
@@ -615,7 +658,8 @@ class FastLoadingSim:
         W = 64
         cols = self.next_lump[idx][:, None] + np.arange(W)
         cols = np.minimum(cols, self.MAX_LUMPS - 1)
-        cum = np.take_along_axis(self.lump_cum[idx], cols, axis=1) * (1 - 1e-12)
+        # (the lumps' entries of the envs' rows, without gathering the whole rows first)
+        cum = self.lump_cum[idx[:, None], cols] * (1 - 1e-12)
         # the door has let through enough for them by the end of the step, in order
         valid = (before.max(axis=1)[:, None] >= cum) & (cols >= self.next_lump[idx][:, None])
         valid &= np.cumsum(~valid, axis=1) == 0
@@ -629,7 +673,7 @@ class FastLoadingSim:
         # t_k = max(release_k, t_(k-1) + m_k / throughput), i.e. (max-plus, per env)
         # t_k = S_k + max(t_last, cummax_j(release_j - S_j)) with S the cumulated m / throughput.
         t0 = self.time_s[idx][:, None]
-        m_w = np.take_along_axis(self.lump_m[idx], cols, axis=1)
+        m_w = self.lump_m[idx[:, None], cols]
         S = np.cumsum(m_w / self.fast.door_throughput_kg_per_s, axis=1)
         release = t0 + sub * dt
         t_k = S + np.maximum(self.last_launch_s[idx][:, None], np.maximum.accumulate(release - S, axis=1))
@@ -669,10 +713,7 @@ class FastLoadingSim:
         np.subtract.at(self.dipper_kg, env, m)  # (env repeats: a plain -= would count each env once)
         np.maximum(self.dipper_kg, 0.0, out=self.dipper_kg)
         done = self.next_lump[idx] > 0
-        done &= (
-            np.take_along_axis(self.lump_cum[idx], np.maximum(self.next_lump[idx] - 1, 0)[:, None], 1)[:, 0]
-            >= self.shovel.pass_mass_kg
-        )
+        done &= self.lump_cum[idx, np.maximum(self.next_lump[idx] - 1, 0)] >= self.shovel.pass_mass_kg
         self.dipper_kg[idx[done]] = 0.0
 
     def _land(self, idx: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -685,7 +726,8 @@ class FastLoadingSim:
         t0 = self.time_s[env]
         t1 = t0 + self.n_sub * self.dt
         x, y = self.f_x[env, slots], self.f_y[env, slots]
-        h = self.cone.height(self.apex_m(env), self.heap_centre[env], x, y)
+        # (the apex per env, then per lump: np.interp elementwise, the same floats)
+        h = self.cone.height(self.apex_m(idx)[rows], self.heap_centre[env], x, y)
         zc = self.floor_z_m + h + self.f_r[env, slots]
         z0, vz0, tl0 = self.f_z0[env, slots], self.f_vz0[env, slots], self.f_t0[env, slots]
         g = self.g
@@ -775,15 +817,8 @@ class FastLoadingSim:
         # The linear truck over the whole control period in closed form (output before each
         # step's update, as MuJoCo's sensors): y_s = Re(C lambda^s z0) + sum_j<s H_(s-1-j) w_j
         # + D w_s, z_n = lambda^n z0 + sum_j lambda^(n-1-j) B w_j, per basis with its tables.
-        k = self.basis[idx]
-        n_out = self.out_idx.size
-        Y = np.empty((m_env, n * n_out))
-        z_end = np.empty((m_env, self.z.shape[1]), dtype=complex)
-        wf = w.reshape(m_env, n * 3)
-        for key, rows_k in _groups(k):
-            Y[rows_k], z_end[rows_k] = self._period(int(key), self.z[idx[rows_k]], wf[rows_k])
-        self.z[idx] = z_end
-        Y = Y.reshape(m_env, n, n_out)
+        Y = self._periods(idx, w.reshape(m_env, n * 3))
+        Y = Y.reshape(m_env, n, self.out_idx.size)
         Y[:, :, self._c_stroke] += self.stroke_static_m[idx][:, None]
         seat = Y[:, :, self._c_seat]
         cab = Y[:, :, self._c_cab]
@@ -845,35 +880,174 @@ class FastLoadingSim:
     def _rebase(self, idx: np.ndarray) -> None:
         """Carry the truck state of ``idx`` to its new payload: same physical motion,
         measured from the new static pose, in the basis of the nearest grid payload."""
-        nv = self.modal.lin.nv
-        x = np.empty(self.z[idx].shape)
-        for key, rows in _groups(self.basis[idx]):
-            x[rows] = (self.z[idx[rows]] @ self.modal.V[key].T).real
+        old_basis = self.basis[idx]
         q_old = self.q_static[idx]
         self.model_payload_kg[idx] = self.body_kg[idx]
         self._set_static(idx)
-        x[:, :nv] -= self.q_static[idx] - q_old  # the change of the static pose
-        self.basis[idx] = self.modal.nearest(self.body_kg[idx])
-        z = np.empty(x.shape, dtype=complex)
-        for key, rows in _groups(self.basis[idx]):
-            z[rows] = x[rows] @ self.modal.Vinv[key].T
-        self.z[idx] = z
+        dq = self.q_static[idx] - q_old  # the change of the static pose
+        new_basis = self.modal.nearest(self.body_kg[idx])
+        self.basis[idx] = new_basis
+        # Most landings leave an env in its basis: then z - V^-1 (dq, 0) is the same state as
+        # V^-1 (Re(V z) - (dq, 0)) (without the round trip through the physical coordinates,
+        # whose products dominate the rebase; they differ by rounding only).
+        if _kernels.rebase is not None:
+            moved = old_basis != new_basis
+            if moved.any():
+                self._transposed_bases(np.union1d(old_basis[moved], new_basis[moved]))
+            VT, VinvT = self._VT, self._VinvT
+            _kernels.rebase(
+                self.z, idx, old_basis, new_basis, dq, VT[0], VT[1], VinvT[0], VinvT[1], self._VinvT_q
+            )
+            return
+        self._rebase_numpy(idx, old_basis, new_basis, dq)
+
+    def _transposed_bases(self, keys: np.ndarray) -> None:
+        """Fill `_VT` and `_VinvT` of bases ``keys`` (those not filled yet)."""
+        for key in keys[~self._v_built[keys]].tolist():
+            self._VT[:, key] = self.modal.V[key].T.real, self.modal.V[key].T.imag
+            self._VinvT[:, key] = self.modal.Vinv[key].T.real, self.modal.Vinv[key].T.imag
+            self._v_built[key] = True
+
+    def _rebase_numpy(self, idx, old_basis, new_basis, dq) -> None:
+        """`_rebase`'s change of modal state in array form (the reference of the compiled one)."""
+        nv = self.modal.lin.nv
+        same = old_basis == new_basis
+        if same.any():
+            i_same, dq_same = idx[same], dq[same]
+            order, runs = _runs(new_basis[same])
+            if order is not None:
+                i_same, dq_same = i_same[order], dq_same[order]
+            z = self.z[i_same]
+            for key, a, b in runs:
+                z[a:b] -= dq_same[a:b] @ self._VinvT_q[key]
+            self.z[i_same] = z
+        if same.all():
+            return
+        moved = ~same
+        i_mv, dq_mv, old_mv, new_mv = idx[moved], dq[moved], old_basis[moved], new_basis[moved]
+        order, runs = _runs(old_mv)
+        if order is not None:
+            i_mv, dq_mv, new_mv = i_mv[order], dq_mv[order], new_mv[order]
+        z = self.z[i_mv]
+        x = np.empty(z.shape)
+        for key, a, b in runs:
+            x[a:b] = (z[a:b] @ self.modal.V[key].T).real
+        x[:, :nv] -= dq_mv
+        order, runs = _runs(new_mv)
+        if order is not None:
+            i_mv, x = i_mv[order], x[order]
+        for key, a, b in runs:
+            z[a:b] = x[a:b] @ self.modal.Vinv[key].T
+        self.z[i_mv] = z
+
+    def _periods(self, idx: np.ndarray, w: np.ndarray) -> np.ndarray:
+        """One control period of the truck of envs ``idx`` under the inputs ``w`` (m, S*3),
+        each in its basis: the outputs (m, S*n_out) (and the modal states advanced). Compiled
+        (`_kernels.period`) when numba is there; else `_period` per basis (its reference)."""
+        m_env = idx.size
+        keys = self.basis[idx]
+        Y = np.empty((m_env, self.n_sub * self.out_idx.size))
+        if _kernels.period is not None:
+            if not self._built[keys].all():
+                for key in np.unique(keys[~self._built[keys]]).tolist():
+                    self._period_tables(key)
+            # envs of a basis one after the other: its tables stay in cache between them; a
+            # basis with many envs goes to `_period` (BLAS products beat the compiled loops
+            # from about ten envs on), the others to one compiled call
+            order = np.argsort(keys, kind="stable") if m_env > 1 else np.zeros(1, dtype=int)
+            ii, ks, ws = idx[order], keys[order], w[order]
+            z0 = self.z[ii]
+            z_end = np.empty(z0.shape, dtype=complex)
+            Ys = np.empty_like(Y)
+            small = np.ones(m_env, dtype=bool)
+            if m_env >= self.PERIOD_BLAS_MIN:
+                for key, a, b in _runs(ks)[1]:
+                    if b - a >= self.PERIOD_BLAS_MIN:
+                        Ys[a:b], z_end[a:b] = self._period(key, z0[a:b], ws[a:b])
+                        small[a:b] = False
+            if small.any():
+                part = slice(None) if small.all() else np.flatnonzero(small)
+                y_part = np.empty((ks[part].size, Y.shape[1]))
+                z_part = np.empty((ks[part].size, z0.shape[1]), dtype=complex)
+                _kernels.period(
+                    z0[part],
+                    ws[part],
+                    ks[part],
+                    self._G_pairs,
+                    self._g_rows,
+                    self._g_partner,
+                    self._g_imag,
+                    self._g_n_rows,
+                    self._T_all,
+                    self._E_all,
+                    self._lam_l_all,
+                    y_part,
+                    z_part,
+                )
+                Ys[part], z_end[part] = y_part, z_part
+            self.z[ii] = z_end
+            Y[order] = Ys
+            return Y
+        order, runs = _runs(keys)
+        ii = idx if order is None else idx[order]
+        if order is not None:
+            w = w[order]
+        z0 = self.z[ii]
+        z_end = np.empty(z0.shape, dtype=complex)
+        for key, a, b in runs:
+            Y[a:b], z_end[a:b] = self._period(key, z0[a:b], w[a:b])
+        self.z[ii] = z_end
+        if order is not None:
+            Y[order] = Y.copy()
+        return Y
 
     def _period(self, key: int, z0: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """One control period of envs in basis ``key`` in closed form: the outputs (m, S*n_out)
         before each substep's update (as MuJoCo's sensors) and the final modal state, from the
         modal states ``z0`` (m, n) and the inputs ``w`` (m, S*3), block after block of
-        `_period_tables`."""
+        `_period_tables`. The blocks' matrix products are made once for all blocks (one product
+        per table, not one per block: fewer, larger products); only the modal state's carry
+        from block to block is a loop (elementwise)."""
         G, T, E, lam_l = self._period_tables(key)
         blocks = self.n_sub // self._block
-        m = z0.shape[0]
-        Y = np.empty((m, blocks, G.shape[1]))
-        wb = w.reshape(m, blocks, T.shape[0])
-        z = np.ascontiguousarray(z0)
-        for b in range(blocks):
-            Y[:, b] = z.view(float) @ G + wb[:, b] @ T
-            z = z * lam_l + (wb[:, b] @ E).view(complex)
+        m, n = z0.shape
+        wb = w.reshape(m * blocks, T.shape[0])
+        # the inputs' effect on each block's final state, and the states at the blocks' starts
+        push = (wb @ E).view(complex).reshape(m, blocks, n)
+        Z = np.empty((m, blocks, n), dtype=complex)
+        Z[:, 0] = z0
+        for b in range(blocks - 1):
+            Z[:, b + 1] = Z[:, b] * lam_l + push[:, b]
+        z = Z[:, -1] * lam_l + push[:, -1]
+        Y = Z.view(float).reshape(m * blocks, 2 * n) @ G + wb @ T
         return Y.reshape(m, -1), z
+
+    def _pair_rows(self, key: int, G: np.ndarray) -> None:
+        """The free-response table of basis ``key`` by conjugate pairs for `_kernels.period`
+        (``G`` (n, L*n_out) complex, the rows of the modes): LAPACK gives each complex pair as
+        consecutive modes, the one with the positive imaginary part first; a pair whose rows
+        of G are exact conjugates takes two rows, a mode with a real row one, any other mode
+        two (its own real and imaginary parts)."""
+        lam = self.modal.lam[key]
+        r, i = 0, 0
+
+        def put(row, mode, partner, imag):
+            self._G_pairs[key, r] = row
+            self._g_rows[key, r], self._g_partner[key, r], self._g_imag[key, r] = mode, partner, imag
+
+        while i < lam.size:
+            if np.all(G[i].imag == 0.0):
+                put(G[i].real, i, -1, False)
+                r, i = r + 1, i + 1
+                continue
+            paired = i + 1 < lam.size and lam[i].imag > 0.0 and np.all(G[i + 1] == np.conj(G[i]))
+            partner = i + 1 if paired else -1
+            put(G[i].real, i, partner, False)
+            r += 1
+            put(-G[i].imag, i, partner, True)
+            r += 1
+            i += 2 if paired else 1
+        self._g_n_rows[key] = r
 
     def _period_tables(self, key: int) -> tuple[np.ndarray, ...]:
         """The closed form of a block of L = ``_block`` substeps of basis ``key`` (built on first
@@ -905,6 +1079,9 @@ class FastLoadingSim:
                 pw[:, L],
             )
             self._tables[key] = tables
+            _, self._T_all[key], self._E_all[key], self._lam_l_all[key] = tables
+            self._pair_rows(key, G)
+            self._built[key] = True
         return tables
 
     def _idle(self, idx: np.ndarray, arrival_s: np.ndarray, limit_s: np.ndarray) -> np.ndarray:
