@@ -14,7 +14,7 @@ ALLOWED = {
     "iso2631": set(),
     "model": {"config"},
     "measurement": {"config", "iso2631", "model"},
-    "simulation": {"config", "model", "measurement"},
+    "simulation": {"config", "iso2631", "model", "measurement"},
     "envs": {"config", "simulation"},
     "agents": {"config", "envs"},
     "reference": {"config", "iso2631", "model", "measurement"},
