@@ -294,6 +294,49 @@ def test_compiled_period_and_rebase_equal_their_numpy_references(monkeypatch):
     np.testing.assert_allclose(sim.z[idx], z_numpy, rtol=0, atol=1e-9 * np.abs(z_numpy).max())
 
 
+def test_compiled_landing_and_bed_forces_equal_their_numpy_references(monkeypatch):
+    """`_kernels.land` and `_kernels.bed_forces` (numba) give what `_land_numpy` and
+    `_bed_forces_numpy` give (the same lumps, and the forces and switched-off pulses to 1e-9
+    of the largest), step after step of envs dumping at different rates, with lumps in flight,
+    landing, in contact and at rest, the envs out of order."""
+    from hislo_env.simulation import _kernels
+
+    if _kernels.land is None:
+        pytest.skip("numba is not installed (the numpy forms are then the only ones)")
+    sim = fast_sim.FastLoadingSim(loader.env_config(None, {}), loader.load("fast", "default"), 6)
+    idx = np.array([4, 0, 5, 2, 3])
+    rates = np.array([1.0, 0.2, 0.6, 0.9, 0.4]) * sim.shovel.max_release_rate_kg_per_s
+    seen = {"lumps": 0, "pulses": 0}
+    for _ in range(25):
+        got, ref = sim._land(idx), sim._land_numpy(idx)
+        for a, b in zip(got, ref, strict=True):
+            np.testing.assert_allclose(a, b, rtol=1e-12, atol=0)
+        rows, slots, t_land, v, h = ref
+        env = idx[rows]
+        args = (
+            idx,
+            sim.time_s[idx],
+            rows,
+            t_land,
+            sim.f_m[env, slots],
+            sim.f_x[env, slots],
+            sim.f_y[env, slots],
+        )
+        p_on = sim.p_on.copy()
+        fm = sim._bed_forces(*args)
+        p_on_compiled, sim.p_on[:] = sim.p_on.copy(), p_on
+        fm_numpy = sim._bed_forces_numpy(*args)
+        np.testing.assert_array_equal(p_on_compiled, sim.p_on)
+        np.testing.assert_allclose(fm, fm_numpy, rtol=0, atol=1e-9 * max(np.abs(fm_numpy).max(), 1.0))
+        seen["lumps"] += rows.size
+        seen["pulses"] += int(p_on[idx].sum())
+        sim.step(idx, rates, np.full(idx.size, 3.0))
+    assert seen["lumps"] > 20 and seen["pulses"] > 20
+    monkeypatch.setattr(_kernels, "land", None)
+    monkeypatch.setattr(_kernels, "bed_forces", None)
+    sim.step(idx, rates, np.full(idx.size, 3.0))  # the numpy forms in a step
+
+
 def test_fast_tier_matches_its_reference_episodes():
     """Every step's observation, reward and info value of three fixed-seed episodes equals
     the stored reference (tests/fast_reference.py, written before the speed work on the

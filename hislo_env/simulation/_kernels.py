@@ -15,6 +15,8 @@ import numpy as np
 
 from hislo_env.iso2631._kernels import compiled
 
+_G_END = 1.0 + np.exp(-2.0)  # `fast._G_END`: integral of (2 - u) exp(-u) over [0, 2]
+
 
 def _period(z0, w, keys, G, rows, partner, imag, n_rows, T, E, lam_l, Y, z_end):  # pragma: no cover
     """`FastLoadingSim._period` of every env at once, in place: env e (modal state z0[e],
@@ -112,5 +114,97 @@ def _rebase(z, rows, old_keys, new_keys, dq, VT_re, VT_im, VinvT_re, VinvT_im, V
             z[r, i] = complex(zr[i], zi[i])
 
 
+def _bed_forces(
+    idx, t0, dt, n, p_on, p_t, p_j, p_tau, p_x, p_y, wp, l_rows, l_t, l_m, l_x, l_y, g, fm
+):  # pragma: no cover - compiled
+    """`FastLoadingSim._bed_forces_numpy` in one pass, into ``fm`` (m, n, 4) (zeros on entry):
+    the contact pulses of envs ``idx`` (rows of p_*, slots in order; ended ones switched off in
+    ``p_on``), then the lumps come to rest (env rows ``l_rows`` of ``idx``, landing times ``l_t``,
+    masses, places), each term added to its env's sums in the same order as `_sum_rows`."""
+    m = idx.size
+    Q = p_on.shape[1]
+    ge = _G_END
+    for e in range(m):
+        k = idx[e]
+        wx, wy = wp[e, 0], wp[e, 1]
+        for q in range(Q):
+            if not p_on[k, q]:
+                continue
+            tl, jj, tau = p_t[k, q], p_j[k, q], p_tau[k, q]
+            rx, ry = p_x[k, q] - wx, p_y[k, q] - wy
+            for s in range(n):
+                ts = t0[e] + dt * s
+                u0 = (ts - tl) / tau
+                # `fast._pulse_integral` at the substep's end and start
+                u1 = min(max(u0 + dt / tau, 0.0), 2.0)
+                ua = min(max(u0, 0.0), 2.0)
+                mean = jj * (((u1 - 1.0) * np.exp(-u1) + 1.0) - ((ua - 1.0) * np.exp(-ua) + 1.0))
+                mean /= ge * dt
+                if u0 >= 0.0 and u0 < 2.0:
+                    sampled = jj * (2.0 - u0) * np.exp(-u0) / (ge * tau)
+                else:
+                    sampled = 0.0
+                fm[e, s, 0] += mean
+                fm[e, s, 1] += -ry * mean
+                fm[e, s, 2] += rx * mean
+                fm[e, s, 3] += sampled
+            if t0[e] + dt * (n - 1) + dt >= tl + 2.0 * tau:
+                p_on[k, q] = False
+    for i in range(l_rows.size):
+        e = l_rows[i]
+        tl = l_t[i]
+        weight = l_m[i] * g
+        rx, ry = l_x[i] - wp[e, 0], l_y[i] - wp[e, 1]
+        for s in range(n):
+            tr = t0[e] + dt * s
+            frac = min(max((tr + dt - tl) / dt, 0.0), 1.0)
+            force = weight * frac
+            fm[e, s, 0] += force
+            fm[e, s, 1] += -ry * force
+            fm[e, s, 2] += rx * force
+            fm[e, s, 3] += weight if tr >= tl else 0.0
+
+
+def _land(
+    idx, t0, t1, f_on, f_x, f_y, f_z0, f_vz0, f_t0, f_r, apex, centre, slope, floor_z, g
+):  # pragma: no cover - compiled
+    """`FastLoadingSim._land_numpy` in one pass: the lumps in flight in envs ``idx`` (control
+    period [t0, t1) of each, heap apex and centre) that reach the material under them in it:
+    (env rows, slots, landing times, impact speeds, heap heights under them), env by env and
+    slot by slot (the order of np.nonzero)."""
+    m, F = idx.size, f_on.shape[1]
+    count = 0
+    for e in range(m):
+        for q in range(F):
+            if f_on[idx[e], q]:
+                count += 1
+    rows = np.empty(count, dtype=np.int64)
+    slots = np.empty(count, dtype=np.int64)
+    t_land = np.empty(count)
+    v = np.empty(count)
+    h = np.empty(count)
+    hits = 0
+    for e in range(m):
+        k = idx[e]
+        for q in range(F):
+            if not f_on[k, q]:
+                continue
+            rho = np.hypot(f_x[k, q] - centre[e, 0], f_y[k, q] - centre[e, 1])
+            hq = max(apex[e] - slope * rho, 0.0)
+            zc = floor_z + hq + f_r[k, q]
+            z0, vz0, tl0 = f_z0[k, q], f_vz0[k, q], f_t0[k, q]
+            drop = max(z0 - zc, 0.0)
+            tau = (vz0 + np.sqrt(vz0 * vz0 + 2.0 * g * drop)) / g
+            tl = max(tl0 + tau, t0[e])
+            if tl < t1[e]:
+                rows[hits], slots[hits], t_land[hits] = e, q, tl
+                v[hits] = abs(vz0 - g * max(tl - tl0, 0.0))
+                h[hits] = hq
+                hits += 1
+    return rows[:hits], slots[:hits], t_land[:hits], v[:hits], h[:hits]
+
+
 period = compiled(_period)
+bed_forces = compiled(_bed_forces)
+land = compiled(_land)
 rebase = compiled(_rebase)

@@ -718,7 +718,19 @@ class FastLoadingSim:
 
     def _land(self, idx: np.ndarray) -> tuple[np.ndarray, ...]:
         """Lumps in flight that reach the material under them this step: (env rows, slots,
-        landing times, impact speeds, heap heights under them)."""
+        landing times, impact speeds, heap heights under them). Compiled (`_kernels.land`)
+        when numba is there; else `_land_numpy` (its reference)."""
+        if _kernels.land is None:
+            return self._land_numpy(idx)
+        t0 = self.time_s[idx]
+        return _kernels.land(
+            idx, t0, t0 + self.n_sub * self.dt, self.f_on, self.f_x, self.f_y, self.f_z0, self.f_vz0,
+            self.f_t0, self.f_r, self.apex_m(idx), self.heap_centre[idx], self.cone.slope,
+            self.floor_z_m, self.g,
+        )  # fmt: skip
+
+    def _land_numpy(self, idx: np.ndarray) -> tuple[np.ndarray, ...]:
+        """`_land` in array form."""
         rows, slots = np.nonzero(self.f_on[idx])
         if not rows.size:
             return (np.zeros(0, int),) * 2 + (np.zeros(0),) * 3
@@ -769,46 +781,8 @@ class FastLoadingSim:
             self.p_x[pe, pslot], self.p_y[pe, pslot] = x[order], y[order]
             np.add.at(self.p_head, pe, 1)
             self.p_head[idx] %= self.MAX_PULSES
-        # Vertical force of the material on the body over each substep: pulses (their exact
-        # mean over the substep) and the weight of the lumps that came to rest.
-        ts = t0[:, None] + dt * np.arange(n)  # substep starts
-        wp = self.wrench_point(idx)
-        # (force, moment x, moment y) of the material over each substep, and the force a
-        # contact sensor reads at each substep's start (column 3). The truck is driven by the
-        # means, which carry each pulse's impulse exactly; the bed force reported (info,
-        # observation, peak) is the sampled one, as the full env's contact sensor reads
-        # MuJoCo's contact force at the state of each physics step: a pulse's mean over the
-        # substep it starts in is diluted by the part of the substep before the landing, so
-        # the means' largest is about a quarter below the contact's peak.
-        fm = np.zeros((m_env, n, 4))
-        parts: list[tuple[np.ndarray, np.ndarray]] = []
-
-        def add(r, px, py, force, sampled):
-            rx = (px - wp[r, 0])[:, None]
-            ry = (py - wp[r, 1])[:, None]
-            parts.append((r, np.stack((force, -ry * force, rx * force, sampled), axis=2)))
-
-        pr, ps = np.nonzero(self.p_on[idx])
-        if pr.size:
-            pe = idx[pr]
-            tau = self.p_tau[pe, ps][:, None]
-            mean, sampled = contact_pulse(
-                ts[pr], self.p_t[pe, ps][:, None], tau, self.p_j[pe, ps][:, None], dt
-            )
-            add(pr, self.p_x[pe, ps], self.p_y[pe, ps], mean, sampled)
-            ended = ts[pr, -1] + dt >= self.p_t[pe, ps] + 2.0 * tau[:, 0]
-            self.p_on[pe[ended], ps[ended]] = False
         rest = ~spill
-        if rest.any():
-            tr = ts[rows[rest]]
-            tl = t_land[rest][:, None]
-            weight = mass[rest][:, None] * g
-            frac = np.clip((tr + dt - tl) / dt, 0.0, 1.0)
-            add(rows[rest], x[rest], y[rest], weight * frac, np.where(tr >= tl, weight, 0.0))
-        if parts:
-            fm = _sum_rows(
-                np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]), m_env
-            )
+        fm = self._bed_forces(idx, t0, rows[rest], t_land[rest], mass[rest], x[rest], y[rest])
         f = fm[:, :, 0]
         f_sensor = fm[:, :, 3]
         w = np.empty((m_env, n, 3))
@@ -840,7 +814,7 @@ class FastLoadingSim:
         if self.record:
             for j, kk in enumerate(idx.tolist()):
                 hist = self.history[kk]
-                hist["t"].append(ts[j])
+                hist["t"].append(t0[j] + dt * np.arange(n))
                 hist["acc"].append(Y[j, :, :18].reshape(n, 6, 3))
                 hist["w"].append(weighted[:, j])
                 hist["bed"].append(f_sensor[j])
@@ -865,6 +839,66 @@ class FastLoadingSim:
                     self.heap_moment[changed[held]] / self.body_kg[changed[held]][:, None]
                 )
                 self._rebase(changed)
+
+    def _bed_forces(self, idx, t0, rows, t_land, mass, x, y) -> np.ndarray:
+        """(force, moment x, moment y) of the material on the body over each substep of envs
+        ``idx`` (control period from ``t0``), and the force a contact sensor reads at each
+        substep's start (column 3): (m, n_sub, 4). The contact pulses (their exact mean over the
+        substep; those that end in it are switched off) and the weight of the lumps come to
+        rest this step (env rows ``rows`` of ``idx``, landing times, masses, places). Compiled
+        (`_kernels.bed_forces`) when numba is there; else `_bed_forces_numpy` (its reference)."""
+        if _kernels.bed_forces is None:
+            return self._bed_forces_numpy(idx, t0, rows, t_land, mass, x, y)
+        fm = np.zeros((idx.size, self.n_sub, 4))
+        _kernels.bed_forces(
+            idx, t0, self.dt, self.n_sub, self.p_on, self.p_t, self.p_j, self.p_tau, self.p_x, self.p_y,
+            self.wrench_point(idx), rows, t_land, mass, x, y, self.g, fm,
+        )  # fmt: skip
+        return fm
+
+    def _bed_forces_numpy(self, idx, t0, rows, t_land, mass, x, y) -> np.ndarray:
+        """`_bed_forces` in array form."""
+        n, dt, g, m_env = self.n_sub, self.dt, self.g, idx.size
+        # Vertical force of the material on the body over each substep: pulses (their exact
+        # mean over the substep) and the weight of the lumps that came to rest.
+        ts = t0[:, None] + dt * np.arange(n)  # substep starts
+        wp = self.wrench_point(idx)
+        # (force, moment x, moment y) of the material over each substep, and the force a
+        # contact sensor reads at each substep's start (column 3). The truck is driven by the
+        # means, which carry each pulse's impulse exactly; the bed force reported (info,
+        # observation, peak) is the sampled one, as the full env's contact sensor reads
+        # MuJoCo's contact force at the state of each physics step: a pulse's mean over the
+        # substep it starts in is diluted by the part of the substep before the landing, so
+        # the means' largest is about a quarter below the contact's peak.
+        fm = np.zeros((m_env, n, 4))
+        parts: list[tuple[np.ndarray, np.ndarray]] = []
+
+        def add(r, px, py, force, sampled):
+            rx = (px - wp[r, 0])[:, None]
+            ry = (py - wp[r, 1])[:, None]
+            parts.append((r, np.stack((force, -ry * force, rx * force, sampled), axis=2)))
+
+        pr, ps = np.nonzero(self.p_on[idx])
+        if pr.size:
+            pe = idx[pr]
+            tau = self.p_tau[pe, ps][:, None]
+            mean, sampled = contact_pulse(
+                ts[pr], self.p_t[pe, ps][:, None], tau, self.p_j[pe, ps][:, None], dt
+            )
+            add(pr, self.p_x[pe, ps], self.p_y[pe, ps], mean, sampled)
+            ended = ts[pr, -1] + dt >= self.p_t[pe, ps] + 2.0 * tau[:, 0]
+            self.p_on[pe[ended], ps[ended]] = False
+        if rows.size:
+            tr = ts[rows]
+            tl = t_land[:, None]
+            weight = mass[:, None] * g
+            frac = np.clip((tr + dt - tl) / dt, 0.0, 1.0)
+            add(rows, x, y, weight * frac, np.where(tr >= tl, weight, 0.0))
+        if parts:
+            fm = _sum_rows(
+                np.concatenate([p[0] for p in parts]), np.concatenate([p[1] for p in parts]), m_env
+            )
+        return fm
 
     def wrench_point(self, idx) -> np.ndarray:
         return self.wrench_point_m[idx]
