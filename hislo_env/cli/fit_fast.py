@@ -7,8 +7,9 @@ batch, same policies and seeds) and the parameters minimise, by Nelder-Mead
 policies' means of seat VDV (total), seat a_w z, loading time (weight 4), the peak bed
 force (weight 0.25) and spillage (relative to the mean spillage, weight 0.1) (`loss`).
 The contact time constants are the full env's own and are not fitted by default. The
-fitted parameters are written with their provenance (seeds, policies, loss, MuJoCo version, command) to a
-``configs/fast`` YAML; the held-out comparison is ``bench/fidelity_gap.py``'s.
+fitted parameters are written with their provenance (seeds, policies, loss, MuJoCo
+version, command) to a ``configs/fast`` YAML; the held-out comparison is
+``bench/fidelity_gap.py``'s.
 
     hislo-fit-fast --rows docs/results/fidelity_full_rows.jsonl --seeds 100 101 102 103 \\
         --out configs/fast/default.yaml
@@ -82,14 +83,10 @@ def loss(full: list[dict], fast: list[dict]) -> float:
     for policy in sorted({a["policy"] for a in full}):
         a_rows = [a for a in full if a["policy"] == policy]
         b_rows = [key[(a["policy"], a["seed"])] for a in a_rows]
-
-        def mean(rows, name):
-            return float(np.mean([r[name] for r in rows]))
-
-        term = sum(
-            w * ((mean(b_rows, k) - mean(a_rows, k)) / mean(a_rows, k)) ** 2 for k, w in weights.items()
-        )
-        term += 0.1 * ((mean(b_rows, "spilled_kg") - mean(a_rows, "spilled_kg")) / spill_scale) ** 2
+        a_mean = {k: float(np.mean([r[k] for r in a_rows])) for k in [*weights, "spilled_kg"]}
+        b_mean = {k: float(np.mean([r[k] for r in b_rows])) for k in [*weights, "spilled_kg"]}
+        term = sum(w * ((b_mean[k] - a_mean[k]) / a_mean[k]) ** 2 for k, w in weights.items())
+        term += 0.1 * ((b_mean["spilled_kg"] - a_mean["spilled_kg"]) / spill_scale) ** 2
         terms.append(term)
     return float(np.mean(terms))
 

@@ -344,7 +344,9 @@ class FastLoadingSim:
         # The same tables of every basis side by side, for the compiled period (`_kernels`);
         # a basis's are filled when first built (the zeros are not touched before).
         K, nx = self.modal.lam.shape
-        L, n_out = self._block_of(self.n_sub), self.out_idx.size
+        # substeps per block of the closed-form period: the largest divisor of n_sub up to 10
+        self._block = max(d for d in range(1, min(self.n_sub, self.PERIOD_BLOCK) + 1) if self.n_sub % d == 0)
+        L, n_out = self._block, self.out_idx.size
         # G by conjugate pairs (`_kernels.period`, `_pair_rows`): 2 rows a pair, 1 a real mode
         self._G_pairs = np.zeros((K, 2 * nx, L * n_out))
         self._g_rows = np.zeros((K, 2 * nx), dtype=np.int64)
@@ -361,18 +363,12 @@ class FastLoadingSim:
         self._v_built = np.zeros(K, dtype=bool)
         # V^-1's columns of the pose coordinates, transposed: a static pose change in modal form
         self._VinvT_q = np.ascontiguousarray(self.modal.Vinv[:, :, : self.modal.lin.nv].transpose(0, 2, 1))
-        self._block = self._block_of(self.n_sub)
         self._ring: dict[int, SimpleNamespace] = {}
         self.seat_meter = BatchWeighting(self.fs_hz, self.n, ("Wd", "Wd", "Wk"), HEALTH_K)
         self.spine = BatchSpineDose(self.fs_hz, self.n)
         self.rngs = [np.random.default_rng(k) for k in range(self.n)]
         self._alloc()
         self.reset_envs(np.arange(self.n), self.rngs)
-
-    def _block_of(self, n_sub: int) -> int:
-        """Substeps per block of the closed-form period: the largest divisor of n_sub up to
-        PERIOD_BLOCK."""
-        return max(d for d in range(1, min(n_sub, self.PERIOD_BLOCK) + 1) if n_sub % d == 0)
 
     def _min_lump_kg(self, mat) -> float:
         """The smallest lump's mass; a pass must fit in MAX_LUMPS of them."""
