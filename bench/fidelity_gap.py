@@ -1,7 +1,7 @@
 """The fidelity gap: the same policies on the same seeds of both tiers.
 
 Runs `hislo_env.evaluation.fidelity.POLICY_SET` on the full env (``hislo/GentleDump-v2``)
-and the fast tier (``hislo/GentleDumpFast-v2``) and compares seat VDV, seat a_w z and
+and the fast tier (``hislo/GentleDumpFast-v3``) and compares seat VDV, seat a_w z and
 the peak bed force episode by episode, and the ranking of the policies by seat VDV. The
 full env's rows are kept as JSON lines (``--full-rows``) and reused (only the missing
 (policy, seed) pairs run), since they cost about 10 s each against milliseconds on

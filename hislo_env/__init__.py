@@ -9,15 +9,15 @@ that contract) -> ``evaluation`` (one rollout loop, metrics, sweeps) -> ``cli``.
 ``reference`` holds the dissertation's side (its numbers, the 9-DOF model).
 
 Importing the package registers ``hislo/GentleDump-v2`` and its reduced-order tier
-``hislo/GentleDumpFast-v2`` with Gymnasium.
+``hislo/GentleDumpFast-v3`` with Gymnasium.
 """
 
 import gymnasium
 
-__version__ = "0.4.0"
+__version__ = "0.5.0"
 
 ENV_ID = "hislo/GentleDump-v2"
-FAST_ENV_ID = "hislo/GentleDumpFast-v2"
+FAST_ENV_ID = "hislo/GentleDumpFast-v3"
 
 if ENV_ID not in gymnasium.registry:
     gymnasium.register(

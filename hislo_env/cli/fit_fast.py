@@ -13,6 +13,13 @@ version, command) to a ``configs/fast`` YAML; the held-out comparison is
 
     hislo-fit-fast --rows docs/results/fidelity_full_rows.jsonl --seeds 100 101 102 103 \\
         --out configs/fast/default.yaml
+
+``--spill`` fits the spill model instead, per lump (`hislo_env.evaluation.spill_study`): the
+full env's episodes of the fit seeds are run with their lumps traced (kept as JSON lines in
+``--traces``; episodes already there are not run again) and the logistic model's
+coefficients, by maximum likelihood, are written to the config with their standard errors:
+
+    hislo-fit-fast --spill --seeds 100 101 102 103 104 105 106 107 --out configs/fast/default.yaml
 """
 
 from __future__ import annotations
@@ -35,7 +42,6 @@ BOUNDS = {
     "material_timeconst_s": (0.005, 0.08),
     "restitution": (0.0, 0.8),
     "pile_repose_deg": (25.0, 45.0),
-    "spill_per_mps": (0.0, 0.05),
     "door_throughput_kg_per_s": (15000.0, 50000.0),
 }
 # Fitted by default. The contact time constants are not: they are the full env's own
@@ -43,7 +49,14 @@ BOUNDS = {
 # fast tier's pulses reproduce (a critically damped contact); fitted on 4 seeds they
 # drifted to whatever traded the peak force against the seat measures, and the peak force
 # then missed on the held-out seeds (docs/environment.md, "Fast tier").
-DEFAULT_FIT = ("restitution", "pile_repose_deg", "spill_per_mps", "door_throughput_kg_per_s")
+# Spillage has its own fit, per lump (--spill).
+DEFAULT_FIT = ("restitution", "pile_repose_deg", "door_throughput_kg_per_s")
+SPILL_FIELDS = (
+    "spill_logit_intercept",
+    "spill_logit_per_body_t",
+    "spill_logit_per_forward_m",
+    "spill_logit_per_radius_m",
+)
 
 
 def _to_free(values: dict, names: tuple[str, ...]) -> np.ndarray:
@@ -91,6 +104,67 @@ def loss(full: list[dict], fast: list[dict]) -> float:
     return float(np.mean(terms))
 
 
+HEADER = "# GentleDumpFast-v3: the fast tier's parameters, written by hislo-fit-fast (see provenance).\n"
+
+
+def fit_spill(args, argv) -> int:
+    """``--spill``: the spill model's logistic coefficients from the full env's lump traces."""
+    import mujoco
+    import yaml
+
+    from hislo_env.config import loader
+    from hislo_env.evaluation import fidelity, spill_study
+
+    specs = [spec for _, spec in fidelity.POLICY_SET]
+    t0 = time.perf_counter()
+    traces = spill_study.collect(args.traces, specs, args.seeds, progress=not args.no_progress)
+    X, y = spill_study.design(traces)
+    fit = spill_study.fit_logistic(X, y)
+    Xi, yi = spill_study.design(traces, spill_study.ALL_FEATURES)
+    with_impact = spill_study.fit_logistic(Xi, yi)
+    names = ("intercept", *spill_study.FEATURES)
+    print(
+        f"spill model: {fit['n_lumps']} lumps of {len(traces)} full-env episodes "
+        f"({len(specs)} policies x seeds {' '.join(map(str, args.seeds))}), {fit['n_spilled']} spilled"
+    )
+    for name, b, se in zip(names, fit["coef"], fit["se"], strict=True):
+        print(f"  {name:12s} {b:+9.4f} +- {se:.4f}")
+    print(f"  -log-likelihood {fit['nll']:.1f} (intercept alone {fit['nll_intercept_only']:.1f})")
+    b_v, se_v = with_impact["coef"][-1], with_impact["se"][-1]
+    print(
+        f"  with the impact speed as well: {b_v:+.4f} +- {se_v:.4f} per m/s "
+        f"(-log-likelihood {with_impact['nll']:.1f})"
+    )
+    start, sources = loader.load_with_sources("fast", args.start)
+    final = start.model_dump()
+    final.pop("provenance", None)
+    final.update(dict(zip(SPILL_FIELDS, fit["coef"], strict=True)))
+    prov = dict(start.provenance)
+    prov["spill_fit"] = (
+        f"hislo-fit-fast {' '.join(argv if argv is not None else sys.argv[1:])}: {fit['n_lumps']} lumps "
+        f"({fit['n_spilled']} spilled) of {len(traces)} full-env episodes, "
+        f"seeds {' '.join(map(str, args.seeds))}; "
+        "standard errors "
+        + ", ".join(f"{n} {se:.3g}" for n, se in zip(names, fit["se"], strict=True))
+        + f"; impact speed, if added: {b_v:+.3f} +- {se_v:.3f} per m/s; MuJoCo {mujoco.__version__}; "
+        f"{time.strftime('%Y-%m-%d')}; {time.perf_counter() - t0:.0f} s"
+    )
+    final["provenance"] = prov
+    if args.out:
+        sources = dict(sources)
+        for field in SPILL_FIELDS:
+            sources[field] = (
+                f"fitted per lump by hislo-fit-fast --spill (logistic, maximum likelihood) to the full env's "
+                f"lump traces (seeds {' '.join(map(str, args.seeds))}, {args.traces})"
+            )
+        loader.validate("fast", final, where=str(args.out))
+        args.out.write_text(
+            HEADER + yaml.safe_dump({**final, "sources": sources}, sort_keys=False, width=120)
+        )
+        print(f"wrote {args.out}")
+    return 0
+
+
 def main(argv=None) -> int:
     import yaml
     from scipy.optimize import minimize
@@ -112,7 +186,21 @@ def main(argv=None) -> int:
         metavar="NAME",
         help=f"parameters to fit (default: {' '.join(DEFAULT_FIT)}); the others keep the start's values",
     )
+    ap.add_argument(
+        "--spill",
+        action="store_true",
+        help="fit the spill model per lump to the full env's lump traces instead (--traces)",
+    )
+    ap.add_argument(
+        "--traces",
+        type=Path,
+        default=Path("docs/results/spill_traces.jsonl"),
+        help="JSON lines of full-env episodes with their lumps traced (--spill; missing ones are run)",
+    )
+    ap.add_argument("--no-progress", action="store_true")
     args = ap.parse_args(argv)
+    if args.spill:
+        return fit_spill(args, argv)
     names = tuple(dict.fromkeys(args.fit))
     if not args.rows.exists():
         ap.error(
@@ -174,6 +262,8 @@ def main(argv=None) -> int:
         "mujoco": mujoco.__version__,
         "date": time.strftime("%Y-%m-%d"),
     }
+    if "spill_fit" in start.provenance:  # the spill model's own fit (--spill) is kept
+        final["provenance"]["spill_fit"] = start.provenance["spill_fit"]
     print(fidelity.format_comparison(cmp))
     print("fitted: " + ", ".join(f"{k} = {v:.4g}" for k, v in fitted.items()))
     if args.out:
@@ -185,11 +275,8 @@ def main(argv=None) -> int:
                 f"bounded to [{lo:g}, {hi:g}]"
             )
         loader.validate("fast", final, where=str(args.out))
-        header = (
-            "# GentleDumpFast-v2: the fast tier's parameters, written by hislo-fit-fast (see provenance).\n"
-        )
         args.out.write_text(
-            header + yaml.safe_dump({**final, "sources": sources}, sort_keys=False, width=120)
+            HEADER + yaml.safe_dump({**final, "sources": sources}, sort_keys=False, width=120)
         )
         print(f"wrote {args.out}")
     return 0

@@ -404,7 +404,7 @@ class EnvConfig(_Strict):
 
 # ------------------------------------------------------------------------- fast tier
 class FastTierConfig(_Strict):
-    """The reduced-order tier (hislo/GentleDumpFast-v2): the linear truck's payload grid
+    """The reduced-order tier (hislo/GentleDumpFast-v3): the linear truck's payload grid
     and the few parameters of its load model, fitted to full-env episodes
     (``hislo-fit-fast``), with the fit's provenance."""
 
@@ -414,8 +414,12 @@ class FastTierConfig(_Strict):
     restitution: Annotated[float, Field(ge=0.0, le=1.0)]
     pile_repose_deg: Annotated[float, Field(gt=5.0, lt=60.0)]
     material_contact_height_m: NonNegative
-    spill_fraction: Annotated[float, Field(ge=0.0, le=1.0)]
-    spill_per_mps: Annotated[float, Field(ge=0.0, le=1.0)]
+    # The spill model's logistic coefficients (`hislo_env.simulation.spill`), fitted per lump
+    # to the full env's traces (hislo-fit-fast --spill).
+    spill_logit_intercept: Annotated[float, Field(ge=-50.0, le=50.0)]
+    spill_logit_per_body_t: Annotated[float, Field(ge=-1.0, le=1.0)]
+    spill_logit_per_forward_m: Annotated[float, Field(ge=-20.0, le=20.0)]
+    spill_logit_per_radius_m: Annotated[float, Field(ge=-50.0, le=50.0)]
     door_throughput_kg_per_s: Annotated[float, Field(gt=1000.0, le=1e6)]
     provenance: dict[str, str] = {}
 

@@ -1,4 +1,4 @@
-"""The reduced-order loading cycle of the fast tier (``hislo/GentleDumpFast-v2``): many
+"""The reduced-order loading cycle of the fast tier (``hislo/GentleDumpFast-v3``): many
 loading cycles stepped at once with array operations.
 
 What it keeps from the full env (`hislo_env.simulation.loading`): the same dipper
@@ -26,8 +26,11 @@ What it replaces:
 - **the pile**: one cone of the material's bulk volume at ``pile_repose_deg``, centred
   at the mass-weighted spot of the passes and confined by the body's floor (its height
   follows the volume through a table of the cone cut by the body's walls);
-- **spillage**: a landing lump spills (bounces and rolls out of the body after its
-  impact) with probability ``spill_fraction + spill_per_mps x`` (its impact speed);
+- **spillage**: a landing lump spills (rolls off the heap and out of the body) with the
+  probability of `hislo_env.simulation.spill` (a logistic function of the material already
+  in the body, how far forward of the payload's centre it lands and its size, fitted per
+  lump to the full env's traces: its spill is big lumps rolling off the heap's tail in the
+  second pass, whatever their impact speed);
 - **the door's clearing**: lumps leave the door no faster than ``door_throughput_kg_per_s``
   (the full env places each lump where no other is, and waits when the opening is full).
 
@@ -57,6 +60,7 @@ from hislo_env.simulation import _kernels
 from hislo_env.simulation.dipper import Dipper
 from hislo_env.simulation.material import sphere_mass_kg
 from hislo_env.simulation.pile import LUMP_GAP_M
+from hislo_env.simulation.spill import spill_probability
 
 # Outputs of the augmented linear system (`ModalTruck`): the truck's 18 site accelerations
 # and the seat position (`linear_truck.OUTPUT_NAMES`), then the ISO 2631-1 weighted seat
@@ -327,6 +331,12 @@ class FastLoadingSim:
         self.min_lump_kg = np.full(self.n, self._min_lump_kg(self.material))
         self.bulk_density = np.full(self.n, self.material.bulk_density_kg_per_m3)
         self.door_half = np.array([self.shovel.door_length_m, self.shovel.door_width_m]) / 2
+        self._spill_coef = (
+            fast.spill_logit_intercept,
+            fast.spill_logit_per_body_t,
+            fast.spill_logit_per_forward_m,
+            fast.spill_logit_per_radius_m,
+        )
         self.out_idx = _ALL if self.record else _HOT
         # Columns of the outputs computed at every step (all of them when recording).
         where = {int(o): i for i, o in enumerate(self.out_idx)}
@@ -759,7 +769,10 @@ class FastLoadingSim:
         env = idx[rows]
         mass = self.f_m[env, slots]
         x, y = self.f_x[env, slots], self.f_y[env, slots]
-        spill = self.f_u[env, slots] < np.clip(fast.spill_fraction + fast.spill_per_mps * v, 0.0, 1.0)
+        # (the body's material before this step's landings join it: they land in this step)
+        spill = self.f_u[env, slots] < spill_probability(
+            self._spill_coef, self.body_kg[env], x - self.heap_centre_x_m, self.f_r[env, slots]
+        )
         self.f_on[env, slots] = False
         # New contact pulses.
         if rows.size:

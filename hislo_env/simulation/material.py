@@ -83,6 +83,28 @@ class Lump:
     pass_index: int
     emitted_s: float
     slow_checks: int = 0
+    trace: LumpRecord | None = None  # its record, when the material model traces lumps
+
+
+@dataclass
+class LumpRecord:
+    """One lump's life for a study of what spills (`MaterialModel.lump_trace`): where and
+    when it entered the physics (truck frame at the design pose, m; s), its size, the material
+    in the body then (kg: the ledger's "in body", as `masses`), and its outcome: "settled",
+    "spilled" (with the truck-frame point where it was found outside the body, m) or "loose"
+    (still moving when the episode ended)."""
+
+    t_s: float
+    x_m: float
+    y_m: float
+    z_m: float
+    vz_mps: float
+    mass_kg: float
+    radius_m: float
+    pass_index: int
+    body_kg: float
+    outcome: str = "loose"
+    spill_point_m: tuple[float, float, float] | None = None
 
 
 @dataclass(eq=False)
@@ -142,6 +164,9 @@ class MaterialModel:
         self.absorb = absorb
         self.settle_speed_mps = settle_speed_mps
         self.settle_checks = settle_checks
+        # A list to append a `LumpRecord` of every lump woken (None: not traced). Recording
+        # only reads the state: the episode is the same with or without it.
+        self.lump_trace: list[LumpRecord] | None = None
         self.material = scene.material
         self.truck = scene.truck
         # Report the initial payload in the ledger (an env built with conditions).
@@ -265,7 +290,16 @@ class MaterialModel:
         d.qpos[qadr + 3 : qadr + 7] = (1.0, 0.0, 0.0, 0.0)
         d.qvel[dadr : dadr + 3] = velocity_mps
         d.qvel[dadr + 3 : dadr + 6] = 0.0
-        self.active[slot] = Lump(slot, mass_kg, radius_m, pass_index, float(d.time))
+        record = None
+        if self.lump_trace is not None:
+            local = self.to_truck_frame(np.asarray(position_m, dtype=float))[0]
+            body_kg = self.masses()["mass_body_kg"]
+            record = LumpRecord(
+                float(d.time), *map(float, local), float(velocity_mps[2]), float(mass_kg), float(radius_m),
+                int(pass_index), body_kg,
+            )  # fmt: skip
+            self.lump_trace.append(record)
+        self.active[slot] = Lump(slot, mass_kg, radius_m, pass_index, float(d.time), trace=record)
         return True
 
     def positions(self, slots: np.ndarray) -> np.ndarray:
@@ -307,8 +341,10 @@ class MaterialModel:
         inside = self._inside(local)
         radii = np.array([self.active[s].radius_m for s in slots])
         spilled = (~inside & (local[:, 2] < self._rim_z)) | (pos[:, 2] < radii + 0.05)
-        for s in slots[spilled]:
+        for s, at in zip(slots[spilled], local[spilled], strict=True):
             lump = self.active.pop(int(s))
+            if lump.trace is not None:
+                lump.trace.outcome, lump.trace.spill_point_m = "spilled", tuple(map(float, at))
             self.ledger.spilled_kg += lump.mass_kg
             self.ledger.spilled_count += 1
             self.ledger.by_pass_spilled_kg[lump.pass_index] = (
@@ -355,6 +391,8 @@ class MaterialModel:
         impulses = []
         for s, p_world, p_local, dv in zip(slots, pos, local, v_rel, strict=True):
             lump = self.active.pop(int(s))
+            if lump.trace is not None:
+                lump.trace.outcome = "settled"
             inertia = sphere_inertia_kg_m2(lump.mass_kg, lump.radius_m) * np.eye(3)
             parts.append(RigidPart(lump.mass_kg, p_local.copy(), inertia))
             overflow = self.pile.add(

@@ -1,0 +1,188 @@
+"""What makes a lump spill in the full env: the study behind the fast tier's spill model.
+
+Reads the full env's lump traces (``hislo-fit-fast --spill`` runs and keeps them:
+docs/results/spill_traces.jsonl) and reports, for every lump the env woke:
+
+- where the spilled ones left the body (over the tail, over a side, onto the ground) and
+  in which pass;
+- the spilled fraction of the mass in bins of each feature (material in the body, landing
+  point forward of the payload's centre, radius, impact speed), with the fitted model's
+  prediction for the same lumps beside it;
+- the per-lump logistic fits: the fast tier's model (body, forward, radius) and the same
+  with the impact speed added (its coefficient says whether a gentler drop spills less);
+- the policies' mean spillage per episode.
+
+    python bench/spill_mechanism.py [--traces docs/results/spill_traces.jsonl]
+        [--json docs/results/spill_mechanism.json] [--txt docs/results/spill_mechanism.txt]
+        [--figure docs/figures/spill_mechanism.png]
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections import defaultdict
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from hislo_env.config import loader
+from hislo_env.evaluation import spill_study
+from hislo_env.evaluation.results import write_json
+from hislo_env.simulation.spill import spill_probability
+
+EDGES = {
+    "body_t": [0, 40, 80, 100, 120, 140, 160, 180, 220],
+    "forward_m": [-3, -2, -1.5, -1, -0.5, 0, 0.5, 1, 3],
+    "radius_m": [0, 0.3, 0.4, 0.5, 0.6, 0.7, 1.0],
+    "impact_mps": [0, 3, 5, 7, 9, 11, 15],
+}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--traces", type=Path, default=Path("docs/results/spill_traces.jsonl"))
+    ap.add_argument("--fast", default="default", help="the fast tier's config whose model is compared")
+    ap.add_argument("--json", type=Path)
+    ap.add_argument("--txt", type=Path)
+    ap.add_argument("--figure", type=Path)
+    args = ap.parse_args(argv)
+    traces = spill_study.read(args.traces)
+    X, y = spill_study.design(traces, spill_study.ALL_FEATURES)
+    mass = np.concatenate([np.asarray(t["lumps"]["mass_kg"], dtype=float) for t in traces if t["lumps"]])
+    fit = spill_study.fit_logistic(X[:, :3], y)
+    fit_v = spill_study.fit_logistic(X, y)
+    fast = loader.load("fast", args.fast)
+    coef = (
+        fast.spill_logit_intercept,
+        fast.spill_logit_per_body_t,
+        fast.spill_logit_per_forward_m,
+        fast.spill_logit_per_radius_m,
+    )
+    p_model = spill_probability(coef, X[:, 0] * 1000.0, X[:, 1], X[:, 2])
+    lines = [
+        f"full-env lump traces: {len(traces)} episodes, {len(y)} lumps, {int(y.sum())} spilled "
+        f"({(mass * y).sum() / mass.sum() * 100:.2f} % of the mass); MuJoCo {mujoco.__version__}",
+        "",
+    ]
+    # where and when
+    where, by_pass, pass_mass = defaultdict(float), defaultdict(float), defaultdict(float)
+    for t in traces:
+        c = t["lumps"]
+        for m, o, pt, pi in zip(c["mass_kg"], c["outcome"], c["spill_point_m"], c["pass_index"], strict=True):
+            pass_mass[pi] += m
+            if o != "spilled":
+                continue
+            by_pass[pi] += m
+            sx, sy, sz = pt
+            key = "ground" if sz < 0.5 else ("side" if abs(sy) > 2.5 else ("tail" if sx < 0.0 else "front"))
+            where[key] += m
+    total = sum(where.values()) or 1.0
+    lines.append(
+        "where the spilled mass left the body: "
+        + ", ".join(f"{k} {where[k] / total * 100:.0f} %" for k in ("tail", "side", "front", "ground"))
+    )
+    lines.append(
+        "spilled fraction of each pass's mass: "
+        + ", ".join(f"pass {k + 1} {by_pass[k] / pass_mass[k] * 100:.2f} %" for k in sorted(pass_mass))
+    )
+    lines.append("")
+    bins = {}
+    for j, name in enumerate(spill_study.ALL_FEATURES):
+        rows = []
+        for a, b in zip(EDGES[name][:-1], EDGES[name][1:], strict=True):
+            sel = (X[:, j] >= a) & (X[:, j] < b)
+            if sel.any():
+                rows.append(
+                    {
+                        "from": a,
+                        "to": b,
+                        "lumps": int(sel.sum()),
+                        "observed": float((mass[sel] * y[sel]).sum() / mass[sel].sum()),
+                        "model": float((mass[sel] * p_model[sel]).sum() / mass[sel].sum()),
+                    }
+                )
+        bins[name] = rows
+        lines.append(f"{name:11s} bin          lumps  spilled mass: observed  model")
+        lines += [
+            f"{'':11s} [{r['from']:5g}, {r['to']:5g})  {r['lumps']:6d}  {r['observed'] * 100:14.2f} % "
+            f"{r['model'] * 100:6.2f} %"
+            for r in rows
+        ]
+    lines.append("")
+    names = ("intercept", *spill_study.ALL_FEATURES)
+    lines.append("logistic fit per lump (maximum likelihood), coefficient +- standard error:")
+    for label, f in (("the fast tier's model", fit), ("with the impact speed", fit_v)):
+        terms = ", ".join(
+            f"{n} {b:+.4f} +- {se:.4f}" for n, b, se in zip(names, f["coef"], f["se"], strict=False)
+        )
+        lines.append(
+            f"  {label}: {terms}; -log-likelihood {f['nll']:.1f} "
+            f"(intercept alone {f['nll_intercept_only']:.1f})"
+        )
+    lines.append(f"  the configured model ({args.fast}): " + ", ".join(f"{c:+.4f}" for c in coef))
+    lines.append("")
+    per_policy = defaultdict(list)
+    for t in traces:
+        per_policy[t["policy"]].append(t["row"]["spilled_kg"])
+    lines.append(
+        "policy                                                       spilled t/episode (mean +- s.e.)"
+    )
+    for k, v in per_policy.items():
+        v = np.asarray(v) / 1000.0
+        lines.append(f"{k[:60]:60s} {v.mean():6.2f} +- {v.std(ddof=1) / np.sqrt(len(v)):.2f}  (n {len(v)})")
+    text = "\n".join(lines)
+    print(text)
+    if args.txt:
+        args.txt.write_text(text + "\n")
+    if args.json:
+        write_json(
+            args.json,
+            {
+                "traces": str(args.traces),
+                "episodes": len(traces),
+                "lumps": int(len(y)),
+                "spilled_lumps": int(y.sum()),
+                "where_spilled_kg": dict(where),
+                "spilled_fraction_by_pass": {
+                    str(k + 1): by_pass[k] / pass_mass[k] for k in sorted(pass_mass)
+                },
+                "bins": bins,
+                "fit": fit,
+                "fit_with_impact_speed": fit_v,
+                "features": list(spill_study.ALL_FEATURES),
+                "configured_model": list(coef),
+                "spilled_kg_per_policy": {k: list(v) for k, v in per_policy.items()},
+            },
+        )
+    if args.figure:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, axes = plt.subplots(1, 4, figsize=(15, 3.6), sharey=True)
+        labels = {
+            "body_t": "material in the body, t",
+            "forward_m": "landing point forward of the payload centre, m",
+            "radius_m": "lump radius, m",
+            "impact_mps": "impact speed, m/s",
+        }
+        for ax, name in zip(axes, spill_study.ALL_FEATURES, strict=True):
+            rows = bins[name]
+            mid = [(r["from"] + r["to"]) / 2 for r in rows]
+            ax.plot(mid, [100 * r["observed"] for r in rows], "o-", label="full env (observed)")
+            ax.plot(mid, [100 * r["model"] for r in rows], "s--", label="fast tier's model")
+            ax.set_xlabel(labels[name])
+            ax.grid(alpha=0.3)
+        axes[0].set_ylabel("spilled share of the mass, %")
+        axes[0].legend()
+        fig.suptitle(f"What spills in the full env ({len(y)} lumps of {len(traces)} episodes)")
+        fig.tight_layout()
+        fig.savefig(args.figure, dpi=120)
+        print(f"wrote {args.figure}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
