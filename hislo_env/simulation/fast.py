@@ -345,6 +345,7 @@ class FastLoadingSim:
         self._c_w = np.array([where[_W], where[_W + 1], where[_W + 2]])
         self._c_spine = where[_SPINE]
         self._c_need = np.append(self._c_w, self._c_spine)
+        self._c_ring = np.append(self._c_need, self._c_seat[2])  # + seat z: the settled test
         self._all_out = np.arange(self.out_idx.size)
         # Per-basis products in the layout the step's matrix products want (contiguous).
         self._BmT = np.ascontiguousarray(self.modal.Bm.transpose(0, 2, 1))  # (K, 3, n)
@@ -1267,14 +1268,20 @@ class FastLoadingSim:
                 z = z * np.exp(log_lam * nb)
                 self.time_s[k] += nb * dt
                 continue
-            Y = sampled(self._all_out)  # (nb, n_out)
-            Y[:, self._c_stroke] += stroke0
-            seat = Y[:, self._c_seat]
+            if self.record:
+                Y = sampled(self._all_out)  # (nb, n_out)
+                Y[:, self._c_stroke] += stroke0
+                c_w, c_spine, c_z = self._c_w, self._c_spine, self._c_seat[2]
+            else:
+                # Only what the sums and the settled test need, for the whole block: every
+                # output is needed for the last control period only (below).
+                Y = sampled(self._c_ring)
+                c_w, c_spine, c_z = np.arange(3), 3, 4
             stop = nb
             if settling:
                 # first period boundary whose trailing 1 s seat z r.m.s. is below the threshold
                 periods = nb // n_sub
-                ms = (seat[: periods * n_sub, 2].reshape(periods, n_sub) ** 2).mean(axis=1)
+                ms = (Y[: periods * n_sub, c_z].reshape(periods, n_sub) ** 2).mean(axis=1)
                 w = self.recent.shape[1]
                 window = np.concatenate((self.recent[k], ms))
                 count = self.recent_count[k] + np.arange(1, periods + 1)
@@ -1284,27 +1291,35 @@ class FastLoadingSim:
                 stop = used * n_sub
                 self.recent[k] = window[used : used + w]
                 self.recent_count[k] += used
-            seat = seat[:stop]
-            weighted = Y[:stop, self._c_w][:, None, :]
+            weighted = Y[:stop, c_w][:, None, :]
             self.seat_meter.accumulate(weighted, records=rec, fourth_only=closed)
-            self.spine.accumulate(Y[:stop, self._c_spine][:, None], records=rec)
-            t_block = self.time_s[k] + dt * np.arange(stop)
+            self.spine.accumulate(Y[:stop, c_spine][:, None], records=rec)
+            j = stop
+            t0 = max(0, j - n_sub)
             if self.record:
                 hist = self.history[k]
-                hist["t"].append(t_block[:stop])
+                hist["t"].append(self.time_s[k] + dt * np.arange(stop))
                 hist["acc"].append(Y[:stop, :18].reshape(stop, 6, 3))
                 hist["w"].append(weighted[:stop, 0])
                 hist["bed"].append(np.zeros(stop))
-            j = stop
+                tail = Y[t0:j]
+            else:
+                # the block's last control period, every output: from the state at its start
+                tail = sampled(
+                    self._all_out,
+                    cz=cm[:, live] * (z[live] * np.exp(log_lam[live] * t0)),
+                    coarse=coarse[:, : -(-(j - t0) // 50)],
+                    nb=j - t0,
+                )
+                tail[:, self._c_stroke] += stroke0
             z = z * np.exp(log_lam * j)
             self.time_s[k] += j * dt
-            last = Y[j - 1]
+            last = tail[-1]
             self.last_seat_acc[k] = last[self._c_seat]
             self.stroke_m[k] = last[self._c_stroke]
-            tail = Y[max(0, j - n_sub) : j]
             self.last_seat_rms[k] = np.sqrt(np.mean(tail[:, self._c_seat] ** 2, axis=0))
             self.last_cab_rms[k] = np.sqrt(np.mean(tail[:, self._c_cab] ** 2))
-            self.last_w_rms[k] = np.sqrt(np.mean(weighted[max(0, j - n_sub) : j, 0] ** 2, axis=0))
+            self.last_w_rms[k] = np.sqrt(np.mean(tail[:, self._c_w] ** 2, axis=0))
             self.last_bed_n[k] = 0.0
             if stop < nb:
                 break
