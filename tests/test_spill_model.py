@@ -99,3 +99,51 @@ def test_fast_tier_spills_at_its_models_rate(monkeypatch):
     assert abs(sim.spilled_kg.sum() - expected) < 4 * sd
     # the spill of the second pass (a full body) is larger than the first's
     assert p[: p.size // 4].mean() < p[-p.size // 4 :].mean()
+
+
+def test_fit_fast_spill_writes_the_fitted_model(tmp_path):
+    """hislo-fit-fast --spill on traces already there (synthetic lumps that spill with a known
+    logistic law): the config it writes holds those coefficients, its other parameters are the
+    start's, and the provenance says how the spill model was fitted."""
+    import json
+
+    import yaml
+
+    from hislo_env.cli import fit_fast
+    from hislo_env.config import loader
+
+    rng = np.random.default_rng(5)
+    truth = (-9.0, 0.02, -2.0, 6.0)
+    traces = []
+    for _, spec in fidelity.POLICY_SET:
+        n = 3000
+        body = rng.uniform(0, 200e3, n)
+        fwd = rng.normal(0, 1, n)
+        r = rng.uniform(0.2, 0.8, n)
+        spilled = rng.uniform(size=n) < spill_probability(truth, body, fwd, r)
+        mass = 2050.0 * 4 / 3 * np.pi * r**3
+        lumps = {
+            "body_kg": body.tolist(),
+            "forward_m": fwd.tolist(),
+            "radius_m": r.tolist(),
+            "vz_mps": (-rng.uniform(0, 3, n)).tolist(),
+            "mass_kg": mass.tolist(),
+            "outcome": ["spilled" if s else "settled" for s in spilled],
+        }
+        row = {"policy": spec, "seed": 7, "spilled_kg": float(mass[spilled].sum())}
+        traces.append({"policy": spec, "seed": 7, "row": row, "lumps": lumps, "g_mps2": 9.81})
+    path = tmp_path / "traces.jsonl"
+    path.write_text("".join(json.dumps(t) + "\n" for t in traces))
+    out = tmp_path / "fast.yaml"
+    assert (
+        fit_fast.main(["--spill", "--seeds", "7", "--traces", str(path), "--out", str(out), "--no-progress"])
+        == 0
+    )
+    fitted = loader.load("fast", str(out))
+    start = loader.load("fast", "default")
+    got = [getattr(fitted, f) for f in fit_fast.SPILL_FIELDS]
+    assert np.allclose(got, truth, rtol=0.15, atol=0.3)
+    assert fitted.restitution == start.restitution and fitted.pile_repose_deg == start.pile_repose_deg
+    assert "27000 lumps" in fitted.provenance["spill_fit"]
+    sources = yaml.safe_load(out.read_text())["sources"]
+    assert all("hislo-fit-fast --spill" in sources[f] for f in fit_fast.SPILL_FIELDS)
