@@ -10,7 +10,7 @@ docs/results/spill_traces.jsonl) and reports, for every lump the env woke:
   prediction for the same lumps beside it;
 - the per-lump logistic fits: the fast tier's model (body, forward, radius) and the same
   with the impact speed added (its coefficient says whether a gentler drop spills less);
-- the policies' mean spillage per episode.
+- the policies' mean spillage per episode, and what the model expects of the same lumps.
 
     python bench/spill_mechanism.py [--traces docs/results/spill_traces.jsonl]
         [--json docs/results/spill_mechanism.json] [--txt docs/results/spill_mechanism.txt]
@@ -122,15 +122,24 @@ def main(argv=None) -> int:
         )
     lines.append(f"  the configured model ({args.fast}): " + ", ".join(f"{c:+.4f}" for c in coef))
     lines.append("")
-    per_policy = defaultdict(list)
+    per_policy, predicted = defaultdict(list), defaultdict(list)
     for t in traces:
+        c = t["lumps"]
         per_policy[t["policy"]].append(t["row"]["spilled_kg"])
+        p = spill_probability(
+            coef, np.asarray(c["body_kg"]), np.asarray(c["forward_m"]), np.asarray(c["radius_m"])
+        )
+        predicted[t["policy"]].append(float((p * np.asarray(c["mass_kg"])).sum()))
     lines.append(
         "policy                                                       spilled t/episode (mean +- s.e.)"
+        "   the model's expectation for the same lumps"
     )
     for k, v in per_policy.items():
         v = np.asarray(v) / 1000.0
-        lines.append(f"{k[:60]:60s} {v.mean():6.2f} +- {v.std(ddof=1) / np.sqrt(len(v)):.2f}  (n {len(v)})")
+        lines.append(
+            f"{k[:60]:60s} {v.mean():6.2f} +- {v.std(ddof=1) / np.sqrt(len(v)):.2f}  (n {len(v)})"
+            f"   {np.mean(predicted[k]) / 1000.0:6.2f}"
+        )
     text = "\n".join(lines)
     print(text)
     if args.txt:
@@ -153,6 +162,7 @@ def main(argv=None) -> int:
                 "features": list(spill_study.ALL_FEATURES),
                 "configured_model": list(coef),
                 "spilled_kg_per_policy": {k: list(v) for k, v in per_policy.items()},
+                "model_expected_spilled_kg_per_policy": {k: list(v) for k, v in predicted.items()},
             },
         )
     if args.figure:
