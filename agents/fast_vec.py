@@ -20,7 +20,7 @@ from hislo_env.envs.gentle_dump_fast import FastBatch
 
 
 class FastVecEnv(VecEnv):
-    """``num_envs`` GentleDumpFast-v3 envs as one SB3 ``VecEnv`` (config and fast-tier
+    """``num_envs`` GentleDumpFast-v2 envs as one SB3 ``VecEnv`` (config and fast-tier
     parameters as `GentleDumpFastEnv`'s). Env k of ``seed(s)`` plays the episodes a single
     GentleDumpFast env reset with seed s + k would play first."""
 

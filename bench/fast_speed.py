@@ -1,10 +1,10 @@
 """Fast-tier speed: one env against the full env side by side, and the batched vector
 env's throughput over the batch size.
 
-- one env: the same impulse episode (seed 1) on GentleDump-v2 and GentleDumpFast-v3,
+- one env: the same impulse episode (seed 1) on GentleDump-v2 and GentleDumpFast-v2,
   one core: simulated time / wall time (real-time factor) and env steps per second, and
   the ratio of the two real-time factors (goal >= 100);
-- batched: ``gymnasium.make_vec("hislo/GentleDumpFast-v3", num_envs=N,
+- batched: ``gymnasium.make_vec("hislo/GentleDumpFast-v2", num_envs=N,
   vectorization_mode="vector_entry_point")`` stepped with uniformly random actions for
   ``--steps`` batch steps at each N, after 100 steps of warm-up (the batch then
   holds episodes in every phase), ``--repeats`` times: the median env steps per second

@@ -1,7 +1,7 @@
 """The fidelity gap: the same policies on the same seeds of both tiers.
 
 Runs `hislo_env.evaluation.fidelity.POLICY_SET` on the full env (``hislo/GentleDump-v2``)
-and the fast tier (``hislo/GentleDumpFast-v3``) and compares seat VDV, seat a_w z and
+and the fast tier (``hislo/GentleDumpFast-v2``) and compares seat VDV, seat a_w z and
 the peak bed force episode by episode, and the ranking of the policies by seat VDV. The
 full env's rows are kept as JSON lines (``--full-rows``) and reused (only the missing
 (policy, seed) pairs run), since they cost about 10 s each against milliseconds on
@@ -59,8 +59,8 @@ def collect_full(path: Path, specs: list[str], seeds: list[int]) -> list[dict]:
     return [r for r in rows if (r["policy"], r["seed"]) in want]
 
 
-def collect_fast(specs: list[str], seeds: list[int]) -> tuple[list[dict], float]:
-    env = gym.make(hislo_env.FAST_ENV_ID)
+def collect_fast(specs: list[str], seeds: list[int], fast: str = "default") -> tuple[list[dict], float]:
+    env = gym.make(hislo_env.FAST_ENV_ID, fast=fast)
     t0 = time.perf_counter()
     rows = fidelity.run(env, specs, seeds, desc="fast tier")
     wall = time.perf_counter() - t0
@@ -75,19 +75,33 @@ def main(argv=None) -> int:
     ap.add_argument("--full-rows", type=Path, default=Path("docs/results/fidelity_full_rows.jsonl"))
     ap.add_argument("--json", type=Path, default=None)
     ap.add_argument("--figure", type=Path, default=None)
+    ap.add_argument(
+        "--fast",
+        default="default",
+        help="the fast tier's config (configs/fast name or YAML), e.g. logistic_spill",
+    )
     args = ap.parse_args(argv)
     specs = [spec for _, spec in fidelity.POLICY_SET]
     full = collect_full(args.full_rows, specs, args.seeds)
     if args.tier == "full":
         print(f"{len(full)} full-env rows in {args.full_rows}")
         return 0
-    fast, fast_wall = collect_fast(specs, args.seeds)
+    fast, fast_wall = collect_fast(specs, args.seeds, args.fast)
     cmp = fidelity.compare(full, fast)
     cmp["fast_wall_s"] = fast_wall
     cmp["full_wall_s"] = float(sum(r["wall_s"] for r in full))
     print(fidelity.format_comparison(cmp))
     if args.json:
-        write_json(args.json, {"comparison": cmp, "full_rows": full, "fast_rows": fast, "seeds": args.seeds})
+        write_json(
+            args.json,
+            {
+                "comparison": cmp,
+                "full_rows": full,
+                "fast_rows": fast,
+                "seeds": args.seeds,
+                "fast_config": args.fast,
+            },
+        )
         print(f"wrote {args.json}")
     if args.figure:
         fidelity.plot(cmp, full, fast, args.figure)

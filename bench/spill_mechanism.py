@@ -42,7 +42,9 @@ EDGES = {
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--traces", type=Path, default=Path("docs/results/spill_traces.jsonl"))
-    ap.add_argument("--fast", default="default", help="the fast tier's config whose model is compared")
+    ap.add_argument(
+        "--fast", default="logistic_spill", help="the fast tier's config whose logistic model is compared"
+    )
     ap.add_argument("--json", type=Path)
     ap.add_argument("--txt", type=Path)
     ap.add_argument("--figure", type=Path)

@@ -1,5 +1,5 @@
 """Learning curves on both tiers: every checkpoint of fast-tier training runs played on the
-same held-out seeds of the fast tier (hislo/GentleDumpFast-v3) and of the full env
+same held-out seeds of the fast tier (hislo/GentleDumpFast-v2) and of the full env
 (hislo/GentleDump-v2), with impulse on those seeds as the line to beat. It shows what the
 training's own curve (fast tier, its model-selection seeds) does not: whether what the
 agent learns on the reduced-order tier carries over to the MuJoCo contact model.
@@ -145,7 +145,7 @@ def main(argv=None) -> int:
                 )
             ax.axhline(imp[f"{tier}_return"], color="k", ls="--", lw=1, label="impulse")
             ax.set_title(
-                ("fast tier (GentleDumpFast-v3)" if tier == "fast" else "full env (GentleDump-v2)")
+                ("fast tier (GentleDumpFast-v2)" if tier == "fast" else "full env (GentleDump-v2)")
                 + f", seeds {args.seeds[0]}-{args.seeds[-1]}"
             )
             ax.set_xlabel("training env steps (fast tier)")

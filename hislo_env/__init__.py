@@ -9,7 +9,7 @@ that contract) -> ``evaluation`` (one rollout loop, metrics, sweeps) -> ``cli``.
 ``reference`` holds the dissertation's side (its numbers, the 9-DOF model).
 
 Importing the package registers ``hislo/GentleDump-v2`` and its reduced-order tier
-``hislo/GentleDumpFast-v3`` with Gymnasium.
+``hislo/GentleDumpFast-v2`` with Gymnasium.
 """
 
 import gymnasium
@@ -17,7 +17,7 @@ import gymnasium
 __version__ = "0.5.0"
 
 ENV_ID = "hislo/GentleDump-v2"
-FAST_ENV_ID = "hislo/GentleDumpFast-v3"
+FAST_ENV_ID = "hislo/GentleDumpFast-v2"
 
 if ENV_ID not in gymnasium.registry:
     gymnasium.register(

@@ -1,4 +1,4 @@
-"""Reference episodes of the fast tier (hislo/GentleDumpFast-v3): every step's observation,
+"""Reference episodes of the fast tier (hislo/GentleDumpFast-v2): every step's observation,
 reward and numeric info value of a few fixed-seed episodes, stored so that a change made
 for speed can be shown to leave the results alone (tests/test_fast_tier.py).
 

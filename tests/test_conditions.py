@@ -266,7 +266,7 @@ def _fast_episode(env, seed, options=None):
 
 
 def test_fast_tier_randomises_material_and_initial_payload():
-    e = gym.make("hislo/GentleDumpFast-v3", randomize=FAST_SPEC)
+    e = gym.make("hislo/GentleDumpFast-v2", randomize=FAST_SPEC)
     a, infos = _fast_episode(e, 11)
     b, _ = _fast_episode(e, 11)
     assert np.array_equal(a, b)
@@ -295,7 +295,7 @@ def test_fast_batch_env_k_plays_single_env_seed_plus_k():
 
     vec = GentleDumpFastVectorEnv(3, randomize=FAST_SPEC)
     _, vinfo = vec.reset(seed=20)
-    single = gym.make("hislo/GentleDumpFast-v3", randomize=FAST_SPEC)
+    single = gym.make("hislo/GentleDumpFast-v2", randomize=FAST_SPEC)
     for k in range(3):
         _, info = single.reset(seed=20 + k)
         for name in FAST_SPEC:
@@ -312,12 +312,12 @@ def test_fast_batch_env_k_plays_single_env_seed_plus_k():
 )
 def test_fast_tier_refuses_what_it_cannot_randomise(kwargs, words):
     with pytest.raises(ConfigError) as exc:
-        gym.make("hislo/GentleDumpFast-v3", **kwargs)
+        gym.make("hislo/GentleDumpFast-v2", **kwargs)
     assert all(w in str(exc.value) for w in words), str(exc.value)
 
 
 def test_fast_tier_refuses_explicit_truck_conditions():
-    e = gym.make("hislo/GentleDumpFast-v3")
+    e = gym.make("hislo/GentleDumpFast-v2")
     with pytest.raises(ConfigError, match="ground"):
         e.reset(seed=0, options={"conditions": {"ground": "soft"}})
     e.close()

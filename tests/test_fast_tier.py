@@ -1,4 +1,4 @@
-"""The fast tier (hislo/GentleDumpFast-v3): its linear truck against MuJoCo's, its parts
+"""The fast tier (hislo/GentleDumpFast-v2): its linear truck against MuJoCo's, its parts
 against their exact counterparts, and its contract against GentleDump-v2's."""
 
 from __future__ import annotations

@@ -1,6 +1,7 @@
 """The spill model: the full env's lump traces (they only read the state, and account for
 every spilled kilogram), the per-lump logistic fit (it recovers known coefficients), and the
-fast tier (it spills at the rate its model gives)."""
+fast tier with the logistic spill model (configs/fast/logistic_spill: it spills at the rate
+its model gives; the default config keeps GentleDumpFast-v2's impact-speed model)."""
 
 from __future__ import annotations
 
@@ -78,7 +79,7 @@ def test_fast_tier_spills_at_its_models_rate(monkeypatch):
 
     monkeypatch.setattr(fast_sim, "spill_probability", spy)
     n = 48
-    sim = fast_sim.FastLoadingSim(loader.env_config(None, {}), loader.load("fast", "default"), n)
+    sim = fast_sim.FastLoadingSim(loader.env_config(None, {}), loader.load("fast", "logistic_spill"), n)
     sim.reset_envs(np.arange(n), [np.random.default_rng(500 + k) for k in range(n)])
     rate = np.linspace(0.2, 1.0, n) * sim.shovel.max_release_rate_kg_per_s
     height = np.linspace(sim.dipper_limits.min_height_m, sim.dipper_limits.max_height_m, n)
@@ -141,9 +142,19 @@ def test_fit_fast_spill_writes_the_fitted_model(tmp_path):
     )
     fitted = loader.load("fast", str(out))
     start = loader.load("fast", "default")
+    assert fitted.spill_model == "logistic" and fitted.spill_per_mps == 0.0
     got = [getattr(fitted, f) for f in fit_fast.SPILL_FIELDS]
     assert np.allclose(got, truth, rtol=0.15, atol=0.3)
     assert fitted.restitution == start.restitution and fitted.pile_repose_deg == start.pile_repose_deg
     assert "27000 lumps" in fitted.provenance["spill_fit"]
     sources = yaml.safe_load(out.read_text())["sources"]
     assert all("hislo-fit-fast --spill" in sources[f] for f in fit_fast.SPILL_FIELDS)
+
+
+def test_default_fast_tier_keeps_the_impact_speed_spill_model():
+    """GentleDumpFast-v2's episodes do not change: the default config is its own."""
+    from hislo_env.config import loader
+
+    fast = loader.load("fast", "default")
+    assert fast.spill_model == "impact_speed" and fast.spill_per_mps > 0
+    assert loader.load("fast", "logistic_spill").spill_model == "logistic"

@@ -150,7 +150,7 @@ def main(argv: list[str] | None = None) -> int:
         "--env",
         choices=("full", "fast"),
         default="full",
-        help="full: GentleDump-v2 (MuJoCo contacts); fast: GentleDumpFast-v3, the reduced-order tier",
+        help="full: GentleDump-v2 (MuJoCo contacts); fast: GentleDumpFast-v2, the reduced-order tier",
     )
     args = ap.parse_args(argv)
     from hislo_env.config.loader import ConfigError

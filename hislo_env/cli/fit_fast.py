@@ -19,7 +19,8 @@ full env's episodes of the fit seeds are run with their lumps traced (kept as JS
 ``--traces``; episodes already there are not run again) and the logistic model's
 coefficients, by maximum likelihood, are written to the config with their standard errors:
 
-    hislo-fit-fast --spill --seeds 100 101 102 103 104 105 106 107 --out configs/fast/default.yaml
+    hislo-fit-fast --spill --start logistic_spill --seeds 100 101 102 103 104 105 106 107 \\
+        --out configs/fast/logistic_spill.yaml
 """
 
 from __future__ import annotations
@@ -42,6 +43,7 @@ BOUNDS = {
     "material_timeconst_s": (0.005, 0.08),
     "restitution": (0.0, 0.8),
     "pile_repose_deg": (25.0, 45.0),
+    "spill_per_mps": (0.0, 0.05),
     "door_throughput_kg_per_s": (15000.0, 50000.0),
 }
 # Fitted by default. The contact time constants are not: they are the full env's own
@@ -49,8 +51,9 @@ BOUNDS = {
 # fast tier's pulses reproduce (a critically damped contact); fitted on 4 seeds they
 # drifted to whatever traded the peak force against the seat measures, and the peak force
 # then missed on the held-out seeds (docs/environment.md, "Fast tier").
-# Spillage has its own fit, per lump (--spill).
-DEFAULT_FIT = ("restitution", "pile_repose_deg", "door_throughput_kg_per_s")
+# (the logistic spill model, spill_model: logistic, has its own fit, per lump: --spill; with it,
+# leave spill_per_mps out of --fit)
+DEFAULT_FIT = ("restitution", "pile_repose_deg", "spill_per_mps", "door_throughput_kg_per_s")
 SPILL_FIELDS = (
     "spill_logit_intercept",
     "spill_logit_per_body_t",
@@ -104,7 +107,7 @@ def loss(full: list[dict], fast: list[dict]) -> float:
     return float(np.mean(terms))
 
 
-HEADER = "# GentleDumpFast-v3: the fast tier's parameters, written by hislo-fit-fast (see provenance).\n"
+HEADER = "# GentleDumpFast-v2: the fast tier's parameters, written by hislo-fit-fast (see provenance).\n"
 
 
 def fit_spill(args, argv) -> int:
@@ -139,6 +142,7 @@ def fit_spill(args, argv) -> int:
     final = start.model_dump()
     final.pop("provenance", None)
     final.update(dict(zip(SPILL_FIELDS, fit["coef"], strict=True)))
+    final.update(spill_model="logistic", spill_fraction=0.0, spill_per_mps=0.0)
     prov = dict(start.provenance)
     prov["spill_fit"] = (
         f"hislo-fit-fast {' '.join(argv if argv is not None else sys.argv[1:])}: {fit['n_lumps']} lumps "
@@ -157,9 +161,20 @@ def fit_spill(args, argv) -> int:
                 f"fitted per lump by hislo-fit-fast --spill (logistic, maximum likelihood) to the full env's "
                 f"lump traces (seeds {' '.join(map(str, args.seeds))}, {args.traces})"
             )
+        sources["spill_model"] = (
+            "the per-lump logistic fit to the full env's lump traces (hislo-fit-fast --spill; "
+            'docs/environment.md, "What spills"): an option of GentleDumpFast-v2 '
+            '(gym.make(..., fast="logistic_spill")), not its default: agents trained with it '
+            "transferred worse to the full env (docs/training.md)"
+        )
+        sources["spill_fraction"] = sources["spill_per_mps"] = "unused (spill_model logistic)"
         loader.validate("fast", final, where=str(args.out))
+        header = (
+            "# The fast tier with the logistic spill model (an option of GentleDumpFast-v2), "
+            "written by hislo-fit-fast (see provenance).\n"
+        )
         args.out.write_text(
-            HEADER + yaml.safe_dump({**final, "sources": sources}, sort_keys=False, width=120)
+            header + yaml.safe_dump({**final, "sources": sources}, sort_keys=False, width=120)
         )
         print(f"wrote {args.out}")
     return 0

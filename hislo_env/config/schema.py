@@ -404,7 +404,7 @@ class EnvConfig(_Strict):
 
 # ------------------------------------------------------------------------- fast tier
 class FastTierConfig(_Strict):
-    """The reduced-order tier (hislo/GentleDumpFast-v3): the linear truck's payload grid
+    """The reduced-order tier (hislo/GentleDumpFast-v2): the linear truck's payload grid
     and the few parameters of its load model, fitted to full-env episodes
     (``hislo-fit-fast``), with the fit's provenance."""
 
@@ -414,6 +414,13 @@ class FastTierConfig(_Strict):
     restitution: Annotated[float, Field(ge=0.0, le=1.0)]
     pile_repose_deg: Annotated[float, Field(gt=5.0, lt=60.0)]
     material_contact_height_m: NonNegative
+    # Which spill model (`hislo_env.simulation.fast`): "impact_speed", the probability
+    # spill_fraction + spill_per_mps x impact speed (GentleDumpFast-v2's, configs/fast/default),
+    # or "logistic", the per-lump fit to the full env's traces (configs/fast/logistic_spill);
+    # the other model's fields are kept at 0.
+    spill_model: Literal["impact_speed", "logistic"]
+    spill_fraction: Annotated[float, Field(ge=0.0, le=1.0)]
+    spill_per_mps: Annotated[float, Field(ge=0.0, le=1.0)]
     # The spill model's logistic coefficients (`hislo_env.simulation.spill`), fitted per lump
     # to the full env's traces (hislo-fit-fast --spill).
     spill_logit_intercept: Annotated[float, Field(ge=-50.0, le=50.0)]

@@ -1,12 +1,12 @@
-"""GentleDumpFast-v3: the reduced-order tier, with GentleDump-v2's contract.
+"""GentleDumpFast-v2: the reduced-order tier, with GentleDump-v2's contract.
 
 The action, observation, reward and info are GentleDump-v2's (`GentleDumpEnv`,
 `hislo_env.envs.contract`); the simulator is `hislo_env.simulation.fast` (the MuJoCo
 truck linearised on a payload grid, lumps as impulses, the heap as a cone), about three
 orders of magnitude cheaper. Three ways in:
 
-- ``gymnasium.make("hislo/GentleDumpFast-v3")``: one env (`GentleDumpFastEnv`);
-- ``gymnasium.make_vec("hislo/GentleDumpFast-v3", num_envs=N,
+- ``gymnasium.make("hislo/GentleDumpFast-v2")``: one env (`GentleDumpFastEnv`);
+- ``gymnasium.make_vec("hislo/GentleDumpFast-v2", num_envs=N,
   vectorization_mode="vector_entry_point")``: `GentleDumpFastVectorEnv`, N envs stepped
   together with array operations (next-step autoreset, Gymnasium's default);
 - `hislo_env.agents.fast_vec.FastVecEnv`: the same batch as a Stable-Baselines3 ``VecEnv``.
@@ -52,7 +52,7 @@ FAST_CONDITIONS = (
 def _refuse(names: list[str], where: str) -> None:
     if names:
         raise loader.ConfigError(
-            f"{where}: GentleDumpFast-v3 does not randomise {', '.join(names)}: its linear truck is "
+            f"{where}: GentleDumpFast-v2 does not randomise {', '.join(names)}: its linear truck is "
             "linearised from the MuJoCo truck of the configured ground and truck parameters (about 2 s "
             "per distinct truck, against 0.15 s per episode). It randomises only "
             f"{', '.join(FAST_CONDITIONS)}; randomise the others on GentleDump-v2, or make one fast env "

@@ -95,7 +95,7 @@ def evaluate_conditions(
     return {
         "schema_version": SCHEMA_VERSION,
         "policy": {"name": policy_label, "params": getattr(actor, "params", lambda: {})()},
-        "env": "hislo/GentleDump-v2" if tier == "full" else "hislo/GentleDumpFast-v3",
+        "env": "hislo/GentleDump-v2" if tier == "full" else "hislo/GentleDumpFast-v2",
         "config": cfg.model_dump(),
         "seeds": list(seeds),
         "conditions": {name: cond.model_dump() for name, cond in resolved.items()},

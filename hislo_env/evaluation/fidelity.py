@@ -1,5 +1,5 @@
 """The two tiers side by side: the same policies on the same seeds of the full env
-(``hislo/GentleDump-v2``) and the fast tier (``hislo/GentleDumpFast-v3``).
+(``hislo/GentleDump-v2``) and the fast tier (``hislo/GentleDumpFast-v2``).
 
 `POLICY_SET` is the fixed set of the issue that introduced the fast tier: impulse, three
 constant settings, two lower-then-release, two feathered and random actions. `summary`
@@ -347,7 +347,7 @@ def plot(cmp: dict, full: list[dict], fast: list[dict], path) -> None:
     ax.legend(fontsize=8)
     axes[0].legend(fontsize=6, loc="upper left")
     fig.suptitle(
-        f"GentleDumpFast-v3 against GentleDump-v2: {cmp['n_episodes']} episodes, same policies and seeds"
+        f"GentleDumpFast-v2 against GentleDump-v2: {cmp['n_episodes']} episodes, same policies and seeds"
     )
     fig.tight_layout()
     fig.savefig(path, dpi=110)

@@ -49,7 +49,7 @@ def evaluate(
             first_history = ep.history
     env.close()
     env_id = (
-        env.spec.id if env.spec else ("hislo/GentleDump-v2" if tier == "full" else "hislo/GentleDumpFast-v3")
+        env.spec.id if env.spec else ("hislo/GentleDump-v2" if tier == "full" else "hislo/GentleDumpFast-v2")
     )
     config = env.unwrapped.cfg.model_dump()
     summary = summarise(results)

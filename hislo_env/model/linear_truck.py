@@ -1,5 +1,5 @@
 """The MuJoCo truck as a linear state-space model, at several payloads: the truck of the
-fast tier (``hislo/GentleDumpFast-v3``).
+fast tier (``hislo/GentleDumpFast-v2``).
 
 The truck is a spring-damper network about its static pose (`hislo_env.model.equilibrium`),
 so about that pose it is linear to the amplitude of a dumped pass (the fast-tier bench

@@ -1,4 +1,4 @@
-"""The reduced-order loading cycle of the fast tier (``hislo/GentleDumpFast-v3``): many
+"""The reduced-order loading cycle of the fast tier (``hislo/GentleDumpFast-v2``): many
 loading cycles stepped at once with array operations.
 
 What it keeps from the full env (`hislo_env.simulation.loading`): the same dipper
@@ -26,11 +26,12 @@ What it replaces:
 - **the pile**: one cone of the material's bulk volume at ``pile_repose_deg``, centred
   at the mass-weighted spot of the passes and confined by the body's floor (its height
   follows the volume through a table of the cone cut by the body's walls);
-- **spillage**: a landing lump spills (rolls off the heap and out of the body) with the
-  probability of `hislo_env.simulation.spill` (a logistic function of the material already
-  in the body, how far forward of the payload's centre it lands and its size, fitted per
-  lump to the full env's traces: its spill is big lumps rolling off the heap's tail in the
-  second pass, whatever their impact speed);
+- **spillage**: a landing lump spills (bounces and rolls out of the body after its
+  impact) with probability ``spill_fraction + spill_per_mps x`` (its impact speed); or,
+  with ``spill_model: logistic`` (configs/fast/logistic_spill.yaml), with the probability of
+  `hislo_env.simulation.spill` (a logistic function of the material already in the body,
+  how far forward of the payload's centre it lands and its size, fitted per lump to the
+  full env's traces: its spill is big lumps rolling off the heap's tail in the second pass);
 - **the door's clearing**: lumps leave the door no faster than ``door_throughput_kg_per_s``
   (the full env places each lump where no other is, and waits when the opening is full).
 
@@ -770,10 +771,14 @@ class FastLoadingSim:
         env = idx[rows]
         mass = self.f_m[env, slots]
         x, y = self.f_x[env, slots], self.f_y[env, slots]
-        # (the body's material before this step's landings join it: they land in this step)
-        spill = self.f_u[env, slots] < spill_probability(
-            self._spill_coef, self.body_kg[env], x - self.heap_centre_x_m, self.f_r[env, slots]
-        )
+        if fast.spill_model == "logistic":
+            # (the body's material before this step's landings join it: they land in this step)
+            p_spill = spill_probability(
+                self._spill_coef, self.body_kg[env], x - self.heap_centre_x_m, self.f_r[env, slots]
+            )
+        else:
+            p_spill = np.clip(fast.spill_fraction + fast.spill_per_mps * v, 0.0, 1.0)
+        spill = self.f_u[env, slots] < p_spill
         self.f_on[env, slots] = False
         # New contact pulses.
         if rows.size:
