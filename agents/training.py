@@ -281,21 +281,27 @@ def _vec_env(
     tier: str = "full",
     preference: tuple[float, float] | None = None,
     randomize: str | None = None,
+    fast_config: str | None = None,
 ):
     """``n_envs`` envs of ``tier``: the full env in processes (one per env) or in this one,
-    or the fast tier's batch (one ``VecEnv`` stepping them together); with ``preference``,
-    every episode draws its own time price (`hislo_env.envs.preference`); with
+    or the fast tier's batch (one ``VecEnv`` stepping them together, with the fast tier's
+    config ``fast_config``, a name or path of configs/fast/, None: its default); with
+    ``preference``, every episode draws its own time price (`hislo_env.envs.preference`); with
     ``randomize`` (a name or path of configs/randomize/), its own conditions."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor
 
     if tier not in TIERS:
         raise ValueError(f"tier must be one of {TIERS}, got {tier!r}")
+    if fast_config is not None and tier != "fast":
+        raise ValueError(f"fast_config = {fast_config!r}: the fast tier's config applies to tier 'fast' only")
     if tier == "fast":
         from hislo_env.agents.fast_vec import FastVecEnv
 
         kwargs = dict(env_kwargs)
         if randomize is not None:
             kwargs["randomize"] = randomize
+        if fast_config is not None:
+            kwargs["fast"] = fast_config
         venv = FastVecEnv(n_envs, config=kwargs.pop("config", None), **kwargs)
         venv.seed(seed)
         if preference is not None:
@@ -553,6 +559,7 @@ def train(
     preference: tuple[float, float] | None = None,
     init_from: str | Path | None = None,
     randomize: str | None = None,
+    fast_config: str | None = None,
 ) -> TrainResult:
     """Train and save everything in ``run_dir``; returns what was saved last.
 
@@ -593,7 +600,9 @@ def train(
     torch.set_num_threads(1)  # the envs use the cores; a small MLP gains nothing from threads
 
     # A resumed run starts new episodes: seeded past the ones already played.
-    env = _vec_env(hp.env_kwargs, n_envs, seed + start_steps, subproc, tier, preference, randomize)
+    env = _vec_env(
+        hp.env_kwargs, n_envs, seed + start_steps, subproc, tier, preference, randomize, fast_config
+    )
     # One eval env per held-out episode, reseeded before every evaluation, so every
     # evaluation plays the same episodes (seeds EVAL_SEED_OFFSET + seed + i).
     eval_env = _vec_env(
@@ -604,6 +613,7 @@ def train(
         tier=tier,
         preference=preference,
         randomize=randomize,  # model selection on the training distribution of conditions
+        fast_config=fast_config,
     )
     if hp.normalize is not None:
         env = VecNormalize(env, **hp.normalize)
@@ -644,6 +654,7 @@ def train(
         "started": datetime.datetime.now().isoformat(timespec="seconds"),
         "init_from": str(init_from) if init_from is not None else None,
         "randomize": randomize,
+        "fast_config": fast_config,
     }
     if state is None:
         (run / "config.yaml").write_text(yaml.safe_dump(resolved, sort_keys=False))
@@ -915,6 +926,7 @@ def resume_settings(run: str | Path) -> dict[str, Any]:
             tuple(cfg["preference_time_cost_per_s"]) if cfg.get("preference_time_cost_per_s") else None
         ),
         "randomize": cfg.get("randomize"),
+        "fast_config": cfg.get("fast_config"),
     }
 
 

@@ -414,3 +414,28 @@ def test_domain_randomised_training_records_its_spec_and_refuses_what_the_tier_c
     assert cli.main(["--algo", "ppo", "--env", "fast", "--randomize", "default", "--run", str(bad)]) == 2
     err = capsys.readouterr().err
     assert "--randomize" in err and "ground" in err and not bad.exists()
+
+
+def test_fast_tier_config_reaches_the_batch_and_the_record(tmp_path, capsys):
+    """hislo-train --fast: the run's batch (and its eval batch) use that fast-tier config,
+    config.yaml records it for --resume; a bad name, or --fast with --env full, is refused
+    before any work, naming the option."""
+    from hislo_env.cli import train as cli
+
+    run = tmp_path / "run"
+    hp, _ = _train_fast(tmp_path, "ppo", run, seed=0, fast_config="logistic_spill")
+    assert yaml.safe_load((run / "config.yaml").read_text())["fast_config"] == "logistic_spill"
+    assert training.resume_settings(run)["fast_config"] == "logistic_spill"
+    venv = training._vec_env(hp.env_kwargs, 2, 0, False, "fast", None, None, "logistic_spill")
+    assert venv.venv.batch.sim.fast.spill_model == "logistic"
+    venv.close()
+    default = training._vec_env(hp.env_kwargs, 2, 0, False, "fast")
+    assert default.venv.batch.sim.fast.spill_model == "impact_speed"
+    default.close()
+    with pytest.raises(ValueError, match="fast_config"):
+        training._vec_env(hp.env_kwargs, 1, 0, False, "full", None, None, "logistic_spill")
+    bad = tmp_path / "bad"
+    assert cli.main(["--algo", "ppo", "--env", "fast", "--fast", "no_such_config", "--run", str(bad)]) == 2
+    assert "--fast" in capsys.readouterr().err and not bad.exists()
+    with pytest.raises(SystemExit):
+        cli.main(["--algo", "ppo", "--env", "full", "--fast", "logistic_spill", "--run", str(bad)])

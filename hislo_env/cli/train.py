@@ -93,6 +93,12 @@ def main(argv: list[str] | None = None) -> int:
         "configs/randomize/, e.g. material, or a YAML path); the fast tier takes material and payload only",
     )
     ap.add_argument(
+        "--fast",
+        metavar="CONFIG",
+        help="the fast tier's config (a name of configs/fast/, e.g. logistic_spill, or a YAML path; "
+        "--env fast only; default: GentleDumpFast-v2's own)",
+    )
+    ap.add_argument(
         "--init-from",
         metavar="MODEL",
         help="fine-tune: start from this model's weights and statistics (e.g. one trained on the fast "
@@ -136,6 +142,17 @@ def main(argv: list[str] | None = None) -> int:
         except (ConfigError, ValueError) as err:
             print(f"hislo-train: --randomize: {err}", file=sys.stderr)
             return 2
+    if args.fast is not None:
+        from hislo_env.config import loader
+        from hislo_env.config.loader import ConfigError
+
+        if args.env != "fast":
+            ap.error(f"--fast {args.fast}: the fast tier's config applies to --env fast only")
+        try:
+            loader.load("fast", args.fast)
+        except (ConfigError, FileNotFoundError, ValueError) as err:
+            print(f"hislo-train: --fast: {err}", file=sys.stderr)
+            return 2
     if args.preference is not None and not 0.0 < args.preference[0] < args.preference[1]:
         ap.error(f"--preference needs 0 < LOW < HIGH, got {args.preference}")
     run = Path(args.run or f"runs/{args.algo}-seed{args.seed}")
@@ -159,6 +176,7 @@ def main(argv: list[str] | None = None) -> int:
         f"training {args.algo.upper()} on {training.ENV_ID if args.env == 'full' else training.FAST_ENV_ID}"
         + (f" (time price {args.preference[0]:g}-{args.preference[1]:g} per s)" if args.preference else "")
         + (f" (conditions drawn from {args.randomize})" if args.randomize else "")
+        + (f" (fast tier config {args.fast})" if args.fast else "")
         + f" from {config} into {run}/ "
         f"({args.timesteps or hp.n_timesteps} steps, {args.n_envs or hp.n_envs} envs, seed {args.seed})"
     )
@@ -177,6 +195,7 @@ def main(argv: list[str] | None = None) -> int:
         preference=tuple(args.preference) if args.preference else None,
         init_from=args.init_from,
         randomize=args.randomize,
+        fast_config=args.fast,
     )
 
 
@@ -214,6 +233,7 @@ def resume(args: argparse.Namespace, ap: argparse.ArgumentParser) -> int:
         tier=settings["tier"],
         preference=settings["preference"],
         randomize=settings["randomize"],
+        fast_config=settings["fast_config"],
     )
 
 
