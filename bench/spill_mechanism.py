@@ -91,19 +91,19 @@ def main(argv=None) -> int:
     lines.append("")
     bins = {}
     for j, name in enumerate(spill_study.ALL_FEATURES):
-        rows = []
-        for a, b in zip(EDGES[name][:-1], EDGES[name][1:], strict=True):
-            sel = (X[:, j] >= a) & (X[:, j] < b)
-            if sel.any():
-                rows.append(
-                    {
-                        "from": a,
-                        "to": b,
-                        "lumps": int(sel.sum()),
-                        "observed": float((mass[sel] * y[sel]).sum() / mass[sel].sum()),
-                        "model": float((mass[sel] * p_model[sel]).sum() / mass[sel].sum()),
-                    }
-                )
+        # the same bins of the observed outcomes and of the model's probabilities
+        observed = spill_study.binned(X, y, mass, j, EDGES[name])
+        model = spill_study.binned(X, p_model, mass, j, EDGES[name])
+        rows = [
+            {
+                "from": o["from"],
+                "to": o["to"],
+                "lumps": o["lumps"],
+                "observed": o["spilled_mass_fraction"],
+                "model": m["spilled_mass_fraction"],
+            }
+            for o, m in zip(observed, model, strict=True)
+        ]
         bins[name] = rows
         lines.append(f"{name:11s} bin          lumps  spilled mass: observed  model")
         lines += [

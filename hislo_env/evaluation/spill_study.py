@@ -3,7 +3,8 @@
 The full env traces every lump it wakes (`MaterialModel.lump_trace`: where and when it
 enters the physics, its size, the material already in the body, and whether it settled or
 spilled). A per-lump logistic regression of the outcome, by maximum likelihood
-(scipy.optimize, BFGS with the exact gradient; standard errors from the inverse Hessian),
+(scipy.optimize, trust-region Newton with the exact gradient and Hessian; standard errors
+from the inverse Hessian),
 on features that mean the same on both tiers:
 
 - ``body_t``: material in the truck body when the lump arrives (t);
@@ -165,7 +166,8 @@ def fit_logistic(X: np.ndarray, y: np.ndarray) -> dict:
 
 
 def binned(X: np.ndarray, y: np.ndarray, mass: np.ndarray, column: int, edges) -> list[dict]:
-    """The spilled fraction of the mass in bins of one feature (the study's table)."""
+    """The spilled fraction of the mass in bins of one feature (the study's table): ``y`` the
+    lumps' outcomes (0 or 1), or a model's probabilities for them."""
     out = []
     for a, b in zip(edges[:-1], edges[1:], strict=True):
         sel = (X[:, column] >= a) & (X[:, column] < b)

@@ -13,6 +13,7 @@ on the heap's tail side roll down its slope and off the back (docs/environment.m
 from __future__ import annotations
 
 import numpy as np
+from scipy.special import expit
 
 
 def spill_probability(
@@ -26,5 +27,4 @@ def spill_probability(
         + b_fwd * np.asarray(forward_m)
         + b_r * np.asarray(radius_m)
     )
-    # 1 / (1 + e^-s) without overflow for very negative s
-    return np.exp(-np.logaddexp(0.0, -s))
+    return expit(s)  # 1 / (1 + e^-s), without overflow in the tails
