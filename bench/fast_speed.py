@@ -3,7 +3,11 @@ env's throughput over the batch size.
 
 - one env: the same impulse episode (seed 1) on GentleDump-v2 and GentleDumpFast-v2,
   one core: simulated time / wall time (real-time factor) and env steps per second, and
-  the ratio of the two real-time factors (goal >= 100);
+  the ratio of the two real-time factors (goal >= 100). The tiers are timed in
+  alternating rounds (one full episode, then ``--fast-per-round`` fast ones), and the
+  ratio is the median of the rounds' ratios: the speed of this shared machine drifts by
+  up to 2x within minutes, which a ratio of two medians taken one after the other (how
+  this bench measured before) carries whole;
 - batched: ``gymnasium.make_vec("hislo/GentleDumpFast-v2", num_envs=N,
   vectorization_mode="vector_entry_point")`` stepped with uniformly random actions for
   ``--steps`` batch steps at each N, after 100 steps of warm-up (the batch then
@@ -34,27 +38,57 @@ from hislo_env.evaluation import fidelity  # noqa: E402
 from hislo_env.evaluation.results import write_json  # noqa: E402
 
 
-def one_env(env_id: str, seed: int, repeats: int) -> dict:
-    env = gym.make(env_id)
-    fidelity.summary(env, "impulse", seed)  # warm-up (the fast tier linearises its truck once per process)
-    walls, steps = [], 0
-    for _ in range(repeats):
-        row = fidelity.summary(env, "impulse", seed)
-        walls.append(row["wall_s"])
-        steps = row["steps"]
-    sim_s = (
-        float(env.unwrapped.sim.batch.time_s[0])
-        if env_id == hislo_env.FAST_ENV_ID
-        else float(env.unwrapped.sim.data.time)
-    )
-    wall = float(np.median(walls))
+class _Episodes:
+    """The impulse episode of ``seed`` on one tier, played and timed on demand."""
+
+    def __init__(self, env_id: str, seed: int):
+        self.env_id, self.seed = env_id, seed
+        self.env = gym.make(env_id)
+        self.play()  # warm-up (the fast tier linearises its truck once per process)
+        self.walls: list[float] = []
+
+    def play(self) -> float:
+        row = fidelity.summary(self.env, "impulse", self.seed)
+        self.steps = row["steps"]
+        sim = self.env.unwrapped.sim
+        fast = self.env_id == hislo_env.FAST_ENV_ID
+        self.sim_s = float(sim.batch.time_s[0]) if fast else float(sim.data.time)
+        return row["wall_s"]
+
+    def timed(self, n: int) -> float:
+        """Median wall time (s) of ``n`` more episodes (kept in ``walls``)."""
+        walls = [self.play() for _ in range(n)]
+        self.walls += walls
+        return float(np.median(walls))
+
+    def summary(self) -> dict:
+        wall = float(np.median(self.walls))
+        return {
+            "env": self.env_id,
+            "sim_s": self.sim_s,
+            "wall_s": wall,
+            "wall_s_runs": self.walls,
+            "rtf": self.sim_s / wall,
+            "steps": self.steps,
+            "steps_per_s": self.steps / wall,
+        }
+
+
+def one_env(seed: int, rounds: int, fast_per_round: int) -> dict:
+    """Both tiers in alternating rounds; the ratio of real-time factors per round and its median."""
+    full, fast = _Episodes(hislo_env.ENV_ID, seed), _Episodes(hislo_env.FAST_ENV_ID, seed)
+    ratios = []
+    for _ in range(rounds):
+        w_full = full.timed(1)
+        w_fast = fast.timed(fast_per_round)
+        ratios.append((fast.sim_s / w_fast) / (full.sim_s / w_full))
     return {
-        "env": env_id,
-        "sim_s": sim_s,
-        "wall_s": wall,
-        "rtf": sim_s / wall,
-        "steps": steps,
-        "steps_per_s": steps / wall,
+        "full": full.summary(),
+        "fast": fast.summary(),
+        "rtf_ratio": float(np.median(ratios)),
+        "rtf_ratio_rounds": ratios,
+        "rounds": rounds,
+        "fast_per_round": fast_per_round,
     }
 
 
@@ -89,16 +123,18 @@ def main(argv=None) -> int:
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 16, 64, 256, 512, 1024])
     ap.add_argument("--steps", type=int, default=200)
     ap.add_argument("--repeats", type=int, default=3, help="timed runs per batch size (median)")
-    ap.add_argument("--full-repeats", type=int, default=3, help="timed full-env episodes (median)")
+    ap.add_argument("--rounds", type=int, default=7, help="alternating rounds of the one-env comparison")
+    ap.add_argument("--fast-per-round", type=int, default=9, help="fast-tier episodes per round (median)")
     ap.add_argument("--json", default=None)
     args = ap.parse_args(argv)
-    full = one_env(hislo_env.ENV_ID, args.seed, args.full_repeats)
-    fast = one_env(hislo_env.FAST_ENV_ID, args.seed, 9)
-    ratio = fast["rtf"] / full["rtf"]
-    print(f"{'tier':28s} {'sim s':>7s} {'wall s':>8s} {'RTF':>8s} {'steps/s':>9s}")
+    one = one_env(args.seed, args.rounds, args.fast_per_round)
+    full, fast, ratio = one["full"], one["fast"], one["rtf_ratio"]
+    print(f"{'tier':28s} {'sim s':>7s} {'wall s':>8s} {'RTF':>8s} {'steps/s':>9s}  (medians over the rounds)")
     for r in (full, fast):
         print(f"{r['env']:28s} {r['sim_s']:7.1f} {r['wall_s']:8.3f} {r['rtf']:8.1f} {r['steps_per_s']:9.1f}")
-    print(f"fast / full real-time factor: {ratio:.0f}x (goal >= 100x)\n")
+    spread = ", ".join(f"{x:.0f}" for x in one["rtf_ratio_rounds"])
+    print(f"fast / full real-time factor: {ratio:.0f}x, median of {args.rounds} rounds ({spread})")
+    print("(goal >= 100x)\n")
     curve = []
     print(f"{'num_envs':>8s} {'env steps/s':>12s}")
     for n in args.sizes:
@@ -109,7 +145,7 @@ def main(argv=None) -> int:
         write_json(
             args.json,
             {
-                "one_env": {"full": full, "fast": fast, "rtf_ratio": ratio},
+                "one_env": one,
                 "batched": curve,
                 "mujoco": mujoco.__version__,
             },

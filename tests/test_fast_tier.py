@@ -337,6 +337,118 @@ def test_compiled_landing_and_bed_forces_equal_their_numpy_references(monkeypatc
     sim.step(idx, rates, np.full(idx.size, 3.0))  # the numpy forms in a step
 
 
+_LAUNCH_STATE = (
+    "rate_kg_per_s", "height_m", "door_kg", "next_lump", "last_launch_s", "dipper_kg", "f_head",
+    "f_on", "f_m", "f_r", "f_x", "f_y", "f_z0", "f_vz0", "f_t0", "f_u",
+)  # fmt: skip
+
+
+def test_compiled_plan_and_launch_equal_their_numpy_references(monkeypatch):
+    """`_kernels.plan` and `_kernels.launch` (numba) leave the same floats as `_plan_numpy`
+    and `_launch_numpy` (bit for bit, the door's mass summed as numpy sums; the launch
+    speeds to an ulp, see below), control step
+    after control step of envs out of order whose commands change (slewing rates, heights
+    up and down, the door cut at the pass's mass), with lumps queueing at the door."""
+    from hislo_env.simulation import _kernels
+
+    if _kernels.launch is None:
+        pytest.skip("numba is not installed (the numpy forms are then the only ones)")
+    sim = fast_sim.FastLoadingSim(loader.env_config(None, {}), loader.load("fast", "default"), 6)
+    idx = np.array([4, 0, 5, 2, 3])
+    rng = np.random.default_rng(3)
+    max_rate = sim.shovel.max_release_rate_kg_per_s
+    launched = 0
+    for step in range(60):
+        rate = rng.uniform(0.0, 1.0, idx.size) * max_rate
+        rate[step % idx.size] = max_rate
+        height = rng.uniform(0.5, 6.0, idx.size)
+        before = {f: getattr(sim, f).copy() for f in _LAUNCH_STATE}
+        plan = sim._plan(idx, rate, height)
+        sim._launch(idx, plan)
+        got = {f: getattr(sim, f).copy() for f in _LAUNCH_STATE}
+        for f in _LAUNCH_STATE:
+            getattr(sim, f)[...] = before[f]
+        plan_ref = sim._plan_numpy(idx, rate, height)
+        for key in ("rate", "height", "speed"):
+            np.testing.assert_array_equal(plan[key], plan_ref[key], err_msg=key)
+        sim._launch_numpy(idx, plan_ref)
+        for f in _LAUNCH_STATE:
+            if f == "f_vz0":
+                # the door's exit speed has a power (rate fraction^0.4), which numpy evaluates
+                # with its own vector routines on some CPUs (AVX-512: 1 ulp from libm's pow)
+                np.testing.assert_allclose(got[f], sim.f_vz0, rtol=1e-14, atol=0, err_msg=f)
+            else:
+                np.testing.assert_array_equal(got[f], getattr(sim, f), err_msg=f)
+        launched += int((got["next_lump"] - before["next_lump"])[idx].sum())
+        # on with the step itself (landings, the truck, the passes' ends)
+        for f in _LAUNCH_STATE:
+            getattr(sim, f)[...] = before[f]
+        if np.any(sim.phase == fast_sim.DONE):
+            break
+        sim.step(idx, rate, height)
+    assert launched > 200
+    monkeypatch.setattr(_kernels, "plan", None)
+    monkeypatch.setattr(_kernels, "launch", None)
+    sim.step(idx, np.full(idx.size, max_rate), np.full(idx.size, 3.0))  # the numpy forms in a step
+
+
+_LANDING_STATE = (
+    "f_on", "p_on", "p_head", "p_t", "p_j", "p_tau", "p_x", "p_y", "spilled_kg", "body_kg", "heap_m3",
+    "heap_moment", "torque_fix", "heap_centre", "z", "time_s", "phase",
+)  # fmt: skip
+
+
+def test_compiled_landings_ledger_equals_its_numpy_reference(monkeypatch):
+    """`_kernels.start_pulses` and `_kernels.settle` (numba) leave what the numpy lines of
+    `_advance` leave, bit for bit: two batches played with the same generators and
+    commands, one with the kernels and one without, have the same pulses, ledger, heap and
+    truck state after every step, with landings, spills (a spill fraction raised for the
+    test) and envs out of order."""
+    from hislo_env.simulation import _kernels
+
+    if _kernels.settle is None:
+        pytest.skip("numba is not installed (the numpy forms are then the only ones)")
+    cfg = loader.env_config(None, {})
+    fast = loader.load("fast", "default").model_copy(update={"spill_fraction": 0.1})
+    a, b = (fast_sim.FastLoadingSim(cfg, fast, 6) for _ in range(2))
+    idx = np.array([4, 0, 5, 2, 3])
+    rng = np.random.default_rng(11)
+    for _ in range(80):
+        rate = rng.uniform(0.2, 1.0, idx.size) * a.shovel.max_release_rate_kg_per_s
+        height = rng.uniform(1.0, 5.0, idx.size)
+        if np.any(a.phase[idx] == fast_sim.DONE):
+            break
+        a.step(idx, rate, height)
+        with monkeypatch.context() as m:
+            m.setattr(_kernels, "start_pulses", None)
+            m.setattr(_kernels, "settle", None)
+            b.step(idx, rate, height)
+        for f in _LANDING_STATE:
+            np.testing.assert_array_equal(getattr(a, f), getattr(b, f), err_msg=f)
+    assert a.spilled_kg[idx].min() > 0 and a.body_kg[idx].min() > 50_000
+
+
+def test_single_env_snapshot_equals_the_batch_snapshot():
+    """The one-env sim's scalar snapshot (the env's path) is the vector env's
+    `batch_snapshot` of that env, field for field, at reset and every step of an episode."""
+    env = gym.make(hislo_env.FAST_ENV_ID)
+    env.reset(seed=7)
+    sim = env.unwrapped.sim
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        a, b = vars(sim.snapshot()), vars(sim.snapshot_of_batch())
+        assert a.keys() == b.keys()
+        for f in a:
+            if isinstance(a[f], np.ndarray):
+                np.testing.assert_array_equal(a[f], b[f], err_msg=f)
+            else:
+                assert a[f] == b[f] and type(a[f]) is type(b[f]), (f, a[f], b[f])
+        _, _, terminated, truncated, _ = env.step(rng.uniform(-1, 1, 2).astype(np.float32))
+        if terminated or truncated:
+            break
+    assert terminated
+
+
 def test_fast_tier_matches_its_reference_episodes():
     """Every step's observation, reward and info value of three fixed-seed episodes equals
     the stored reference (tests/fast_reference.py, written before the speed work on the

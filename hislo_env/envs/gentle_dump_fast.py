@@ -135,6 +135,40 @@ class _SingleSim:
         )
 
     def snapshot(self) -> Snapshot:
+        # `batch_snapshot`'s fields of env 0 read as scalars (the same floats: the same
+        # arrays and the same array expressions; a test holds the two equal), without
+        # building its arrays for one env, which costed a fifth of a fast episode's time.
+        b, k = self.batch, self._k
+        meter = b.seat_meter
+        t = float(b.time_s[0])
+        done = not np.isnan(b.loading_done_s[0])
+        return Snapshot(
+            time_s=t,
+            pass_index=int(b.pass_index[0]),
+            phase=fast_sim.PHASES[int(b.phase[0])],
+            dipper_height_m=float(b.height_m[0]),
+            dipper_remaining_kg=float(b.dipper_kg[0]),
+            release_rate_kg_per_s=float(b.rate_kg_per_s[0]),
+            time_in_pass_s=float(t - b.arrival_s[0]) if b.present[0] else 0.0,
+            pile_under_door_m=float(b.pile_under_door_m(k)[0]),
+            masses_kg={f: float(v[0]) for f, v in b.masses(k).items()},
+            seat_stroke_m=float(b.stroke_m[0]),
+            seat_weighted_rms_mps2=b.last_w_rms[0].copy(),
+            cab_rms_mps2=float(b.last_cab_rms[0]),
+            seat_acc_mps2=b.last_seat_acc[0].copy(),
+            bed_force_n=float(b.last_bed_n[0]),
+            bed_force_peak_n=float(b.last_peak_n[0]),
+            seat_aw_mps2=np.append(meter.aw[0], meter.aw_total[0]),
+            seat_vdv=np.append(meter.vdv[0], meter.vdv_total[0]),
+            spine_dose_mps2=float(b.spine.dose_mps2[0]),
+            weighted_energy=float((meter.energy[k] * np.square(fast_sim.HEALTH_K)).sum(axis=1)[0]),
+            cycle_time_s=float(b.loading_done_s[0]) if done else t,
+            over_truck_s=float(b.over_truck_s[0]),
+            fast_forward_s=float(b.fast_forward_s[0]),
+        )
+
+    def snapshot_of_batch(self) -> Snapshot:
+        """`snapshot` through `batch_snapshot` (the vector env's path): its reference."""
         s = vars(batch_snapshot(self.batch, self._k))
         vectors = ("seat_weighted_rms_mps2", "seat_acc_mps2", "seat_aw_mps2", "seat_vdv")
         values = {

@@ -204,7 +204,263 @@ def _land(
     return rows[:hits], slots[:hits], t_land[:hits], v[:hits], h[:hits]
 
 
+def _plan(
+    idx,
+    rate_cmd,
+    height_cmd,
+    floor_limit,
+    rate_now,
+    height_now,
+    door_kg,
+    slew_step,
+    hoist_step,
+    pass_mass,
+    min_h,
+    max_h,
+    dt,
+    rate,
+    starts,
+    speed,
+):  # pragma: no cover - compiled
+    """`FastLoadingSim._plan_numpy` env by env, into ``rate``, ``starts`` and ``speed`` (m, n):
+    the door's rate slewed towards the command and cut at the pass's mass, the dipper's
+    height moved towards its target at the hoist speed; ``rate_now`` and ``height_now``
+    advanced to the period's end. The same operations in the same order (cumulated sums
+    sequential, as numpy's cumsum)."""
+    m, n = rate.shape
+    for e in range(m):
+        k = idx[e]
+        r0 = rate_now[k]
+        room = max(pass_mass - door_kg[k], 0.0)
+        cum = 0.0
+        for j in range(n):
+            lim = slew_step * (j + 1)
+            r = r0 + min(max(rate_cmd[e] - r0, -lim), lim)
+            cum += r
+            c = cum * dt
+            rate[e, j] = r if c <= room else max(0.0, room - (c - r * dt)) / dt
+        target = min(max(max(height_cmd[e], floor_limit[e]), min_h), max_h)
+        h0 = height_now[k]
+        prev = h0
+        for j in range(n):
+            lim = hoist_step * (j + 1)
+            end = h0 + min(max(target - h0, -lim), lim)
+            starts[e, j] = prev
+            speed[e, j] = (end - prev) / dt
+            prev = end
+        rate_now[k] = rate[e, n - 1]
+        height_now[k] = prev
+
+
+def _launch(
+    idx,
+    rate,
+    height,
+    speed,
+    time_s,
+    door_kg,
+    next_lump,
+    lump_cum,
+    lump_m,
+    lump_r,
+    lump_off,
+    lump_u,
+    last_launch_s,
+    spot,
+    bulk_density,
+    throughput,
+    max_rate,
+    door_area,
+    floor_z,
+    gap,
+    dt,
+    pass_mass,
+    dipper_kg,
+    f_head,
+    f_on,
+    f_m,
+    f_r,
+    f_x,
+    f_y,
+    f_z0,
+    f_vz0,
+    f_t0,
+    f_u,
+):  # pragma: no cover - compiled
+    """`FastLoadingSim._launch_numpy` env by env, in place: the lumps whose mass the door
+    lets through this control period (``rate`` (m, n) from `_plan`) leave it in order, each
+    at the first substep with enough mass through the door and no earlier than the previous
+    lump's departure plus its own clearing time; they go into the flight slots. Returns
+    False if an env has no free flight slot (the caller raises)."""
+    m, n = rate.shape
+    K = lump_cum.shape[1]
+    F = f_on.shape[1]
+    W = 64  # at most this many lumps leave one env's door in a control step (as `_launch_numpy`)
+    before = np.empty(n)
+    for e in range(m):
+        k = idx[e]
+        # the mass through the door before each substep
+        d0 = door_kg[k]
+        before[0] = d0
+        acc = 0.0
+        for j in range(n - 1):
+            acc += rate[e, j]
+            before[j + 1] = d0 + acc * dt
+        # rate.sum() as numpy sums a row of at most 128 (pairwise: eight running sums, then
+        # the rest), so that the door's mass is the same float as in `_launch_numpy`
+        if n < 8:
+            total = 0.0
+            for j in range(n):
+                total += rate[e, j]
+        else:
+            r8 = rate[e, :8].copy()
+            j = 8
+            while j < n - n % 8:
+                for q in range(8):
+                    r8[q] += rate[e, j + q]
+                j += 8
+            total = ((r8[0] + r8[1]) + (r8[2] + r8[3])) + ((r8[4] + r8[5]) + (r8[6] + r8[7]))
+            while j < n:
+                total += rate[e, j]
+                j += 1
+        door_kg[k] = d0 + total * dt
+        top = before[0]
+        for j in range(1, n):
+            top = max(top, before[j])
+        nl = next_lump[k]
+        t0 = time_s[k]
+        s_acc = 0.0
+        best = -np.inf  # running max of release - S
+        t_last = last_launch_s[k]
+        count = 0
+        for j in range(W):
+            col = min(nl + j, K - 1)
+            cum = lump_cum[k, col] * (1 - 1e-12)
+            if not (top >= cum and col >= nl):
+                break
+            sub = 0  # the first substep with enough mass through the door
+            for q in range(n):
+                if before[q] < cum:
+                    sub += 1
+            s_acc += lump_m[k, col] / throughput
+            release = t0 + sub * dt
+            best = max(best, release - s_acc)
+            t_k = s_acc + max(t_last, best)
+            s = int(np.ceil((t_k - t0) / dt - 1e-9))
+            if s >= n:
+                break
+            slot = (f_head[k] + count) % F
+            if f_on[k, slot]:
+                return False
+            last_launch_s[k] = t_k
+            mk, rk = lump_m[k, col], lump_r[k, col]
+            r_launch = rate[e, s]
+            phi = (r_launch / max_rate) ** 0.4
+            exit_speed = r_launch / (bulk_density[k] * max(phi, 1e-12) * door_area) if phi > 0 else 0.0
+            f_on[k, slot] = True
+            f_m[k, slot], f_r[k, slot] = mk, rk
+            f_x[k, slot] = spot[k, 0] + lump_off[k, col, 0]
+            f_y[k, slot] = spot[k, 1] + lump_off[k, col, 1]
+            f_z0[k, slot] = floor_z + height[e, s] - rk - gap
+            f_vz0[k, slot] = speed[e, s] - exit_speed
+            f_t0[k, slot] = time_s[k] + s * dt
+            f_u[k, slot] = lump_u[k, col]
+            dipper_kg[k] -= mk
+            count += 1
+        if count == 0:
+            continue
+        f_head[k] = (f_head[k] + count) % F
+        next_lump[k] = nl + count
+        dipper_kg[k] = max(dipper_kg[k], 0.0)
+        if lump_cum[k, max(nl + count - 1, 0)] >= pass_mass:
+            dipper_kg[k] = 0.0
+    return True
+
+
+def _start_pulses(
+    idx,
+    rows,
+    slots,
+    t_land,
+    v,
+    h,
+    mass,
+    x,
+    y,
+    restitution,
+    contact_height,
+    tau_material,
+    tau_steel,
+    f_on,
+    p_head,
+    p_on,
+    p_t,
+    p_j,
+    p_tau,
+    p_x,
+    p_y,
+):  # pragma: no cover - compiled
+    """`FastLoadingSim._advance`'s new contact pulses, in place: the lumps landing this period
+    (env rows ``rows`` of ``idx`` in ascending order, flight ``slots``) leave their flight
+    slots and each starts a pulse in its env's next pulse slot, with the impulse
+    (1 + e) m v and the time constant of what it lands on (material from
+    ``contact_height`` (m) of heap up, else steel). Returns False if an env's pulse slots
+    are full (the caller raises)."""
+    Q = p_on.shape[1]
+    for i in range(rows.size):
+        k = idx[rows[i]]
+        f_on[k, slots[i]] = False
+        q = p_head[k]
+        if p_on[k, q]:
+            return False
+        p_on[k, q] = True
+        p_t[k, q] = t_land[i]
+        p_j[k, q] = (1.0 + restitution) * mass[i] * v[i]
+        p_tau[k, q] = tau_material if h[i] >= contact_height else tau_steel
+        p_x[k, q], p_y[k, q] = x[i], y[i]
+        p_head[k] = (q + 1) % Q
+    return True
+
+
+def _settle(
+    idx,
+    rows,
+    mass,
+    x,
+    y,
+    spill,
+    bulk_density,
+    centre_x,
+    g,
+    spilled_kg,
+    body_kg,
+    heap_m3,
+    heap_moment,
+    torque_fix,
+):  # pragma: no cover - compiled
+    """`FastLoadingSim._advance`'s ledger of the landed lumps (env rows ``rows`` of ``idx``),
+    in place and in their order (as numpy's ``add.at``): a spilled one leaves the body, the
+    others join the body's mass, the heap's volume and moment, and the moment correction of
+    the payload's offset from the model heap's centre."""
+    for i in range(rows.size):
+        k = idx[rows[i]]
+        m = mass[i]
+        if spill[i]:
+            spilled_kg[k] += m
+            continue
+        body_kg[k] += m
+        heap_m3[k] += m / bulk_density[k]
+        heap_moment[k, 0] += m * x[i]
+        heap_moment[k, 1] += m * y[i]
+        torque_fix[k, 0] += -(y[i] - 0.0) * m * g
+        torque_fix[k, 1] += (x[i] - centre_x) * m * g
+
+
 period = compiled(_period)
 bed_forces = compiled(_bed_forces)
 land = compiled(_land)
 rebase = compiled(_rebase)
+plan = compiled(_plan)
+launch = compiled(_launch)
+start_pulses = compiled(_start_pulses)
+settle = compiled(_settle)

@@ -631,7 +631,24 @@ class FastLoadingSim:
         )
 
     def _plan(self, idx, rate_cmd, height_cmd) -> dict[str, np.ndarray]:
-        """`Dipper.plan` for every env of ``idx`` at once (same arithmetic)."""
+        """`Dipper.plan` for every env of ``idx`` at once (same arithmetic): the door's rate
+        (kg/s), the dipper's height at each substep's start (m) and its speed (m/s), (m, n)
+        each. Compiled (`_kernels.plan`) when numba is there; else `_plan_numpy` (its
+        reference, the same floats)."""
+        if _kernels.plan is None:
+            return self._plan_numpy(idx, rate_cmd, height_cmd)
+        sh, n, dt, lim = self.shovel, self.n_sub, self.dt, self.dipper_limits
+        slew = sh.max_release_rate_kg_per_s / max(sh.door_opening_time_s, dt)
+        rate, starts, speed = np.empty((idx.size, n)), np.empty((idx.size, n)), np.empty((idx.size, n))
+        _kernels.plan(
+            idx, rate_cmd, height_cmd, self.door_floor_limit_m(idx), self.rate_kg_per_s, self.height_m,
+            self.door_kg, slew * dt, sh.hoist_speed_mps * dt, sh.pass_mass_kg, lim.min_height_m,
+            lim.max_height_m, dt, rate, starts, speed,
+        )  # fmt: skip
+        return {"rate": rate, "height": starts, "speed": speed}
+
+    def _plan_numpy(self, idx, rate_cmd, height_cmd) -> dict[str, np.ndarray]:
+        """`_plan` in array form."""
         sh, n, dt = self.shovel, self.n_sub, self.dt
         slew = sh.max_release_rate_kg_per_s / max(sh.door_opening_time_s, dt)
         steps = np.arange(1, n + 1)
@@ -655,7 +672,25 @@ class FastLoadingSim:
         return {"rate": rate, "height": starts, "speed": (ends - starts) / dt}
 
     def _launch(self, idx: np.ndarray, plan: dict[str, np.ndarray]) -> None:
-        """Lumps whose mass the door lets through this step leave it (into free fall)."""
+        """Lumps whose mass the door lets through this step leave it (into free fall).
+        Compiled (`_kernels.launch`) when numba is there and a control period has at most
+        128 substeps (the kernel sums a period's mass as numpy does up to there); else
+        `_launch_numpy` (its reference, the same floats)."""
+        if _kernels.launch is None or self.n_sub > 128:
+            return self._launch_numpy(idx, plan)
+        ok = _kernels.launch(
+            idx, plan["rate"], plan["height"], plan["speed"], self.time_s, self.door_kg, self.next_lump,
+            self.lump_cum, self.lump_m, self.lump_r, self.lump_off, self.lump_u, self.last_launch_s,
+            self.spot_m, self.bulk_density, self.fast.door_throughput_kg_per_s,
+            self.shovel.max_release_rate_kg_per_s, self.dipper_limits.door_area_m2, self.floor_z_m,
+            LUMP_GAP_M, self.dt, self.shovel.pass_mass_kg, self.dipper_kg, self.f_head, self.f_on,
+            self.f_m, self.f_r, self.f_x, self.f_y, self.f_z0, self.f_vz0, self.f_t0, self.f_u,
+        )  # fmt: skip
+        if not ok:
+            raise RuntimeError("fast tier: more than MAX_FLYING lumps in flight in one env")
+
+    def _launch_numpy(self, idx: np.ndarray, plan: dict[str, np.ndarray]) -> None:
+        """`_launch` in array form."""
         n, dt = self.n_sub, self.dt
         rate = plan["rate"]
         before = self.door_kg[idx][:, None] + np.concatenate(
@@ -779,9 +814,17 @@ class FastLoadingSim:
         else:
             p_spill = np.clip(fast.spill_fraction + fast.spill_per_mps * v, 0.0, 1.0)
         spill = self.f_u[env, slots] < p_spill
-        self.f_on[env, slots] = False
-        # New contact pulses.
-        if rows.size:
+        # New contact pulses (compiled when numba is there: the same values).
+        if rows.size and _kernels.start_pulses is not None:
+            ok = _kernels.start_pulses(
+                idx, rows, slots, t_land, v, h, mass, x, y, fast.restitution,
+                fast.material_contact_height_m, fast.material_timeconst_s, fast.steel_timeconst_s,
+                self.f_on, self.p_head, self.p_on, self.p_t, self.p_j, self.p_tau, self.p_x, self.p_y,
+            )  # fmt: skip
+            if not ok:
+                raise RuntimeError("fast tier: more than MAX_PULSES contact pulses in one env")
+        elif rows.size:
+            self.f_on[env, slots] = False
             tau = np.where(
                 h >= fast.material_contact_height_m, fast.material_timeconst_s, fast.steel_timeconst_s
             )
@@ -789,6 +832,8 @@ class FastLoadingSim:
             rk = rows[order]
             pslot = (self.p_head[env[order]] + np.arange(rk.size) - np.searchsorted(rk, rk)) % self.MAX_PULSES
             pe = env[order]
+            if np.any(self.p_on[pe, pslot]):
+                raise RuntimeError("fast tier: more than MAX_PULSES contact pulses in one env")
             self.p_on[pe, pslot] = True
             self.p_t[pe, pslot] = t_land[order]
             self.p_j[pe, pslot] = (1.0 + fast.restitution) * mass[order] * v[order]
@@ -835,7 +880,13 @@ class FastLoadingSim:
                 hist["bed"].append(f_sensor[j])
         self.time_s[idx] = t0 + n * dt
         # Landed lumps: spilled ones leave the ledger's body, the rest join the payload.
-        if rows.size:
+        if rows.size and _kernels.settle is not None:
+            _kernels.settle(
+                idx, rows, mass, x, y, spill, self.bulk_density, self.heap_centre_x_m, g,
+                self.spilled_kg, self.body_kg, self.heap_m3, self.heap_moment, self.torque_fix,
+            )  # fmt: skip
+            self._heap_moved(np.unique(env[rest]))
+        elif rows.size:
             sp = spill
             np.add.at(self.spilled_kg, env[sp], mass[sp])
             re = env[rest]
@@ -847,13 +898,16 @@ class FastLoadingSim:
             # Its weight now acts at the model heap's centre: keep the moment of the offset.
             np.add.at(self.torque_fix[:, 0], re, -(y[rest] - 0.0) * mr * g)
             np.add.at(self.torque_fix[:, 1], re, (x[rest] - self.heap_centre_x_m) * mr * g)
-            changed = np.unique(re)
-            if changed.size:
-                held = self.body_kg[changed] > 0
-                self.heap_centre[changed[held]] = (
-                    self.heap_moment[changed[held]] / self.body_kg[changed[held]][:, None]
-                )
-                self._rebase(changed)
+            self._heap_moved(np.unique(re))
+
+    def _heap_moved(self, changed: np.ndarray) -> None:
+        """Envs ``changed`` have new material at rest: the heap's centre and the truck's
+        static pose follow it."""
+        if changed.size:
+            held = self.body_kg[changed] > 0
+            moved = changed[held]
+            self.heap_centre[moved] = self.heap_moment[moved] / self.body_kg[moved][:, None]
+            self._rebase(changed)
 
     def _bed_forces(self, idx, t0, rows, t_land, mass, x, y) -> np.ndarray:
         """(force, moment x, moment y) of the material on the body over each substep of envs
@@ -942,7 +996,9 @@ class FastLoadingSim:
         if _kernels.rebase is not None:
             moved = old_basis != new_basis
             if moved.any():
-                self._transposed_bases(np.union1d(old_basis[moved], new_basis[moved]))
+                keys = np.concatenate((old_basis[moved], new_basis[moved]))
+                if not self._v_built[keys].all():
+                    self._transposed_bases(np.unique(keys))
             VT, VinvT = self._VT, self._VinvT
             _kernels.rebase(
                 self.z, idx, old_basis, new_basis, dq, VT[0], VT[1], VinvT[0], VinvT[1], self._VinvT_q
@@ -1000,10 +1056,21 @@ class FastLoadingSim:
             if not self._built[keys].all():
                 for key in np.unique(keys[~self._built[keys]]).tolist():
                     self._period_tables(key)
+            tables = (
+                self._G_pairs, self._g_rows, self._g_partner, self._g_imag, self._g_n_rows,
+                self._T_all, self._E_all, self._lam_l_all,
+            )  # fmt: skip
+            if m_env < self.PERIOD_BLAS_MIN:
+                # a few envs: one compiled call in their order (each env's result is its own:
+                # the same floats as sorted by basis below)
+                z_end = np.empty((m_env, self.z.shape[1]), dtype=complex)
+                _kernels.period(self.z[idx], w, keys, *tables, Y, z_end)
+                self.z[idx] = z_end
+                return Y
             # envs of a basis one after the other: its tables stay in cache between them; a
             # basis with many envs goes to `_period` (BLAS products beat the compiled loops
             # from about ten envs on), the others to one compiled call
-            order = np.argsort(keys, kind="stable") if m_env > 1 else np.zeros(1, dtype=int)
+            order = np.argsort(keys, kind="stable")
             ii, ks, ws = idx[order], keys[order], w[order]
             z0 = self.z[ii]
             z_end = np.empty(z0.shape, dtype=complex)
@@ -1018,21 +1085,7 @@ class FastLoadingSim:
                 part = slice(None) if small.all() else np.flatnonzero(small)
                 y_part = np.empty((ks[part].size, Y.shape[1]))
                 z_part = np.empty((ks[part].size, z0.shape[1]), dtype=complex)
-                _kernels.period(
-                    z0[part],
-                    ws[part],
-                    ks[part],
-                    self._G_pairs,
-                    self._g_rows,
-                    self._g_partner,
-                    self._g_imag,
-                    self._g_n_rows,
-                    self._T_all,
-                    self._E_all,
-                    self._lam_l_all,
-                    y_part,
-                    z_part,
-                )
+                _kernels.period(z0[part], ws[part], ks[part], *tables, y_part, z_part)
                 Ys[part], z_end[part] = y_part, z_part
             self.z[ii] = z_end
             Y[order] = Ys
