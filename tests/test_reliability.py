@@ -25,6 +25,8 @@ from hislo_env.evaluation.results import dumps
 
 REPO = Path(__file__).resolve().parents[1]
 AGENT = REPO / "agents" / "trained" / "sac_gentle_dump.zip"
+# the committed agents: the fine-tuned SAC (the first release's) and PPO seed 2 on the fast tier (the best)
+AGENTS = (AGENT, REPO / "agents" / "trained" / "ppo" / "ppo_gentle_dump.zip")
 SHORT_ENV = {"n_passes": 1, "settle_time_limit_s": 1.0, "max_episode_steps": 60}
 
 
@@ -113,15 +115,16 @@ def test_a_model_zip_is_loaded_without_unpickling(tmp_path):
     assert not marker.exists()
 
 
-def test_the_committed_agent_acts_the_same_loaded_safely_or_trusted():
-    safe = LearnedPolicy.load(AGENT)
-    trusted = LearnedPolicy.load(AGENT, trust_pickle=True)
+@pytest.mark.parametrize("agent", AGENTS, ids=lambda p: p.stem)
+def test_the_committed_agent_acts_the_same_loaded_safely_or_trusted(agent):
+    safe = LearnedPolicy.load(agent)
+    trusted = LearnedPolicy.load(agent, trust_pickle=True)
     obs = np.random.default_rng(0).uniform(0, 2, size=(32, 16)).astype(np.float32)
     a, _ = safe.model.predict(safe.normalize(obs), deterministic=True)
     b, _ = trusted.model.predict(trusted.normalize(obs), deterministic=True)
     assert np.array_equal(a, b)
     # The JSON statistics are the pickle's, exactly.
-    with open(AGENT.parent / "vecnormalize.pkl", "rb") as fh:
+    with open(agent.parent / "vecnormalize.pkl", "rb") as fh:
         vec = pickle.load(fh)  # noqa: S301 - the project's own file
     assert np.array_equal(safe.obs_rms.mean, vec.obs_rms.mean) and np.array_equal(
         safe.obs_rms.var, vec.obs_rms.var
