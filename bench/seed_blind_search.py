@@ -421,8 +421,10 @@ def main(argv=None) -> int:
                 "score_reference": ref.source,
                 "score_reference_mujoco": ref.mujoco,
                 "cpu_note": (
-                    "the score reference was measured on another kind of CPU; on this machine (AVX-512) "
-                    "impulse itself does not score exactly 0, hence impulse and constant re-run here"
+                    "the score reference was measured on another kind of CPU; full-env episodes round "
+                    "differently on other CPUs (on an AVX-512 machine impulse's returns were within "
+                    "2.6e-4 of the reference's, scores -0.16 on seed 1000 and +0.12 on 1013), hence "
+                    "impulse and constant re-run here"
                 ),
                 "search": {
                     "popsize": args.popsize,
