@@ -5,7 +5,11 @@ The envs of a batch sit in different bases of the linear truck (one per grid pay
 in array form the control period and the rebase are a few matrix products per basis
 present: for a few envs per basis, call overhead, not arithmetic. Compiled, one call goes
 through the envs with each env's own tables (the same sums, in another order: the results
-differ by rounding). ``cache=True`` keeps the machine code on disk (``__pycache__``).
+differ by rounding). The material's steps of a control period (the dipper's plan, the
+lumps' launch, their landing, the contact pulses and bed forces, the landed lumps' ledger)
+are in array form some tens of numpy calls on a few lumps each: compiled, one call each,
+and the same floats as the numpy forms except where noted (`_launch`'s power, `_period`'s
+and `_rebase`'s sums). ``cache=True`` keeps the machine code on disk (``__pycache__``).
 Without numba, `fast` uses the numpy forms.
 """
 
