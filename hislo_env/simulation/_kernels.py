@@ -7,10 +7,11 @@ present: for a few envs per basis, call overhead, not arithmetic. Compiled, one 
 through the envs with each env's own tables (the same sums, in another order: the results
 differ by rounding). The material's steps of a control period (the dipper's plan, the
 lumps' launch, their landing, the contact pulses and bed forces, the landed lumps' ledger)
-are in array form some tens of numpy calls on a few lumps each: compiled, one call each,
-and the same floats as the numpy forms except where noted (`_launch`'s power, `_period`'s
-and `_rebase`'s sums). ``cache=True`` keeps the machine code on disk (``__pycache__``).
-Without numba, `fast` uses the numpy forms.
+are in array form some tens of numpy calls on a few lumps each: compiled, one call each.
+`_plan`, `_launch` (but for an ulp of its power), `_start_pulses` and `_settle` give the
+numpy forms' floats; the others agree to rounding (tests/test_fast_tier.py says to what).
+``cache=True`` keeps the machine code on disk (``__pycache__``). Without numba, `fast`
+uses the numpy forms.
 """
 
 from __future__ import annotations
