@@ -43,8 +43,8 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from oracle_transfer import KEEP  # noqa: E402  (the same episode fields as that bench's rows)
 
-KEEP = ("steps", "terminated", "seat_vdv_total", "loading_time_s", "spilled_kg", "return", "wall_s", "mujoco")
 PARTS = ("return", "seat_vdv_total", "loading_time_s", "spilled_kg")
 CONSTANT_LABEL = "constant 100 %, 3 m"
 CONSTANT_HEIGHT_M = 3.0
@@ -57,10 +57,9 @@ def constant_u(limits, n_passes: int, height_m: float = CONSTANT_HEIGHT_M) -> np
     """The `Schedule` u of ``constant`` at 100 % rate from ``height_m``: the height's fraction
     of the door's range, no descent before opening (the door opens at the top, as constant's
     does), full rate from start to end of every pass."""
-    h = (height_m - limits.min_height_m) / (limits.max_height_m - limits.min_height_m)
-    if not 0.0 <= h <= 1.0:
-        raise ValueError(f"height {height_m} m is outside [{limits.min_height_m}, {limits.max_height_m}] m")
-    return np.tile([h, 0.0, 1.0, 1.0], n_passes)
+    from hislo_env.evaluation.oracle import pass_u
+
+    return np.tile(pass_u(limits, height_m, 0.0, 1.0, 1.0), n_passes)
 
 
 def _init_worker() -> None:

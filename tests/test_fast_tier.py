@@ -428,6 +428,22 @@ def test_compiled_landings_ledger_equals_its_numpy_reference(monkeypatch):
     assert a.spilled_kg[idx].min() > 0 and a.body_kg[idx].min() > 50_000
 
 
+def _snapshot_of_batch(sim):
+    """The one-env sim's `Snapshot` through `batch_snapshot` (the vector env's path)."""
+    from hislo_env.envs.gentle_dump_fast import batch_snapshot
+    from hislo_env.simulation.snapshot import Snapshot
+
+    s = vars(batch_snapshot(sim.batch, sim._k))
+    vectors = ("seat_weighted_rms_mps2", "seat_acc_mps2", "seat_aw_mps2", "seat_vdv")
+    values = {
+        f: (np.array(v[:, 0], dtype=float) if f in vectors else v) for f, v in s.items() if f != "masses_kg"
+    }
+    for f, v in values.items():
+        if f not in vectors:
+            values[f] = str(v[0]) if f == "phase" else (int(v[0]) if f == "pass_index" else float(v[0]))
+    return Snapshot(masses_kg={k: float(x[0]) for k, x in s["masses_kg"].items()}, **values)
+
+
 def test_single_env_snapshot_equals_the_batch_snapshot():
     """The one-env sim's scalar snapshot (the env's path) is the vector env's
     `batch_snapshot` of that env, field for field, at reset and every step of an episode."""
@@ -436,7 +452,7 @@ def test_single_env_snapshot_equals_the_batch_snapshot():
     sim = env.unwrapped.sim
     rng = np.random.default_rng(7)
     for _ in range(200):
-        a, b = vars(sim.snapshot()), vars(sim.snapshot_of_batch())
+        a, b = vars(sim.snapshot()), vars(_snapshot_of_batch(sim))
         assert a.keys() == b.keys()
         for f in a:
             if isinstance(a[f], np.ndarray):

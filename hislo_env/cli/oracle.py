@@ -30,7 +30,7 @@ def main(argv=None) -> int:
 
     import hislo_env
     from hislo_env.envs.contract import ActionLimits
-    from hislo_env.evaluation.oracle import impulse_u
+    from hislo_env.evaluation.oracle import impulse_u, pass_u
     from hislo_env.evaluation.results import write_json
 
     ap = argparse.ArgumentParser(prog="hislo-oracle", description=__doc__.split("\n\n")[0])
@@ -83,23 +83,23 @@ def main(argv=None) -> int:
     full_env = gym.make(hislo_env.ENV_ID)
     n_passes = full_env.unwrapped.cfg.n_passes
     limits = ActionLimits.of(full_env)
-    span = limits.max_height_m - limits.min_height_m
     # Scripted starting points (u per pass: height, descent, start rate, end rate)
     starts = [
-        np.tile([(3.5 - limits.min_height_m) / span, 1.0, 1.0, 1.0], n_passes),  # lower-then-release 3.5 m
-        np.tile(
-            [(2.0 - limits.min_height_m) / span, 1.0, 0.5, 0.5], n_passes
-        ),  # lower-then-release 2 m, 50 %
-        np.tile([(2.0 - limits.min_height_m) / span, 0.0, 0.1, 1.0], n_passes),  # feathered 2 m
-        np.tile([(4.5 - limits.min_height_m) / span, 0.0, 0.5, 0.5], n_passes),  # constant 50 %, 4.5 m
-        np.tile([(3.0 - limits.min_height_m) / span, 0.0, 1.0, 1.0], n_passes),  # constant 100 %, 3 m
-        np.tile([(3.0 - limits.min_height_m) / span, 0.0, 0.2, 0.8], n_passes),  # feathered 3 m, 20-80 %
-        np.tile([0.0, 0.0, 0.2, 0.2], n_passes),  # constant 20 %, 1.8 m
+        np.tile(pass_u(limits, h, d, a, b), n_passes)
+        for h, d, a, b in (
+            (3.5, 1.0, 1.0, 1.0),  # lower-then-release 3.5 m
+            (2.0, 1.0, 0.5, 0.5),  # lower-then-release 2 m, 50 %
+            (2.0, 0.0, 0.1, 1.0),  # feathered 2 m
+            (4.5, 0.0, 0.5, 0.5),  # constant 50 %, 4.5 m
+            (3.0, 0.0, 1.0, 1.0),  # constant 100 %, 3 m
+            (3.0, 0.0, 0.2, 0.8),  # feathered 3 m, 20-80 %
+            (limits.min_height_m, 0.0, 0.2, 0.2),  # constant 20 %, 1.8 m
+        )
     ]
     # Low first pass only (the first lumps on the bare floor set most of the VDV; the pile
     # cushions the later passes): lower-then-release 3.5 m / 2.5 m for pass 1, impulse after.
     for h in (3.5, 2.5):
-        first = [(h - limits.min_height_m) / span, 1.0, 1.0, 1.0]
+        first = pass_u(limits, h, 1.0, 1.0, 1.0)
         starts.append(np.concatenate([first, *([impulse_u(1)] * (n_passes - 1))]))
     # (every scripted policy of the benchmark set is a start: on the tier it searches, the
     # oracle is then at least as good as each of them on every seed)

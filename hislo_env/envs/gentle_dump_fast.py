@@ -167,20 +167,6 @@ class _SingleSim:
             fast_forward_s=float(b.fast_forward_s[0]),
         )
 
-    def snapshot_of_batch(self) -> Snapshot:
-        """`snapshot` through `batch_snapshot` (the vector env's path): its reference."""
-        s = vars(batch_snapshot(self.batch, self._k))
-        vectors = ("seat_weighted_rms_mps2", "seat_acc_mps2", "seat_aw_mps2", "seat_vdv")
-        values = {
-            f: (np.array(v[:, 0], dtype=float) if f in vectors else v)
-            for f, v in s.items()
-            if f != "masses_kg"
-        }
-        for f, v in values.items():
-            if f not in vectors:
-                values[f] = str(v[0]) if f == "phase" else (int(v[0]) if f == "pass_index" else float(v[0]))
-        return Snapshot(masses_kg={k: float(x[0]) for k, x in s["masses_kg"].items()}, **values)
-
 
 def batch_snapshot(b: fast_sim.FastLoadingSim, idx: np.ndarray) -> SimpleNamespace:
     """The `Snapshot` fields of envs ``idx`` as arrays (vector fields axis first)."""

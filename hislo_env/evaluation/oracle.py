@@ -75,6 +75,21 @@ class Schedule:
         return limits.action(rate, height)
 
 
+def pass_u(
+    limits: ActionLimits, height_m: float, descent: float, start_fraction: float, end_fraction: float
+) -> np.ndarray:
+    """One pass's `Schedule` numbers for a scripted policy: the door height ``height_m`` as its
+    fraction of the door's range, the descent before opening (0 opens at the top, 1 at the
+    height) and the release rate's fractions at the pass's start and end."""
+    if not limits.min_height_m <= height_m <= limits.max_height_m:
+        raise ValueError(
+            f"height_m = {height_m!r} is outside the door's range "
+            f"[{limits.min_height_m}, {limits.max_height_m}] m"
+        )
+    span = limits.max_height_m - limits.min_height_m
+    return np.array([(height_m - limits.min_height_m) / span, descent, start_fraction, end_fraction])
+
+
 def impulse_u(n_passes: int) -> np.ndarray:
     """The schedule of impulse dumping (top height, no wait, full rate)."""
     return np.tile([1.0, 0.0, 1.0, 1.0], n_passes)

@@ -368,6 +368,11 @@ class FastLoadingSim:
         self._T_all = np.zeros((K, 3 * L, L * n_out))
         self._E_all = np.zeros((K, 3 * L, 2 * nx))
         self._lam_l_all = np.zeros((K, nx), dtype=complex)
+        # the tables as `_kernels.period` takes them (filled in place, basis by basis)
+        self._period_args = (
+            self._G_pairs, self._g_rows, self._g_partner, self._g_imag, self._g_n_rows,
+            self._T_all, self._E_all, self._lam_l_all,
+        )  # fmt: skip
         self._built = np.zeros(K, dtype=bool)
         # V^T and V^-T of each basis, real and imaginary parts apart, for the compiled rebase
         # (filled when a basis is first left or entered)
@@ -1056,10 +1061,7 @@ class FastLoadingSim:
             if not self._built[keys].all():
                 for key in np.unique(keys[~self._built[keys]]).tolist():
                     self._period_tables(key)
-            tables = (
-                self._G_pairs, self._g_rows, self._g_partner, self._g_imag, self._g_n_rows,
-                self._T_all, self._E_all, self._lam_l_all,
-            )  # fmt: skip
+            tables = self._period_args
             if m_env < self.PERIOD_BLAS_MIN:
                 # a few envs: one compiled call in their order (each env's result is its own:
                 # the same floats as sorted by basis below)
