@@ -262,3 +262,16 @@ def test_sweep_as_ray_tune_trials_matches_the_local_run():
     assert {s.point.label: s.seat_vdv_total for s in remote} == {
         s.point.label: s.seat_vdv_total for s in local
     }
+
+
+def test_compare_pairs_episodes_by_seed():
+    ref = {"episodes": [{"seed": s, "total_reward": r} for s, r in ((1, -7.0), (2, -6.0), (3, -8.0))]}
+    # listed in another order: paired by seed, not by position
+    other = {"episodes": [{"seed": s, "total_reward": r} for s, r in ((3, -7.5), (1, -6.0), (2, -6.0))]}
+    mean, se = compare.paired(other, ref, "total_reward")
+    d = np.array([1.0, 0.0, 0.5])
+    assert mean == pytest.approx(d.mean()) and se == pytest.approx(d.std(ddof=1) / np.sqrt(3))
+    assert compare.paired(ref, ref, "total_reward") is None
+    assert compare._fmt_paired({"mean": 0.5, "se": 0.2}, 2) == "+0.50 ± 0.20*"
+    assert compare._fmt_paired({"mean": -0.3, "se": 0.2}, 2) == "-0.30 ± 0.20"
+    assert compare._fmt_paired(None, 2) == ""

@@ -8,6 +8,13 @@ prints, per policy, the episode-mean seat VDV (ISO 2631-1, health k factors), lo
 time, return, spillage and peak impact force with their spreads, the VDV saved and
 the loading time added against the reference, and the issue's two bars: VDV at least
 50 % lower with at most 10 % more loading time.
+
+Each policy's return and seat VDV are also compared with the reference's seed by seed
+(the files must hold the same seeds): the mean paired difference and its standard error.
+A full-env return scatters by ~0.7 under changes of the actions too small to matter
+(where the lumps bounce, and so what spills: bench/oracle_chaos.py), so over 20 seeds a
+difference of mean return below ~0.3 is within the noise; the paired difference and its
+standard error say whether it is (a difference beyond two standard errors is starred).
 """
 
 from __future__ import annotations
@@ -17,6 +24,7 @@ import json
 import sys
 from pathlib import Path
 
+import numpy as np
 from rich.console import Console
 from rich.table import Table
 
@@ -49,11 +57,31 @@ def label(data: dict) -> str:
     return f"{name}({params})" if params else name
 
 
+def paired(data: dict, reference: dict, key: str) -> tuple[float, float] | None:
+    """Mean and standard error over seeds of episode ``key`` of ``data`` minus the
+    reference's on the same seed; None for the reference itself or a single seed."""
+    ref = {e["seed"]: float(e[key]) for e in reference["episodes"]}
+    d = np.array([float(e[key]) - ref[e["seed"]] for e in data["episodes"]])
+    if data is reference or d.size < 2:
+        return None
+    return float(d.mean()), float(d.std(ddof=1) / np.sqrt(d.size))
+
+
+def _fmt_paired(d: dict | None, digits: int) -> str:
+    """ "+m ± se", starred when the difference is beyond two standard errors."""
+    if d is None:
+        return ""
+    star = "*" if abs(d["mean"]) > 2.0 * d["se"] else ""
+    return f"{d['mean']:+.{digits}f} ± {d['se']:.{digits}f}{star}"
+
+
 def rows(results: list[dict]) -> list[dict]:
     ref = results[0]["summary"]
     out = []
     for i, data in enumerate(results):
         s = data["summary"]
+        d_return = paired(data, results[0], "total_reward")
+        d_vdv = paired(data, results[0], "seat_vdv_total")
         saved = 1.0 - s["seat_vdv_total"]["mean"] / ref["seat_vdv_total"]["mean"]
         added = s["cycle_time_s"]["mean"] / ref["cycle_time_s"]["mean"] - 1.0
         out.append(
@@ -73,6 +101,8 @@ def rows(results: list[dict]) -> list[dict]:
                 "time_added": added,
                 "meets_bars": None if i == 0 else bool(saved >= VDV_SAVING_BAR and added <= TIME_BAR),
                 "normalised_score": _score(data),
+                "return_vs_reference": None if d_return is None else {"mean": d_return[0], "se": d_return[1]},
+                "seat_vdv_vs_reference": None if d_vdv is None else {"mean": d_vdv[0], "se": d_vdv[1]},
             }
         )
     return out
@@ -101,17 +131,20 @@ def markdown(table: list[dict]) -> str:
     lines = [
         f"Episode means ± standard deviation, {ref['episodes']} episodes from seed {ref['first_seed']}; "
         f"savings against {ref['policy']}; bars: seat VDV at least {VDV_SAVING_BAR:.0%} lower with at most "
-        f"{TIME_BAR:.0%} more loading time.",
+        f"{TIME_BAR:.0%} more loading time; paired: the mean difference from the reference seed by "
+        "seed ± its standard error (* beyond two).",
         "",
-        "| policy | seat VDV, m/s^1.75 | VDV saved | loading time, s | "
-        "time added | return | score | spilled, t | peak force, MN | bars |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "| policy | seat VDV, m/s^1.75 | VDV saved | VDV, paired | loading time, s | "
+        "time added | return | return, paired | score | spilled, t | peak force, MN | bars |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in table:
         lines.append(
             f"| {r['policy']} | {r['seat_vdv']:.2f} ± {r['seat_vdv_std']:.2f} | {r['vdv_saved']:.0%} | "
+            f"{_fmt_paired(r['seat_vdv_vs_reference'], 3)} | "
             f"{r['cycle_time_s']:.1f} ± {r['cycle_time_std']:.1f} | {r['time_added']:+.1%} | "
-            f"{r['return']:.2f} ± {r['return_std']:.2f} | {_fmt_score(r)} | {r['spilled_t']:.1f} | "
+            f"{r['return']:.2f} ± {r['return_std']:.2f} | {_fmt_paired(r['return_vs_reference'], 2)} | "
+            f"{_fmt_score(r)} | {r['spilled_t']:.1f} | "
             f"{r['peak_force_mn']:.2f} | "
             f"{_bars(r)} |"
         )
@@ -147,9 +180,11 @@ def main(argv: list[str] | None = None) -> int:
         "policy",
         "seat VDV",
         "saved",
+        "VDV paired",
         "loading s",
         "added",
         "return",
+        "return paired",
         "score",
         "spilled t",
         "peak MN",
@@ -161,15 +196,18 @@ def main(argv: list[str] | None = None) -> int:
             r["policy"],
             f"{r['seat_vdv']:.2f} ± {r['seat_vdv_std']:.2f}",
             f"{r['vdv_saved']:.0%}",
+            _fmt_paired(r["seat_vdv_vs_reference"], 3),
             f"{r['cycle_time_s']:.1f}",
             f"{r['time_added']:+.1%}",
             f"{r['return']:.2f}",
+            _fmt_paired(r["return_vs_reference"], 2),
             _fmt_score(r),
             f"{r['spilled_t']:.1f}",
             f"{r['peak_force_mn']:.2f}",
             _bars(r),
         )
-    Console(width=160).print(out)
+    Console(width=190).print(out)
+    print("paired: mean difference from the reference seed by seed ± its standard error (* beyond two)")
     if args.markdown:
         args.markdown.write_text(markdown(table))
         print(f"table written to {args.markdown}")
