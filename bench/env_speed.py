@@ -15,7 +15,10 @@ Reported per episode:
   time, which includes the time a truck at rest is fast-forwarded);
 - overhead of ``env.step`` over the bare ``mj_step`` calls it makes, on the same model
   and states: (wall of env.step - wall inside mj_step) / wall inside mj_step;
-- where the time goes: MuJoCo's own stage timers and the top Python functions.
+- where the time goes: MuJoCo's own stage timers and the top Python functions;
+- the same episode with the truck twin switched off (``sim.use_twin = False``: the whole
+  scene stepped throughout, `hislo_env.simulation.twin`), played alternately with the
+  default one, and the ratio of their wall times (the same episode bit for bit).
 
 The truck alone is timed ``TRUCK_REPEATS`` times and its median taken; ``--repeat N``
 plays every episode N times and reports the run with the median wall time (the machine's
@@ -45,7 +48,7 @@ from hislo_env.envs.contract import SEAT_TOTAL  # noqa: E402
 from hislo_env.evaluation.episode import run_episode  # noqa: E402
 from hislo_env.evaluation.results import write_json  # noqa: E402
 from hislo_env.model.truck import TruckModel, TruckSetup  # noqa: E402
-from hislo_env.simulation import loading  # noqa: E402
+from hislo_env.simulation import loading, twin  # noqa: E402
 
 # The truck alone is timed this many times (median): one timing varies by up to 20 %.
 TRUCK_REPEATS = 3
@@ -62,6 +65,7 @@ class _TimedMujoco:
     def __init__(self):
         self.seconds = 0.0
         self.calls = 0
+        self.models: dict[int, int] = {}  # calls per model (the scene's, the truck twin's)
 
     def __getattr__(self, name):
         return getattr(mujoco, name)
@@ -71,14 +75,16 @@ class _TimedMujoco:
         mujoco.mj_step(m, d)
         self.seconds += time.perf_counter() - t
         self.calls += 1
+        self.models[id(m)] = self.models.get(id(m), 0) + 1
 
 
-def measure(label: str, name: str, params: dict, seed: int, profile: bool) -> dict:
+def measure(label: str, name: str, params: dict, seed: int, profile: bool, use_twin: bool = True) -> dict:
     env = gym.make(hislo_env.ENV_ID)
     policy = make_policy(name, **params)
+    env.unwrapped.sim.use_twin = use_twin
     env.reset(seed=seed)
     timed = _TimedMujoco()
-    loading.mujoco = timed
+    loading.mujoco = twin.mujoco = timed
     prof = cProfile.Profile() if profile else None
     try:
         if prof:
@@ -87,17 +93,17 @@ def measure(label: str, name: str, params: dict, seed: int, profile: bool) -> di
         if prof:
             prof.disable()
     finally:
-        loading.mujoco = mujoco
+        loading.mujoco = twin.mujoco = mujoco
     sim = env.unwrapped.sim
     sim_s = ep.final_info["time_s"]
     stepped_s = sim_s - ep.final_info["fast_forward_s"]
-    timers = {}
+    timers = {}  # MuJoCo's stage timers of the scene's and the twin's steps, per physics step
     for e in mujoco.mjtTimer.__members__.values():
         if int(e) >= len(sim.data.timer):
             continue
-        t = sim.data.timer[int(e)]
-        if t.number:
-            timers[e.name.replace("mjTIMER_", "").lower()] = 1e6 * t.duration / max(timed.calls, 1)
+        total = sum(d.timer[int(e)].duration for d in (sim.data, sim.twin.data) if d.timer[int(e)].number)
+        if total:
+            timers[e.name.replace("mjTIMER_", "").lower()] = 1e6 * total / max(timed.calls, 1)
     out = {
         "case": label,
         "policy": name,
@@ -112,6 +118,8 @@ def measure(label: str, name: str, params: dict, seed: int, profile: bool) -> di
         "env_steps": ep.steps,
         "env_steps_per_s": ep.steps / ep.wall_s,
         "physics_steps": timed.calls,
+        "use_twin": use_twin,
+        "twin_steps": timed.models.get(id(sim.twin.model), 0),
         "mj_step_wall_s": timed.seconds,
         "env_overhead": (ep.wall_s - timed.seconds) / timed.seconds,
         "mj_step_us": 1e6 * timed.seconds / max(timed.calls, 1),
@@ -158,10 +166,23 @@ def main() -> None:
     args = ap.parse_args()
     rows = []
     for label, (name, params) in POLICIES.items():
-        runs = [measure(label, name, params, args.seed, args.profile) for _ in range(max(args.repeat, 1))]
+        runs, scene_only = [], []
+        for _ in range(max(args.repeat, 1)):  # alternately: the machine's drift hits both alike
+            runs.append(measure(label, name, params, args.seed, args.profile))
+            scene_only.append(measure(label, name, params, args.seed, False, use_twin=False))
         walls = [r["wall_s"] for r in runs]
         row = sorted(runs, key=lambda r: r["wall_s"])[len(runs) // 2]
         row["repeats_wall_s"] = walls
+        row["without_twin_wall_s"] = [r["wall_s"] for r in scene_only]
+        row["twin_speedup_per_round"] = [
+            b["wall_s"] / a["wall_s"] for a, b in zip(runs, scene_only, strict=True)
+        ]
+        row["twin_speedup"] = float(np.median(row["twin_speedup_per_round"]))
+        # The same episode: the twin changes the cost, never the floats.
+        row["without_twin_same_episode"] = all(
+            r["seat_vdv_total"] == row["seat_vdv_total"] and r["spilled_t"] == row["spilled_t"]
+            for r in scene_only
+        )
         rows.append(row)
     env = gym.make(hislo_env.ENV_ID).unwrapped
     env_cfg, dt = env.cfg.model_dump(), env.sim.dt
@@ -191,6 +212,14 @@ def main() -> None:
         "(same integrator and timestep, same run);\nx truck sim: env wall time / the truck "
         "alone's over the episode's simulated time (the env fast-forwards a truck at rest)"
     )
+    for r in rows:
+        print(
+            f"{r['case']}: {r['twin_steps']} of {r['physics_steps']} physics steps on the truck twin; "
+            f"without it (the whole scene stepped) {np.median(r['without_twin_wall_s']):.2f} s: "
+            f"{r['twin_speedup']:.2f}x "
+            f"(rounds {', '.join(f'{x:.2f}' for x in r['twin_speedup_per_round'])}); same episode: "
+            f"{r['without_twin_same_episode']}"
+        )
     if args.repeat > 1:
         for r in rows:
             print(

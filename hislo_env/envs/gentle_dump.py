@@ -200,12 +200,18 @@ class GentleDumpEnv(gym.Env, EzPickle):
         low, high = contract.observation_bounds(self.scales)
         self.observation_space = gym.spaces.Box(low, high, dtype=np.float32)
         self._renderer: mujoco.Renderer | None = None
+        self._render_data: mujoco.MjData | None = None
         self._viewer = None
 
     def _make_sim(self, record: bool, conditions: Conditions | None = None):
         """The simulator behind the contract (the fast tier has its own), compiled from
         the configs as ``conditions`` change them (all but the initial payload)."""
-        return LoadingSim(self.cfg, record=record, conditions=conditions)
+        sim = LoadingSim(self.cfg, record=record, conditions=conditions)
+        # The human viewer reads the scene's data between steps as it is; the truck twin
+        # (`hislo_env.simulation.twin`) leaves the pile, the dipper and the parked lumps'
+        # poses of the scene's data as they were while it steps the truck.
+        sim.use_twin = self.render_mode != "human"
+        return sim
 
     # How many scenes of earlier conditions are kept for reuse (held-out evaluation
     # plays several seeds per condition set).
@@ -300,7 +306,13 @@ class GentleDumpEnv(gym.Env, EzPickle):
         if self.render_mode == "rgb_array":
             if self._renderer is None:
                 self._renderer = mujoco.Renderer(self.sim.model, height=480, width=640)
-            self._renderer.update_scene(self.sim.data, camera="loading")
+            # Draw a copy brought up to date by the kinematics: the scene's data may hold
+            # the pile's and the dipper's poses of before the truck twin's last steps.
+            if self._render_data is None:
+                self._render_data = mujoco.MjData(self.sim.model)
+            mujoco.mj_copyData(self._render_data, self.sim.model, self.sim.data)
+            mujoco.mj_kinematics(self.sim.model, self._render_data)
+            self._renderer.update_scene(self._render_data, camera="loading")
             self._draw_flying(self._renderer.scene)
             return self._renderer.render()
         if self._viewer is None:

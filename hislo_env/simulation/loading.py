@@ -35,6 +35,7 @@ from hislo_env.simulation.dipper import Dipper, DoorPlan
 from hislo_env.simulation.material import FlyingLump, LumpSizer, MaterialModel
 from hislo_env.simulation.pile import LUMP_GAP_M, Pile
 from hislo_env.simulation.snapshot import Snapshot
+from hislo_env.simulation.twin import QuietTwin
 
 # Free fall hands over to the physics this far above the material under a lump ...
 INSERT_HEIGHT_M = 1.0
@@ -106,6 +107,8 @@ class LoadingSim:
         self.floor_z_m = self._design_floor_z()
         self.dipper = Dipper(self.shovel, self.material_cfg, self.floor_z_m)
         self._rows = np.zeros((self.n_sub, self.model.nsensordata))
+        self.twin = QuietTwin(self.scene)
+        self.use_twin = True  # False steps the whole scene throughout (the same episodes, slower)
         self._seat_qadr = int(self.model.jnt_qposadr[self.model.joint("seat_z").id])
         self.rng = np.random.default_rng(0)
         self.reset(self.rng)
@@ -161,6 +164,7 @@ class LoadingSim:
         if initial is not None:
             self.data.qpos[: self.truck.model.nq] = initial[2]
         self.material.reset()
+        self.twin.reset()
         if initial is not None:
             self.pile.fill(initial[0])
             self.material.preload(initial[1])
@@ -370,13 +374,28 @@ class LoadingSim:
         self._plan = plan
         if self.material.flying:
             self._refresh_insert_times(t0)
+        twin = self.twin if self.use_twin else None
         next_event = self._events(0, t0)
         step, sensordata = mujoco.mj_step, d.sensordata
         for i in range(n):
             if i >= next_event:
+                if twin is not None and twin.active:  # events read and write the scene's data
+                    twin.leave(d)
                 next_event = self._events(i, t0)
+            if twin is not None:
+                # With no lump in the physics the scene's step is the truck's alone: the
+                # twin takes it at the truck's cost, with the same floats (`twin`).
+                if not twin.active and twin.can_step(d, bool(self.material.active)):
+                    twin.enter(d)
+                if twin.active:
+                    out = twin.step(d)
+                    if out is not None:
+                        rows[i] = out
+                        continue
             step(m, d)
             rows[i] = sensordata
+        if twin is not None and twin.active:
+            twin.leave(d)
         if plan is not None:
             self.dipper.released_kg = float(self._released[-1] - self._emitted)
             self._place_dipper()
