@@ -20,9 +20,10 @@ Reported per episode:
   scene stepped throughout, `hislo_env.simulation.twin`), played alternately with the
   default one, and the ratio of their wall times (the same episode bit for bit).
 
-The truck alone is timed ``TRUCK_REPEATS`` times and its median taken; ``--repeat N``
-plays every episode N times and reports the run with the median wall time (the machine's
-noise is several per cent from run to run).
+The truck alone is timed ``TRUCK_REPEATS`` times (median) right after each episode;
+``--repeat N`` plays every episode N times, and reports the run with the median wall time
+and the median of the rounds' ratios to the truck (the machine's speed drifts by tens of
+per cent within minutes; a ratio taken within one round is steadier).
 
     python bench/env_speed.py [--seed 1] [--repeat 1] [--json out.json] [--profile]
 """
@@ -165,14 +166,30 @@ def main() -> None:
     ap.add_argument("--profile", action="store_true", help="also print the top Python functions")
     args = ap.parse_args()
     rows = []
+    env = gym.make(hislo_env.ENV_ID).unwrapped
+    env_cfg, dt = env.cfg.model_dump(), env.sim.dt
+    env.close()
     for label, (name, params) in POLICIES.items():
         runs, scene_only = [], []
-        for _ in range(max(args.repeat, 1)):  # alternately: the machine's drift hits both alike
+        for _ in range(max(args.repeat, 1)):  # alternately: the machine's drift hits all three alike
             runs.append(measure(label, name, params, args.seed, args.profile))
+            r = runs[-1]
+            r["truck_alone_us_per_step"] = truck_alone_us_per_step(env_cfg, r["physics_steps"])
             scene_only.append(measure(label, name, params, args.seed, False, use_twin=False))
+        for r in runs:
+            # The truck alone over the same number of physics steps the env stepped (in the same round) ...
+            r["cost_vs_truck_alone"] = (1e6 * r["wall_s"] / r["physics_steps"]) / r["truck_alone_us_per_step"]
+            # ... and over the episode's simulated time, stepping all of it.
+            truck_wall_s = 1e-6 * r["truck_alone_us_per_step"] * r["simulated_s"] / dt
+            r["cost_vs_truck_alone_simulated_time"] = r["wall_s"] / truck_wall_s
         walls = [r["wall_s"] for r in runs]
         row = sorted(runs, key=lambda r: r["wall_s"])[len(runs) // 2]
         row["repeats_wall_s"] = walls
+        # The ratios of each round (the env and the truck timed one after the other) and their
+        # median: steadier than a ratio of medians when the machine drifts.
+        for key in ("cost_vs_truck_alone", "cost_vs_truck_alone_simulated_time"):
+            row[f"{key}_per_round"] = [r[key] for r in runs]
+            row[key] = float(np.median(row[f"{key}_per_round"]))
         row["without_twin_wall_s"] = [r["wall_s"] for r in scene_only]
         row["twin_speedup_per_round"] = [
             b["wall_s"] / a["wall_s"] for a, b in zip(runs, scene_only, strict=True)
@@ -184,16 +201,6 @@ def main() -> None:
             for r in scene_only
         )
         rows.append(row)
-    env = gym.make(hislo_env.ENV_ID).unwrapped
-    env_cfg, dt = env.cfg.model_dump(), env.sim.dt
-    env.close()
-    for r in rows:
-        # The truck alone over the same number of physics steps the env stepped.
-        r["truck_alone_us_per_step"] = truck_alone_us_per_step(env_cfg, r["physics_steps"])
-        r["cost_vs_truck_alone"] = (1e6 * r["wall_s"] / r["physics_steps"]) / r["truck_alone_us_per_step"]
-        # ... and over the episode's simulated time, stepping all of it.
-        truck_wall_s = 1e-6 * r["truck_alone_us_per_step"] * r["simulated_s"] / dt
-        r["cost_vs_truck_alone_simulated_time"] = r["wall_s"] / truck_wall_s
     print(
         f"{'case':26s} {'sim s':>6s} {'wall s':>7s} {'RTF':>6s} {'RTF stepped':>11s} "
         f"{'steps/s':>8s} {'mj_step us':>10s} {'overhead':>9s} {'truck us':>9s} {'x truck':>8s} "
@@ -225,6 +232,9 @@ def main() -> None:
             print(
                 f"{r['case']}: wall of the {args.repeat} runs (s): "
                 + ", ".join(f"{w:.2f}" for w in r["repeats_wall_s"])
+                + "; x truck sim per round: "
+                + ", ".join(f"{w:.2f}" for w in r["cost_vs_truck_alone_simulated_time_per_round"])
+                + " (the table gives their median)"
             )
     for r in rows:
         stages = ", ".join(

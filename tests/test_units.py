@@ -51,6 +51,26 @@ def test_pile_slumps_to_the_angle_of_repose(pile):
     assert float(h.sum()) * pile.grid.cell_area_m2 == pytest.approx(20.0, rel=1e-12)
 
 
+def test_compiled_slumping_gives_the_numpy_floats(pile):
+    """`Pile._slumped` (compiled) against `_slumped_numpy` bit for bit, on heaps that need
+    many iterations (one tall column, random fields) and on a flat one (no iteration moves)."""
+    from hislo_env.simulation import _kernels
+
+    if _kernels.slump is None:
+        pytest.skip("numba is not installed: the numpy form is the one used")
+    rng = np.random.default_rng(3)
+    shape = pile.heights_m.shape
+    heaps = [np.zeros(shape), np.full(shape, 0.7)]
+    for _ in range(40):
+        h = np.zeros(shape)
+        h[rng.integers(shape[0]), rng.integers(shape[1])] = rng.uniform(1, 6)
+        heaps += [h, np.abs(rng.normal(0.0, 1.0, shape)) * rng.uniform(0.1, 3.0)]
+    for h in heaps:
+        assert np.array_equal(pile._slumped(h), pile._slumped_numpy(h))
+    assert np.array_equal(pile._slumped(heaps[2], iterations=3), pile._slumped_numpy(heaps[2], iterations=3))
+    assert not np.array_equal(pile._slumped(heaps[2]), heaps[2])  # it did slump
+
+
 def test_pile_column_stops_under_a_moving_lump_and_keeps_the_rest_queued(pile):
     x, y = _centre(pile)
     radius_m = 0.4

@@ -10,8 +10,9 @@ lumps' launch, their landing, the contact pulses and bed forces, the landed lump
 are in array form some tens of numpy calls on a few lumps each: compiled, one call each.
 `_plan`, `_launch` (but for an ulp of its power), `_start_pulses` and `_settle` give the
 numpy forms' floats; the others agree to rounding (tests/test_fast_tier.py says to what).
-``cache=True`` keeps the machine code on disk (``__pycache__``). Without numba, `fast`
-uses the numpy forms.
+One kernel is the full env's: `_slump`, the pile's slumping (`Pile._slumped`), the numpy
+form's floats (tests/test_units.py). ``cache=True`` keeps the machine code on disk
+(``__pycache__``). Without numba, `fast` and `Pile` use the numpy forms.
 """
 
 from __future__ import annotations
@@ -461,6 +462,53 @@ def _settle(
         torque_fix[k, 1] += (x[i] - centre_x) * m * g
 
 
+def _slump(h, limit_x, limit_y, iterations):  # pragma: no cover - compiled
+    """`Pile._slumped_numpy` in place on ``h`` (nx, ny), the same floats: per iteration, each
+    axis's neighbour pairs (i, i+1) with more than ``limit`` between them move a quarter of
+    the excess from the higher to the lower, all pairs of the axis from the same heights
+    (numpy's ``lo += flow; hi -= flow`` on views), x first, then y; until nothing moves."""
+    nx, ny = h.shape
+    fx = np.empty((max(nx - 1, 0), ny))
+    fy = np.empty((nx, max(ny - 1, 0)))
+    for _ in range(iterations):
+        moved = False
+        if nx > 1:
+            top = -np.inf
+            for i in range(nx - 1):
+                for j in range(ny):
+                    diff = h[i + 1, j] - h[i, j]
+                    e = abs(diff) - limit_x
+                    top = max(top, e)
+                    fx[i, j] = np.copysign(0.25 * max(e, 0.0), diff)
+            if top > 1e-9:
+                moved = True
+                for i in range(nx - 1):
+                    for j in range(ny):
+                        h[i, j] += fx[i, j]
+                for i in range(nx - 1):
+                    for j in range(ny):
+                        h[i + 1, j] -= fx[i, j]
+        if ny > 1:
+            top = -np.inf
+            for i in range(nx):
+                for j in range(ny - 1):
+                    diff = h[i, j + 1] - h[i, j]
+                    e = abs(diff) - limit_y
+                    top = max(top, e)
+                    fy[i, j] = np.copysign(0.25 * max(e, 0.0), diff)
+            if top > 1e-9:
+                moved = True
+                for i in range(nx):
+                    for j in range(ny - 1):
+                        h[i, j] += fy[i, j]
+                for i in range(nx):
+                    for j in range(ny - 1):
+                        h[i, j + 1] -= fy[i, j]
+        if not moved:
+            break
+    return h
+
+
 period = compiled(_period)
 bed_forces = compiled(_bed_forces)
 land = compiled(_land)
@@ -469,3 +517,4 @@ plan = compiled(_plan)
 launch = compiled(_launch)
 start_pulses = compiled(_start_pulses)
 settle = compiled(_settle)
+slump = compiled(_slump)

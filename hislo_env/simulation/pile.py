@@ -13,6 +13,7 @@ import numpy as np
 
 from hislo_env.model.scene import LoadingScene
 from hislo_env.model.truck_mjcf import SURFACE_CONTYPE
+from hislo_env.simulation import _kernels
 
 # Clearance between a new or moving lump and the material under it: a sphere must not
 # start touching (or inside) a surface, or the solver would push it out violently.
@@ -146,7 +147,16 @@ class Pile:
         """Let a heap steeper than the angle of repose slide down: wherever two
         neighbouring columns differ by more than the slope allows, material moves from
         the higher to the lower until it does not (volume conserved; the walls of the
-        body hold the heap at the edges)."""
+        body hold the heap at the edges). Compiled (`_kernels.slump`, the same floats)
+        when numba is there; else `_slumped_numpy`."""
+        if _kernels.slump is None:
+            return self._slumped_numpy(h, iterations)
+        return _kernels.slump(
+            np.array(h, dtype=float), self.max_slope * self._dx, self.max_slope * self._dy, iterations
+        )
+
+    def _slumped_numpy(self, h: np.ndarray, iterations: int = 200) -> np.ndarray:
+        """`_slumped` in numpy (the reference of the compiled form)."""
         h = h.copy()
         # The neighbour pairs along each axis as views of h (updated in place), each with
         # the largest height difference the slope allows between them.
