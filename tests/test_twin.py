@@ -9,7 +9,7 @@ import pytest
 import hislo_env
 from hislo_env.agents.scripted import make_policy
 from hislo_env.model.runtime import numeric_arrays
-from hislo_env.simulation.twin import TRUCK_CONSTANTS
+from hislo_env.simulation.twin import GUARD_M, TRUCK_CONSTANTS
 
 ONE_PASS = {"n_passes": 1}
 
@@ -74,10 +74,10 @@ def test_the_same_under_other_conditions_with_material_already_in_the_truck():
     assert sim.conditions is not None and sim.material.masses()["mass_body_kg"] > 40e3
 
 
-def test_a_step_that_meets_a_constraint_is_taken_by_the_scene():
-    """The seat driven into its travel limit: the twin hands the step back (a constraint
-    makes the scene's solver arithmetic differ from the twin's), and the episode stays the
-    scene's."""
+def test_steps_near_the_seats_stops_are_left_to_the_scene():
+    """The seat driven into its travel stop: near it the scene steps (a constraint would
+    run the solver, whose arithmetic over the scene's sparse Jacobian is not the twin's),
+    and the episode stays the scene's."""
     runs = []
     for use_twin in (False, True):
         env = gym.make(hislo_env.ENV_ID, **ONE_PASS)
@@ -91,23 +91,28 @@ def test_a_step_that_meets_a_constraint_is_taken_by_the_scene():
         for _ in range(3):
             obs, r, *_ = env.step(np.array([-1.0, 1.0], dtype=np.float32))  # door shut: nothing lands
             trace += [obs, np.array([r])]
-        runs.append((trace, sim.twin.redone, sim.twin.steps))
-    (a, _, _), (b, redone, steps) = runs
-    assert redone >= 1 and steps > 0
+        runs.append((trace, sim.twin.guarded, sim.twin.steps))
+    (a, _, _), (b, guarded, steps) = runs
+    assert guarded >= 1 and steps > 0
     assert _identical(a, b)
 
 
-def test_the_twin_refuses_a_step_with_a_constraint_and_keeps_the_state():
+def test_the_guard_and_the_twin_refuse_a_constraint():
     env = gym.make(hislo_env.ENV_ID, **ONE_PASS)
     sim = env.unwrapped.sim
     env.reset(seed=0)
     d, twin = sim.data, sim.twin
+    assert twin.can_step(d, False) and not twin.can_step(d, True)  # at rest; a lump in the physics
     seat = sim.model.joint("seat_z")
-    d.qpos[sim.model.jnt_qposadr[seat.id]] = 0.06  # beyond the stop
-    before = (d.qpos.copy(), d.qvel.copy(), float(d.time))
+    qadr, dadr = sim.model.jnt_qposadr[seat.id], sim.model.jnt_dofadr[seat.id]
+    d.qpos[qadr] = 0.05 - 0.5 * GUARD_M  # within the guard band of the stop
+    assert not twin.can_step(d, False) and twin.guarded == 1
+    d.qpos[qadr], d.qvel[dadr] = 0.05 - 2.0 * GUARD_M, 10.0  # clear of it, but moving fast towards it
+    assert not twin.can_step(d, False)
+    d.qpos[qadr], d.qvel[dadr] = 0.06, 0.0  # beyond the stop: stepped regardless, the twin refuses
     twin.enter(d)
-    assert twin.step(d) is None and twin.redone == 1 and not twin.active
-    assert np.array_equal(d.qpos, before[0]) and np.array_equal(d.qvel, before[1]) and d.time == before[2]
+    with pytest.raises(RuntimeError, match="constraint"):
+        twin.step()
 
 
 def test_run_time_writes_to_the_truck_are_the_ones_the_twin_copies():

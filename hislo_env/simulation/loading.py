@@ -385,13 +385,13 @@ class LoadingSim:
             if twin is not None:
                 # With no lump in the physics the scene's step is the truck's alone: the
                 # twin takes it at the truck's cost, with the same floats (`twin`).
-                if not twin.active and twin.can_step(d, bool(self.material.active)):
-                    twin.enter(d)
+                if twin.can_step(d, bool(self.material.active)):
+                    if not twin.active:
+                        twin.enter(d)
+                    rows[i] = twin.step()
+                    continue
                 if twin.active:
-                    out = twin.step(d)
-                    if out is not None:
-                        rows[i] = out
-                        continue
+                    twin.leave(d)
             step(m, d)
             rows[i] = sensordata
         if twin is not None and twin.active:

@@ -14,9 +14,12 @@ constraint, a scene step computes, for the truck's dofs, exactly the twin's arit
 sleeping trees are skipped, their dofs come after the truck's, and a sleeping tree keeps
 its state): stepping the twin instead and copying its state back gives the scene's floats
 bit for bit. `tests/test_twin.py` checks it on whole episodes against stepping the scene
-throughout. A step on which the twin meets a constraint (the seat's travel limit; it is
-never reached in the benchmark's episodes) is done again on the scene, so the twin is only
-ever used where the arithmetic is the same.
+throughout. The twin is only used where no constraint can arise, so that no solver runs
+(its arithmetic over the scene's sparse Jacobian would not be the twin's): the truck has
+no geom pair that can collide, no equality, friction loss or tendon limit (checked when
+the twin is built), and a step is left to the scene whenever a limited joint (the seat's
+travel stops) is within `GUARD_M` plus twice its travel in one step of a stop. A twin step
+with a constraint all the same is an error, not a silent difference.
 
 What is copied:
 - into the twin (`enter`): the state (qpos, qvel, act, warm start, time) and the truck's
@@ -59,6 +62,7 @@ _BODY_DATA = (
     "cfrc_int",
     "cfrc_ext",
 )
+GUARD_M = 0.01  # a limited joint this close to a stop (m or rad, plus 2 steps' travel): the scene steps
 _DOF_DATA = (
     "qvel",
     "qacc",
@@ -101,9 +105,19 @@ class QuietTwin:
             and np.array_equal(m.site_pos[self.sites], t.site_pos)
         ):
             raise ValueError("the truck twin's geoms or sites are not the scene's")
+        self._no_constraints(t)
+        limited = np.flatnonzero(t.jnt_limited)
+        # (qpos address, dof address, low, high) of each limited joint, as Python scalars:
+        # checked before every twin step.
+        self._stops = [
+            (int(t.jnt_qposadr[j]), int(t.jnt_dofadr[j]), float(t.jnt_range[j, 0]), float(t.jnt_range[j, 1]))
+            for j in limited
+        ]
+        self._margin = [GUARD_M + float(t.jnt_margin[j]) for j in limited]
+        self._dt2 = 2.0 * float(t.opt.timestep)
         self.active = False  # whether the twin holds the current state
         self.steps = 0  # physics steps the twin has taken since the last reset
-        self.redone = 0  # twin steps that met a constraint and were done again on the scene
+        self.guarded = 0  # quiet steps left to the scene because a joint was near a stop
 
     @staticmethod
     def _prefix_map(t_body: np.ndarray, m_body: np.ndarray) -> np.ndarray:
@@ -128,15 +142,41 @@ class QuietTwin:
         if not (np.array_equal(m.sensor_type, t.sensor_type) and np.array_equal(m.sensor_adr, t.sensor_adr)):
             raise ValueError("the truck twin's sensors are not the scene's")
 
+    @staticmethod
+    def _no_constraints(t: mujoco.MjModel) -> None:
+        """The truck alone has no constraint but its joints' limits."""
+        for i in range(t.ngeom):
+            for j in range(i + 1, t.ngeom):
+                if (t.geom_contype[i] & t.geom_conaffinity[j]) or (t.geom_contype[j] & t.geom_conaffinity[i]):
+                    raise ValueError(
+                        "the truck twin has geoms that can collide: the twin would need a solver"
+                    )
+        if t.npair or t.neq or np.any(t.dof_frictionloss > 0) or (t.ntendon and np.any(t.tendon_limited)):
+            raise ValueError("the truck twin has constraints other than joint limits")
+        if np.any(
+            t.jnt_limited & ~np.isin(t.jnt_type, (mujoco.mjtJoint.mjJNT_SLIDE, mujoco.mjtJoint.mjJNT_HINGE))
+        ):
+            raise ValueError("the truck twin has a limited ball or free joint")
+
     def reset(self) -> None:
         self.active = False
         self.steps = 0
-        self.redone = 0
+        self.guarded = 0
 
     def can_step(self, data: mujoco.MjData, material_active: bool) -> bool:
-        """Whether the scene's next step is the truck's alone: no lump in the physics and
-        no tree but the truck's awake."""
-        return not material_active and int(data.ntree_awake) == 1
+        """Whether the scene's next step is the truck's alone: no lump in the physics, no
+        tree but the truck's awake, and every limited joint clear of its stops (read from
+        the twin's state while it holds it)."""
+        if material_active or int(data.ntree_awake) != 1:
+            return False
+        d = self.data if self.active else data
+        qpos, qvel = d.qpos, d.qvel
+        for (qadr, dadr, low, high), margin in zip(self._stops, self._margin, strict=True):
+            q, room = float(qpos[qadr]), margin + self._dt2 * abs(float(qvel[dadr]))
+            if q - low < room or high - q < room:
+                self.guarded += 1
+                return False
+        return True
 
     def enter(self, data: mujoco.MjData) -> None:
         """Take the scene's state (and the truck's current constants)."""
@@ -152,22 +192,19 @@ class QuietTwin:
             d.act[:] = data.act[: self.na]
         self.active = True
 
-    def step(self, data: mujoco.MjData) -> np.ndarray | None:
-        """One physics step of the twin; its sensor data, or None if the step met a
-        constraint (the state is then handed back to the scene before the step, which
-        the caller takes on the scene)."""
+    def step(self) -> np.ndarray:
+        """One physics step of the twin (`can_step` said so); its sensor data."""
         d = self.data
-        qpos, qvel, warm, time = d.qpos.copy(), d.qvel.copy(), d.qacc_warmstart.copy(), d.time
         mujoco.mj_step(self.model, d)
         if d.nefc:
-            d.qpos[:], d.qvel[:], d.qacc_warmstart[:], d.time = qpos, qvel, warm, time
-            self.redone += 1
-            self.leave(data, state_only=True)
-            return None
+            raise RuntimeError(
+                f"the truck twin met {d.nefc} constraint rows at t = {d.time:.4f} s although "
+                "can_step found none possible: the twin's arithmetic is no longer the scene's"
+            )
         self.steps += 1
         return d.sensordata
 
-    def leave(self, data: mujoco.MjData, state_only: bool = False) -> None:
+    def leave(self, data: mujoco.MjData) -> None:
         """Hand the state back to the scene, with what the last twin step computed."""
         d = self.data
         data.time = d.time
@@ -175,17 +212,16 @@ class QuietTwin:
         if self.na:
             data.act[: self.na] = d.act
         nb, nv = self.nbody, self.nv
-        for name in _DOF_DATA if not state_only else ("qvel", "qacc_warmstart"):
+        for name in _DOF_DATA:
             getattr(data, name)[:nv] = getattr(d, name)
-        if not state_only:
-            for name in _BODY_DATA:
-                getattr(data, name)[:nb] = getattr(d, name)
-            data.geom_xpos[self.geoms] = d.geom_xpos
-            data.geom_xmat[self.geoms] = d.geom_xmat
-            data.site_xpos[self.sites] = d.site_xpos
-            data.site_xmat[self.sites] = d.site_xmat
-            data.sensordata[:] = d.sensordata
-            for i in range(len(d.warning)):  # MuJoCo's warnings of the twin's steps count as the scene's
-                data.warning[i].number += d.warning[i].number
-                d.warning[i].number = 0
+        for name in _BODY_DATA:
+            getattr(data, name)[:nb] = getattr(d, name)
+        data.geom_xpos[self.geoms] = d.geom_xpos
+        data.geom_xmat[self.geoms] = d.geom_xmat
+        data.site_xpos[self.sites] = d.site_xpos
+        data.site_xmat[self.sites] = d.site_xmat
+        data.sensordata[:] = d.sensordata
+        for i in range(len(d.warning)):  # MuJoCo's warnings of the twin's steps count as the scene's
+            data.warning[i].number += d.warning[i].number
+            d.warning[i].number = 0
         self.active = False
