@@ -191,7 +191,22 @@ def steps() -> dict[str, list[tuple[list[str], Path | None]]]:
             ),
         ],
         "speed": [
-            ([py, "bench/env_speed.py", "--json", str(RESULTS / "env_speed.json")], RESULTS / "env_speed.txt")
+            (
+                [py, "bench/env_speed.py", "--repeat", "5", "--json", str(RESULTS / "env_speed.json")],
+                RESULTS / "env_speed.txt",
+            ),
+            # valgrind's callgrind: ~13-20 min on 2 cores, the same counts on every run
+            (
+                [
+                    py,
+                    "bench/env_instructions.py",
+                    "--json",
+                    str(RESULTS / "env_instructions.json"),
+                    "--txt",
+                    str(RESULTS / "env_instructions.txt"),
+                ],
+                None,
+            ),
         ],
         # 1,000 random-action episodes over the grounds and 1-3 passes (~3 h on 2 cores);
         # --rows keeps each finished episode, so a run may be split (--first-seed) and summarised.
