@@ -111,8 +111,9 @@ def test_the_guard_and_the_twin_refuse_a_constraint():
     assert not twin.can_step(d, False)
     d.qpos[qadr], d.qvel[dadr] = 0.06, 0.0  # beyond the stop: stepped regardless, the twin refuses
     twin.enter(d)
-    with pytest.raises(RuntimeError, match="constraint"):
+    with pytest.warns(RuntimeWarning, match="constraint"):
         twin.step()
+    assert twin.constrained == 1
 
 
 def test_run_time_writes_to_the_truck_are_the_ones_the_twin_copies():

@@ -19,7 +19,7 @@ throughout. The twin is only used where no constraint can arise, so that no solv
 no geom pair that can collide, no equality, friction loss or tendon limit (checked when
 the twin is built), and a step is left to the scene whenever a limited joint (the seat's
 travel stops) is within `GUARD_M` plus twice its travel in one step of a stop. A twin step
-with a constraint all the same is an error, not a silent difference.
+with a constraint all the same is counted (`constrained`) and warned about, once.
 
 What is copied:
 - into the twin (`enter`): the state (qpos, qvel, act, warm start, time) and the truck's
@@ -31,6 +31,8 @@ What is copied:
 """
 
 from __future__ import annotations
+
+import warnings
 
 import mujoco
 import numpy as np
@@ -118,6 +120,7 @@ class QuietTwin:
         self.active = False  # whether the twin holds the current state
         self.steps = 0  # physics steps the twin has taken since the last reset
         self.guarded = 0  # quiet steps left to the scene because a joint was near a stop
+        self.constrained = 0  # twin steps that met a constraint all the same (should stay 0)
 
     @staticmethod
     def _prefix_map(t_body: np.ndarray, m_body: np.ndarray) -> np.ndarray:
@@ -162,6 +165,7 @@ class QuietTwin:
         self.active = False
         self.steps = 0
         self.guarded = 0
+        self.constrained = 0
 
     def can_step(self, data: mujoco.MjData, material_active: bool) -> bool:
         """Whether the scene's next step is the truck's alone: no lump in the physics, no
@@ -197,10 +201,17 @@ class QuietTwin:
         d = self.data
         mujoco.mj_step(self.model, d)
         if d.nefc:
-            raise RuntimeError(
-                f"the truck twin met {d.nefc} constraint rows at t = {d.time:.4f} s although "
-                "can_step found none possible: the twin's arithmetic is no longer the scene's"
-            )
+            # The same physics (the twin is the scene's truck), but its solver's rounding is
+            # not the scene's: said once and counted, rather than ending a training run.
+            self.constrained += 1
+            if self.constrained == 1:
+                warnings.warn(
+                    f"the truck twin met {d.nefc} constraint rows at t = {d.time:.4f} s although "
+                    "can_step found none possible: this episode now differs from stepping the whole "
+                    "scene by rounding (sim.use_twin = False steps the scene throughout)",
+                    RuntimeWarning,
+                    stacklevel=2,
+                )
         self.steps += 1
         return d.sensordata
 
