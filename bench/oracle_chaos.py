@@ -54,6 +54,8 @@ import numpy as np  # noqa: E402
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import seed_blind_search as sbs  # noqa: E402
+from oracle_transfer import _score_of_means  # noqa: E402
+from seed_blind_recheck import paired  # noqa: E402
 
 POLICIES = ("oracle", sbs.CONSTANT_LABEL, "impulse")
 AGENT = "agent"  # --agent: a trained model, its two action outputs offset per episode
@@ -74,10 +76,13 @@ class OffsetActor:
         a = np.asarray(self.policy.act(obs, limits), dtype=float)
         if not self.offset.any():
             return a.astype(np.float32)
-        x = 0.5 * (a + 1.0) + self.offset
-        x = np.where(x > 1.0, 2.0 - x, x)
-        x = np.where(x < 0.0, -x, x)
-        return (2.0 * x - 1.0).astype(np.float32)
+        return (2.0 * _reflect(0.5 * (a + 1.0) + self.offset) - 1.0).astype(np.float32)
+
+
+def _reflect(v: np.ndarray) -> np.ndarray:
+    """``v`` reflected into [0, 1] at its bounds (for moves smaller than the interval)."""
+    v = np.where(v > 1.0, 2.0 - v, v)
+    return np.where(v < 0.0, -v, v)
 
 
 def perturb(u: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray:
@@ -85,9 +90,7 @@ def perturb(u: np.ndarray, sigma: float, rng: np.random.Generator) -> np.ndarray
     bound moves inward by the draw's magnitude, so every entry moves)."""
     if not 0.0 < sigma < 0.5:
         raise ValueError(f"sigma must be in (0, 0.5) schedule units, got {sigma!r}")
-    v = np.asarray(u, dtype=float) + sigma * rng.standard_normal(np.shape(u))
-    v = np.where(v > 1.0, 2.0 - v, v)
-    return np.where(v < 0.0, -v, v)
+    return _reflect(np.asarray(u, dtype=float) + sigma * rng.standard_normal(np.shape(u)))
 
 
 def draw_rng(seed: int, k: int, policy_index: int) -> np.random.Generator:
@@ -139,12 +142,6 @@ def _episode(job):
     return {"policy": policy, "seed": seed, "k": k, "u": list(map(float, u)), **r}
 
 
-def _score_of_means(r, imp, orc) -> float:
-    r, imp, orc = (np.asarray(v, dtype=float) for v in (r, imp, orc))
-    ok = orc > imp
-    return float(100.0 * (r[ok].mean() - imp[ok].mean()) / (orc[ok].mean() - imp[ok].mean()))
-
-
 def analyse(rows: list[dict], seeds: list[int], k_max: int, agent: bool = False) -> dict:
     """The figures of the episodes ``rows`` (see the module docstring)."""
     policies = (*POLICIES, AGENT) if agent else POLICIES
@@ -188,8 +185,8 @@ def analyse(rows: list[dict], seeds: list[int], k_max: int, agent: bool = False)
     c = sbs.CONSTANT_LABEL
 
     def lead(a, b):
-        d = a - b
-        return {"mean": float(d.mean()), "se": float(d.std(ddof=1) / np.sqrt(d.size))}
+        mean, se = paired(a, b)
+        return {"mean": mean, "se": se}
 
     out["oracle_lead_over_constant"] = {
         "unperturbed": lead(unpert["oracle"], unpert[c]),
@@ -373,8 +370,9 @@ def main(argv=None) -> int:
     agent = args.agent is not None
     jobs = jobs_of(schedules, list(args.seeds), args.perturbations, args.sigma, agent)
     done = {(r["policy"], r["seed"], r["k"]): r for r in sbs._load_rows(args.rows)}
+    planned = {j[:3]: j[3] for j in jobs}
     for key, r in done.items():  # a resumed run must be the same experiment
-        u = next(j[3] for j in jobs if j[:3] == key) if any(j[:3] == key for j in jobs) else None
+        u = planned.get(key)
         if u is not None and not np.allclose(r["u"], u, rtol=0, atol=1e-12):
             ap.error(f"{args.rows} holds episode {key} with another schedule (other --sigma or oracle rows?)")
     todo = [(*j, n_passes) for j in jobs if j[:3] not in done]

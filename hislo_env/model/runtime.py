@@ -62,6 +62,42 @@ def numeric_arrays(model: mujoco.MjModel):
             yield name, arr
 
 
+# The truck's model arrays that `RuntimeModel.set_payload` writes (the payload body's mass,
+# frame and inertia, and the constants of the truck's tree derived from them): what a copy
+# of the truck must take over to stay the scene's truck (`hislo_env.simulation.twin`).
+TRUCK_CONSTANTS = (
+    "body_mass",
+    "body_ipos",
+    "body_iquat",
+    "body_inertia",
+    "body_sameframe",
+    "body_subtreemass",
+    "body_invweight0",
+    "dof_M0",
+    "dof_invweight0",
+    "tendon_invweight0",
+)
+
+
+def check_truck_prefix(model: mujoco.MjModel, truck: mujoco.MjModel) -> None:
+    """``truck``'s bodies, joints and tendons are ``model``'s first ones, and ``model``'s
+    first tree (the payload body's included) is exactly the truck's bodies and dofs."""
+    for kind, n in (
+        (mujoco.mjtObj.mjOBJ_BODY, truck.nbody),
+        (mujoco.mjtObj.mjOBJ_JOINT, truck.njnt),
+        (mujoco.mjtObj.mjOBJ_TENDON, truck.ntendon),
+    ):
+        for i in range(n):
+            if mujoco.mj_id2name(model, kind, i) != mujoco.mj_id2name(truck, kind, i):
+                raise ValueError(
+                    f"the scene's {kind.name} {i} is not the truck's: the truck must come first in the scene"
+                )
+    if int(model.body_treeid[model.body(PAYLOAD_BODY).id]) != 0:
+        raise ValueError("the payload body must belong to the truck's tree (tree 0)")
+    if int(model.tree_bodynum[0]) != truck.nbody - 1 or int(model.tree_dofnum[0]) != truck.nv:
+        raise ValueError("the scene's first tree is not exactly the truck's bodies and dofs")
+
+
 def sphere_inertia_kg_m2(mass_kg: float, radius_m: float) -> float:
     """Moment of inertia of a solid sphere about any axis through its centre."""
     return 0.4 * mass_kg * radius_m**2
@@ -94,22 +130,7 @@ class RuntimeModel:
         )
 
     def _check_prefix(self, twin: mujoco.MjModel) -> None:
-        m = self.model
-        for kind, n in (
-            (mujoco.mjtObj.mjOBJ_BODY, twin.nbody),
-            (mujoco.mjtObj.mjOBJ_JOINT, twin.njnt),
-            (mujoco.mjtObj.mjOBJ_TENDON, twin.ntendon),
-        ):
-            for i in range(n):
-                if mujoco.mj_id2name(m, kind, i) != mujoco.mj_id2name(twin, kind, i):
-                    raise ValueError(
-                        f"the scene's {kind.name} {i} is not the truck's: "
-                        "the truck must come first in the scene"
-                    )
-        if int(m.body_treeid[m.body(PAYLOAD_BODY).id]) != 0:
-            raise ValueError("the payload body must belong to the truck's tree (tree 0)")
-        if int(m.tree_bodynum[0]) != twin.nbody - 1 or int(m.tree_dofnum[0]) != twin.nv:
-            raise ValueError("the scene's first tree is not exactly the truck's bodies and dofs")
+        check_truck_prefix(self.model, twin)
         if twin.nu or twin.neq:
             # Their derived constants (actuator_acc0, eq_data) would need copying too.
             raise ValueError(

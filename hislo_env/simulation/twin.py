@@ -37,20 +37,12 @@ import warnings
 import mujoco
 import numpy as np
 
-# The truck's model constants that change at run time (`RuntimeModel.set_payload` writes
-# them; `tests/test_twin.py` checks that it writes no other truck-tree array).
-TRUCK_CONSTANTS = (
-    "body_mass",
-    "body_ipos",
-    "body_iquat",
-    "body_inertia",
-    "body_sameframe",
-    "body_subtreemass",
-    "body_invweight0",
-    "dof_M0",
-    "dof_invweight0",
-    "tendon_invweight0",
-)
+from hislo_env.model.runtime import TRUCK_CONSTANTS, check_truck_prefix
+
+__all__ = ["GUARD_M", "TRUCK_CONSTANTS", "QuietTwin", "twin_spec"]
+
+GUARD_M = 0.01  # a limited joint this close to a stop (m or rad, plus 2 steps' travel): the scene steps
+
 _BODY_DATA = (
     "xpos",
     "xquat",
@@ -64,7 +56,6 @@ _BODY_DATA = (
     "cfrc_int",
     "cfrc_ext",
 )
-GUARD_M = 0.01  # a limited joint this close to a stop (m or rad, plus 2 steps' travel): the scene steps
 _DOF_DATA = (
     "qvel",
     "qacc",
@@ -109,13 +100,18 @@ class QuietTwin:
             raise ValueError("the truck twin's geoms or sites are not the scene's")
         self._no_constraints(t)
         limited = np.flatnonzero(t.jnt_limited)
-        # (qpos address, dof address, low, high) of each limited joint, as Python scalars:
+        # (qpos address, dof address, low, high, guard) of each limited joint, as Python scalars:
         # checked before every twin step.
         self._stops = [
-            (int(t.jnt_qposadr[j]), int(t.jnt_dofadr[j]), float(t.jnt_range[j, 0]), float(t.jnt_range[j, 1]))
+            (
+                int(t.jnt_qposadr[j]),
+                int(t.jnt_dofadr[j]),
+                float(t.jnt_range[j, 0]),
+                float(t.jnt_range[j, 1]),
+                GUARD_M + float(t.jnt_margin[j]),
+            )
             for j in limited
         ]
-        self._margin = [GUARD_M + float(t.jnt_margin[j]) for j in limited]
         self._dt2 = 2.0 * float(t.opt.timestep)
         self.active = False  # whether the twin holds the current state
         self.steps = 0  # physics steps the twin has taken since the last reset
@@ -136,12 +132,9 @@ class QuietTwin:
     @staticmethod
     def _check(m: mujoco.MjModel, t: mujoco.MjModel) -> None:
         """The twin's bodies, joints, dofs and sensors are the scene's first ones."""
-        for kind, n in ((mujoco.mjtObj.mjOBJ_BODY, t.nbody), (mujoco.mjtObj.mjOBJ_JOINT, t.njnt)):
-            for i in range(n):
-                if mujoco.mj_id2name(m, kind, i) != mujoco.mj_id2name(t, kind, i):
-                    raise ValueError(f"the truck twin's {kind.name} {i} is not the scene's")
-        if int(m.tree_dofnum[0]) != t.nv or t.nsensordata != m.nsensordata or t.nu or t.neq:
-            raise ValueError("the truck twin does not have the scene's truck dofs and sensors")
+        check_truck_prefix(m, t)
+        if t.nsensordata != m.nsensordata or t.nu:
+            raise ValueError("the truck twin does not have the scene's sensors, or has actuators")
         if not (np.array_equal(m.sensor_type, t.sensor_type) and np.array_equal(m.sensor_adr, t.sensor_adr)):
             raise ValueError("the truck twin's sensors are not the scene's")
 
@@ -175,8 +168,8 @@ class QuietTwin:
             return False
         d = self.data if self.active else data
         qpos, qvel = d.qpos, d.qvel
-        for (qadr, dadr, low, high), margin in zip(self._stops, self._margin, strict=True):
-            q, room = float(qpos[qadr]), margin + self._dt2 * abs(float(qvel[dadr]))
+        for qadr, dadr, low, high, guard in self._stops:
+            q, room = float(qpos[qadr]), guard + self._dt2 * abs(float(qvel[dadr]))
             if q - low < room or high - q < room:
                 self.guarded += 1
                 return False
