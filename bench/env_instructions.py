@@ -132,6 +132,12 @@ def main(argv=None) -> int:
 
     rows = {}
     t0 = time.perf_counter()
+    # numba's on-disk cache (``cache=True``) is rebuilt by the first process after a change
+    # of the kernels' source: that compilation (about 4 G instructions) must not be counted
+    # in whichever callgrind run comes first, so a plain process brings the cache up to date.
+    name, params = next(iter(CASES.values()))
+    subprocess.run([sys.executable, "-c", CHILD, name, json.dumps(params), "setup", "1", "0"], check=True,
+                   capture_output=True)  # fmt: skip
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(args.workers) as pool:
         work = Path(tmp)
         # The episode first (it says how many steps the truck alone must take), then the rest.

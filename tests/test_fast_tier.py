@@ -337,6 +337,54 @@ def test_compiled_landing_and_bed_forces_equal_their_numpy_references(monkeypatc
     sim.step(idx, rates, np.full(idx.size, 3.0))  # the numpy forms in a step
 
 
+_OUTPUT_STATE = (
+    "last_w_rms", "last_seat_rms", "last_cab_rms", "last_seat_acc", "last_bed_n", "last_peak_n",
+    "stroke_m", "recent", "recent_count",
+)  # fmt: skip
+
+
+def test_compiled_outputs_equal_their_numpy_reference(monkeypatch):
+    """`_kernels.outputs` (numba) makes a control period's read-outs as `_outputs_numpy`
+    does (to 1e-12 of each read-out's largest value; the counts and last values exactly),
+    for envs out of order with random outputs and forces, the recent window shifted twice."""
+    from hislo_env.simulation import _kernels
+
+    if _kernels.outputs is None:
+        pytest.skip("numba is not installed (the numpy forms are then the only ones)")
+    sim = fast_sim.FastLoadingSim(loader.env_config(None, {}), loader.load("fast", "default"), 7)
+    rng = np.random.default_rng(11)
+    idx = np.array([6, 0, 3, 5, 1])
+    sim.stroke_static_m[:] = rng.uniform(-0.1, 0.1, 7)
+    sim.recent[:] = rng.uniform(0.0, 1.0, sim.recent.shape)
+    start = {f: getattr(sim, f).copy() for f in _OUTPUT_STATE}
+    # the same inputs through both forms
+    shape = (idx.size, sim.n_sub)
+    inputs = [(rng.standard_normal((*shape, sim.out_idx.size)), rng.uniform(0, 1e6, shape)) for _ in range(2)]
+    out = {}
+    for form in ("compiled", "numpy"):
+        for f, v in start.items():
+            getattr(sim, f)[:] = v
+        if form == "numpy":
+            monkeypatch.setattr(_kernels, "outputs", None)
+        Ys = []
+        for Y, f_sensor in inputs:
+            Y = Y.copy()
+            sim._outputs(idx, Y, f_sensor)
+            Ys.append(Y)
+        out[form] = ({f: getattr(sim, f).copy() for f in _OUTPUT_STATE}, Ys)
+    (a, ya), (b, yb) = out["compiled"], out["numpy"]
+    for y1, y2 in zip(ya, yb, strict=True):
+        np.testing.assert_array_equal(y1, y2)  # the stroke made absolute: one addition each
+    for f in _OUTPUT_STATE:
+        if f in ("recent_count", "last_seat_acc", "last_bed_n", "last_peak_n", "stroke_m"):
+            np.testing.assert_array_equal(a[f], b[f], err_msg=f)
+        else:
+            np.testing.assert_allclose(a[f], b[f], rtol=0, atol=1e-12 * np.abs(b[f]).max(), err_msg=f)
+        untouched = np.setdiff1d(np.arange(7), idx)
+        np.testing.assert_array_equal(a[f][untouched], start[f][untouched], err_msg=f)
+    assert not np.array_equal(a["recent"], start["recent"])
+
+
 _LAUNCH_STATE = (
     "rate_kg_per_s", "height_m", "door_kg", "next_lump", "last_launch_s", "dipper_kg", "f_head",
     "f_on", "f_m", "f_r", "f_x", "f_y", "f_z0", "f_vz0", "f_t0", "f_u",

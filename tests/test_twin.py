@@ -145,3 +145,26 @@ def test_the_twin_is_the_scenes_truck():
         )
     assert np.array_equal(m.geom_bodyid[sim.twin.geoms], t.geom_bodyid)
     assert np.array_equal(m.geom_friction[sim.twin.geoms], t.geom_friction)
+
+
+@pytest.mark.parametrize(("policy", "seed", "config"), [("impulse", 1, None), ("random", 5, ONE_PASS)])
+def test_trees_of_collidable_geoms_only_give_the_same_episodes(monkeypatch, policy, seed, config):
+    """The collision trees kept around the collidable geoms only (the pile's empty columns
+    left out, `RuntimeModel._refit_tree`) give, bit for bit, the episodes of trees around
+    every geom as `mj_setConst` makes them: the midphase skips only what no contact comes
+    from. And the skipping is there: at reset, with the pile empty, most of the dump body's
+    tree is parked."""
+    from hislo_env.model import runtime
+
+    pruned, _, sim = _episode(True, policy, seed, config)
+    m, body = sim.model, sim.scene.body_id
+    adr, num = int(m.body_bvhadr[body]), int(m.body_bvhnum[body])
+    sim.reset(np.random.default_rng(0))
+    parked = np.all(m.bvh_aabb[adr : adr + num, :3] == runtime.PARKED_NODE_M, axis=1)
+    assert parked.sum() > num / 2
+    monkeypatch.setattr(runtime, "COLLIDABLE_TREES", False)
+    full, _, sim = _episode(True, policy, seed, config)
+    sim.reset(np.random.default_rng(0))
+    m = sim.model
+    assert not np.any(np.all(m.bvh_aabb[adr : adr + num, :3] == runtime.PARKED_NODE_M, axis=1))
+    assert _identical(pruned, full)

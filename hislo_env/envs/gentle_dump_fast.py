@@ -35,6 +35,7 @@ from hislo_env.simulation.loading import Phase, StepReport
 from hislo_env.simulation.snapshot import Snapshot
 
 _PHASES = {i: Phase(name) for i, name in enumerate(fast_sim.PHASES)}
+_HEALTH_K2 = np.square(fast_sim.HEALTH_K)  # (k factors of the health guidance)^2, per axis
 
 # The conditions the fast tier randomises: the material and the payload already in the
 # truck change each episode's lumps, heap and static pose, not the linear truck. The
@@ -139,9 +140,9 @@ class _SingleSim:
         # arrays and the same array expressions; a test holds the two equal), without
         # building its arrays for one env, which costed a fifth of a fast episode's time.
         b, k = self.batch, self._k
-        meter = b.seat_meter
         t = float(b.time_s[0])
         done = not np.isnan(b.loading_done_s[0])
+        aw, vdv, energy = b.seat_meter.record_summary(0)
         return Snapshot(
             time_s=t,
             pass_index=int(b.pass_index[0]),
@@ -151,17 +152,17 @@ class _SingleSim:
             release_rate_kg_per_s=float(b.rate_kg_per_s[0]),
             time_in_pass_s=float(t - b.arrival_s[0]) if b.present[0] else 0.0,
             pile_under_door_m=float(b.pile_under_door_m(k)[0]),
-            masses_kg={f: float(v[0]) for f, v in b.masses(k).items()},
+            masses_kg=b.masses_of(0),
             seat_stroke_m=float(b.stroke_m[0]),
             seat_weighted_rms_mps2=b.last_w_rms[0].copy(),
             cab_rms_mps2=float(b.last_cab_rms[0]),
             seat_acc_mps2=b.last_seat_acc[0].copy(),
             bed_force_n=float(b.last_bed_n[0]),
             bed_force_peak_n=float(b.last_peak_n[0]),
-            seat_aw_mps2=np.append(meter.aw[0], meter.aw_total[0]),
-            seat_vdv=np.append(meter.vdv[0], meter.vdv_total[0]),
+            seat_aw_mps2=aw,
+            seat_vdv=vdv,
             spine_dose_mps2=float(b.spine.dose_mps2[0]),
-            weighted_energy=float((meter.energy[k] * np.square(fast_sim.HEALTH_K)).sum(axis=1)[0]),
+            weighted_energy=float((energy * _HEALTH_K2).sum()),
             cycle_time_s=float(b.loading_done_s[0]) if done else t,
             over_truck_s=float(b.over_truck_s[0]),
             fast_forward_s=float(b.fast_forward_s[0]),

@@ -32,7 +32,7 @@ import mujoco
 import numpy as np
 
 from hislo_env.config import loader
-from hislo_env.model.runtime import numeric_arrays
+from hislo_env.model.runtime import PARKED_NODE_M, collidable, numeric_arrays
 from hislo_env.simulation.loading import LoadingSim
 from hislo_env.simulation.material import sphere_diameter_m, sphere_mass_kg
 
@@ -351,6 +351,8 @@ def setconst_difference(model: mujoco.MjModel) -> tuple[float, str]:
         if name in CONSERVATIVE_ARRAYS:
             continue
         ref = getattr(reference, name).astype(float)
+        if name == "bvh_aabb":
+            ref = _collidable_trees(model, ref)
         # Relative to each value, with a floor at 1e-9 of the array's largest (values
         # that are zero up to rounding carry no relative precision).
         floor = 1e-9 * max(float(np.max(np.abs(ref))), 1e-300)
@@ -366,9 +368,70 @@ def setconst_difference(model: mujoco.MjModel) -> tuple[float, str]:
     return worst, where
 
 
+def _leaf_corners(m: mujoco.MjModel, body: int) -> dict[int, np.ndarray]:
+    """The 8 corners of each leaf's geom box (node -> (8, 3)) in ``body``'s inertial frame."""
+    ipos, qinv = m.body_ipos[body], np.zeros(4)
+    mujoco.mju_negQuat(qinv, m.body_iquat[body])
+    adr, num = int(m.body_bvhadr[body]), int(m.body_bvhnum[body])
+    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
+    corners = {}
+    for node in range(num):
+        g = int(m.bvh_nodeid[adr + node])
+        if g < 0:
+            continue
+        local = []
+        for c in m.geom_aabb[g, :3] + signs * m.geom_aabb[g, 3:]:
+            in_body, out = np.zeros(3), np.zeros(3)
+            mujoco.mju_rotVecQuat(in_body, c, m.geom_quat[g])
+            mujoco.mju_rotVecQuat(out, in_body + m.geom_pos[g] - ipos, qinv)
+            local.append(out)
+        corners[node] = np.array(local)
+    return corners
+
+
+def _subtree_leaves(m: mujoco.MjModel, adr: int, node: int) -> list[int]:
+    stack, leaves = [node], []
+    while stack:
+        k = stack.pop()
+        if m.bvh_nodeid[adr + k] >= 0:
+            leaves.append(k)
+        stack.extend(int(c) for c in m.bvh_child[adr + k] if c >= 0)
+    return leaves
+
+
+def _collidable_trees(m: mujoco.MjModel, setconst_boxes: np.ndarray) -> np.ndarray:
+    """The tree boxes `RuntimeModel` keeps (`RuntimeModel._refit_tree`), from
+    `mj_setConst`'s (``setconst_boxes``, nbvh x 6): a node whose geoms can all collide
+    as `mj_setConst` makes it; a node holding one that collides with nothing (contype and
+    conaffinity 0) the smallest box around its collidable geoms' boxes, computed here from
+    the geoms' corners, or ``PARKED_NODE_M`` if it holds none; a tree of one geom as
+    `mj_setConst` makes it."""
+    out = setconst_boxes.copy()
+    for body in range(m.nbody):
+        adr, num = int(m.body_bvhadr[body]), int(m.body_bvhnum[body])
+        if adr < 0 or num == 1:
+            continue
+        corners = None
+        for node in range(num):
+            leaves = _subtree_leaves(m, adr, node)
+            live = [k for k in leaves if collidable(m, np.array([m.bvh_nodeid[adr + k]]))[0]]
+            if len(live) == len(leaves):
+                continue
+            if not live:
+                out[adr + node, :3], out[adr + node, 3:] = PARKED_NODE_M, 0.0
+                continue
+            corners = corners if corners is not None else _leaf_corners(m, body)
+            pts = np.concatenate([corners[k] for k in live])
+            lo, hi = pts.min(axis=0), pts.max(axis=0)
+            out[adr + node, :3], out[adr + node, 3:] = (hi + lo) / 2, (hi - lo) / 2
+    return out
+
+
 def derived_constants(sim: LoadingSim | None = None, n_lumps: int = 8, seed: int = 0) -> CheckResult:
     """Lumps of random sizes, a payload and pile columns written at run time, then every
-    numeric array of the model against a copy on which `mj_setConst` ran."""
+    numeric array of the model against a copy on which `mj_setConst` ran (the trees' boxes
+    against `mj_setConst`'s where their geoms can all collide, else against the box of their
+    collidable geoms: `_collidable_trees`)."""
     sim = sim or make_sim()
     rng = np.random.default_rng(seed)
     sim.reset(rng)
@@ -387,18 +450,19 @@ def derived_constants(sim: LoadingSim | None = None, n_lumps: int = 8, seed: int
         worst,
         0.0,
         1e-12,
-        "floating-point order only (the collision trees included; that they contain their geoms "
-        "is collision_tree's check)",
+        "floating-point order only (the collision trees included, around their collidable geoms; "
+        "that they contain them is collision_tree's check)",
         relative=False,
     )
 
 
 def collision_tree(sim: LoadingSim | None = None, seed: int = 1) -> CheckResult:
-    """The bounding-volume trees of the dump body and of a lump contain their geoms after
-    the pile has grown, the lump was emitted and a payload was written: the largest
-    distance (m) by which a geom's current bounding box sticks out of any tree node above
-    it, in its body's inertial frame (the dump body's must not have moved). That the
-    trees are also as tight as `mj_setConst` makes them is `derived_constants`'s check."""
+    """The bounding-volume trees of the dump body and of a lump contain their collidable
+    geoms after the pile has grown, the lump was emitted and a payload was written: the
+    largest distance (m) by which such a geom's current bounding box sticks out of any tree
+    node above it, in its body's inertial frame (the dump body's must not have moved). That
+    the trees are also as tight as `mj_setConst` makes them (around the collidable geoms)
+    is `derived_constants`'s check."""
     sim = sim or make_sim()
     rng = np.random.default_rng(seed)
     sim.reset(rng)
@@ -428,35 +492,22 @@ def collision_tree(sim: LoadingSim | None = None, seed: int = 1) -> CheckResult:
 
 
 def _tree_excess_m(m: mujoco.MjModel, body: int) -> float:
-    """Largest distance by which a corner of a geom's bounding box lies outside a node of
-    ``body``'s tree that holds the geom, in the body's inertial frame."""
-    ipos, qinv = m.body_ipos[body], np.zeros(4)
-    mujoco.mju_negQuat(qinv, m.body_iquat[body])
+    """Largest distance by which a corner of a collidable geom's bounding box lies outside
+    a node of ``body``'s tree that holds the geom, in the body's inertial frame (geoms
+    that collide with nothing are left out of the trees: `RuntimeModel._refit_tree`)."""
     adr, num = int(m.body_bvhadr[body]), int(m.body_bvhnum[body])
-    signs = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], dtype=float)
-    corners = {}  # leaf node -> its geom's box corners in the inertial frame
-    for node in range(num):
-        g = int(m.bvh_nodeid[adr + node])
-        if g < 0:
-            continue
-        local = []
-        for c in m.geom_aabb[g, :3] + signs * m.geom_aabb[g, 3:]:
-            in_body, out = np.zeros(3), np.zeros(3)
-            mujoco.mju_rotVecQuat(in_body, c, m.geom_quat[g])
-            mujoco.mju_rotVecQuat(out, in_body + m.geom_pos[g] - ipos, qinv)
-            local.append(out)
-        corners[node] = np.array(local)
+    corners = _leaf_corners(m, body)  # leaf node -> its geom's box corners
     worst = -np.inf
     for node in range(num):
         box = m.bvh_aabb[adr + node]
-        stack, leaves = [node], []
-        while stack:
-            k = stack.pop()
-            if k in corners:
-                leaves.append(corners[k])
-            stack.extend(int(c) for c in m.bvh_child[adr + k] if c >= 0)
-        pts = np.concatenate(leaves)
-        worst = max(worst, float(np.max(np.abs(pts - box[:3]) - box[3:])))
+        live = [
+            corners[k]
+            for k in _subtree_leaves(m, adr, node)
+            if collidable(m, np.array([m.bvh_nodeid[adr + k]]))[0]
+        ]
+        if live:
+            pts = np.concatenate(live)
+            worst = max(worst, float(np.max(np.abs(pts - box[:3]) - box[3:])))
     return worst
 
 

@@ -395,6 +395,24 @@ class BatchWeighting:
     def vdv_total(self) -> np.ndarray:
         return np.sum((self.k_factors * self.vdv) ** 4, axis=1) ** 0.25
 
+    def record_summary(self, record: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One record's (aw per axis and total, VDV per axis and total, energy per axis)
+        as `aw`, `aw_total`, `vdv`, `vdv_total`, `energy` give them (the same expressions
+        on that record's row: the same floats), each computed once. A one-env simulator
+        reads this every step; the properties' whole-batch arrays, each recomputing the
+        others, took a fifth of its step."""
+        r = slice(record, record + 1)
+        sums = self._sums[:, r]
+        aw = np.sqrt(sums[0] / np.maximum(self.n_samples[r], 1)[:, None])
+        vdv = (sums[1] / self.fs_hz) ** 0.25
+        aw_all = np.empty(self.n_axes + 1)
+        aw_all[:-1] = aw[0]
+        aw_all[-1] = np.sqrt(np.sum((self.k_factors * aw) ** 2, axis=1))[0]
+        vdv_all = np.empty(self.n_axes + 1)
+        vdv_all[:-1] = vdv[0]
+        vdv_all[-1] = (np.sum((self.k_factors * vdv) ** 4, axis=1) ** 0.25)[0]
+        return aw_all, vdv_all, sums[0, 0] / self.fs_hz
+
 
 class BatchSpineDose:
     """`StreamingSpineDose` of many seat z records at once: chunks ``(n_samples, n_records)``;

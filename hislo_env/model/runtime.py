@@ -22,13 +22,18 @@ scene, too much for every lump, so `RuntimeModel` writes the derived values itse
   the dump body's of 369), refitted to the geoms' current boxes as `mj_setConst` does,
   the tree's shape as compiled: MuJoCo's midphase, which tests a lump against the dump
   body by descending the tree, then stops at the columns far below it instead of
-  descending into columns compiled at their full height;
+  descending into columns compiled at their full height. One departure from
+  `mj_setConst`, which changes no contact (`RuntimeModel._refit_tree` says why): the
+  boxes hold only the geoms that can collide, so the midphase skips the pile's empty
+  columns;
 - the statistics that sum over the whole model (the world's subtree mass,
   ``stat.meanmass`` and ``stat.meaninertia``) after each of these.
 
 `hislo_env.evaluation.physics_checks.derived_constants` (run by the test suite and
 ``bench/physics_checks.py``) holds every write against `mj_setConst` on a copy of the
-model, array by array, the trees included (and that each node contains its geoms).
+model, array by array, the trees included (a node holding a geom that collides with
+nothing against the box of its collidable geoms, computed there; and each node
+contains its collidable geoms).
 Deliberately left as compiled: the viewer's statistics (``stat.extent``, ``center``,
 ``meansize``) and the offsets of cameras and lights from the centre of mass, which no
 physics reads (the cameras are fixed).
@@ -232,8 +237,24 @@ class RuntimeModel:
     # ---------------------------------------------------------- collision tree
     def _refit_tree(self, body: int) -> None:
         """Refit a body's bounding-volume tree to its geoms' current bounding boxes, as
-        `mj_setConst` does: the tree as compiled (nodes, children, leaves), each node the
-        smallest box around its geoms' boxes in the body's inertial frame."""
+        `mj_setConst` does (the tree as compiled: nodes, children, leaves; each node the
+        smallest box around its geoms' boxes in the body's inertial frame), but around its
+        *collidable* geoms only (`collidable`); a node with none is a point far below
+        (``PARKED_NODE_M``). A tree of one geom (a lump's) is left whole: there is nothing
+        in it to skip (a body whose geoms collide with nothing never reaches the midphase),
+        and a lump's collision bits change at every launch.
+
+        Why, and why it changes no contact: MuJoCo's midphase (``mj_collideTree``)
+        descends from a node to its children only if the node's box overlaps the other
+        body's, and tests a leaf's own geom box before the pair's collision bits; a geom
+        that collides with nothing reaches no narrowphase wherever it is. Leaving it out
+        of its ancestors' boxes only stops the descent into subtrees that hold no other
+        geom, and every collidable geom stays inside every box above it, so the midphase
+        hands the narrowphase the same pairs, and their contacts are sorted after it. An
+        empty pile is all of the dump body's 180 columns switched off (5 of its 185 geoms
+        can collide): the midphase then skips them instead of testing each lump against
+        every column near it, 4 times a step (RK4). Measured: 0.9 % of MuJoCo's
+        instructions in an impulse episode (docs/environment.md, Performance)."""
         if int(self.model.body_bvhadr[body]) < 0:
             return
         tree = self._trees.get(body)
@@ -243,18 +264,30 @@ class RuntimeModel:
 
     # -------------------------------------------------------------- collision
     def set_collision(
-        self, geoms: np.ndarray | int, contype: np.ndarray | int, conaffinity: np.ndarray | int
+        self,
+        geoms: np.ndarray | int,
+        contype: np.ndarray | int,
+        conaffinity: np.ndarray | int,
+        refit: bool = True,
     ) -> None:
         """Collision bits of geoms, and of their bodies (the broadphase filters bodies
-        by the OR of their geoms' bits)."""
+        by the OR of their geoms' bits), and the collision trees of bodies of several geoms
+        where a geom became collidable or stopped being so (``refit=False``: the caller
+        refits them next, by `set_boxes`)."""
         m = self.model
         geoms = np.atleast_1d(geoms)
+        was = collidable(m, geoms) if refit else None
         m.geom_contype[geoms] = contype
         m.geom_conaffinity[geoms] = conaffinity
         for body in np.unique(m.geom_bodyid[geoms]):
             sl = slice(int(m.body_geomadr[body]), int(m.body_geomadr[body] + m.body_geomnum[body]))
             m.body_contype[body] = np.bitwise_or.reduce(m.geom_contype[sl])
             m.body_conaffinity[body] = np.bitwise_or.reduce(m.geom_conaffinity[sl])
+        # The trees hold only collidable geoms: refit those where that changed.
+        if refit:
+            for body in np.unique(m.geom_bodyid[geoms[was != collidable(m, geoms)]]):
+                if m.body_bvhnum[body] > 1:
+                    self._refit_tree(int(body))
 
     def set_gravcomp(self, body: int, factor: float) -> None:
         """Gravity compensation of a body (parked lumps float). MuJoCo applies it only if
@@ -284,6 +317,22 @@ def _sameframe(ipos: np.ndarray, iquat: np.ndarray, eps: float = 1e-6) -> int:
 
 # MuJoCo's compiler inflates a tree node that is flat along an axis by this (mjEPS).
 _FLAT_EPS = 1e-14
+
+# The trees hold only collidable geoms (`RuntimeModel._refit_tree`). False: every geom,
+# as `mj_setConst` makes them (the same contacts; tests/test_twin.py plays an episode
+# both ways).
+COLLIDABLE_TREES = True
+
+# Where a tree node that holds no collidable geom is put (a point, in its body's inertial
+# frame): a million metres below the body, where no other body's box can reach it.
+PARKED_NODE_M = np.array([0.0, 0.0, -1.0e6])
+
+
+def collidable(m: mujoco.MjModel, geoms: np.ndarray) -> np.ndarray:
+    """Geoms that can collide with something: MuJoCo pairs two geoms only if the contype
+    of one shares a bit with the conaffinity of the other, so a geom with both zero
+    never collides (the pile's empty columns, the parked lumps, visual geoms)."""
+    return (m.geom_contype[geoms] != 0) | (m.geom_conaffinity[geoms] != 0)
 
 
 class _BodyTree:
@@ -330,9 +379,16 @@ class _BodyTree:
         corners = np.empty((self.num, 6))
         corners[self.leaves, :3] = centre - half
         corners[self.leaves, 3:] = -(centre + half)
+        # Geoms that collide with nothing are left out of the boxes (an empty box: lower
+        # corner +inf, upper -inf), see `RuntimeModel._refit_tree`.
+        if COLLIDABLE_TREES and self.leaves.size > 1:
+            corners[self.leaves[~collidable(m, g)]] = np.inf
         for nodes, c0, c1 in self.levels:
             corners[nodes] = np.minimum(corners[c0], corners[c1])
         lo, hi = corners[:, :3], -corners[:, 3:]
+        empty = np.isinf(lo[:, 0])
+        lo[empty] = PARKED_NODE_M
+        hi[empty] = PARKED_NODE_M
         flat = np.abs(hi - lo) < _FLAT_EPS
         lo[flat] -= _FLAT_EPS
         hi[flat] += _FLAT_EPS

@@ -9,7 +9,8 @@ differ by rounding). The material's steps of a control period (the dipper's plan
 lumps' launch, their landing, the contact pulses and bed forces, the landed lumps' ledger)
 are in array form some tens of numpy calls on a few lumps each: compiled, one call each.
 `_plan`, `_launch` (but for an ulp of its power), `_start_pulses` and `_settle` give the
-numpy forms' floats; the others agree to rounding (tests/test_fast_tier.py says to what).
+numpy forms' floats; the others (and `_outputs`, a control period's read-outs) agree to
+rounding (tests/test_fast_tier.py says to what).
 One kernel is the full env's: `_slump`, the pile's slumping (`Pile._slumped`), the numpy
 form's floats (tests/test_units.py). ``cache=True`` keeps the machine code on disk
 (``__pycache__``). Without numba, `fast` and `Pile` use the numpy forms.
@@ -462,6 +463,47 @@ def _settle(
         torque_fix[k, 1] += (x[i] - centre_x) * m * g
 
 
+def _outputs(  # pragma: no cover - compiled
+    idx, Y, f_sensor, c_seat, c_cab, c_w, c_stroke, stroke_static, last_w_rms, last_seat_rms,
+    last_cab_rms, last_seat_acc, last_bed_n, last_peak_n, stroke_m, recent, recent_count,
+):  # fmt: skip
+    """`FastLoadingSim._outputs_numpy` in place: envs ``idx``'s control period of outputs
+    ``Y`` (m, n, n_out; the seat stroke made absolute here) and sensed bed force
+    ``f_sensor`` (m, n) into their per-step read-outs (r.m.s. over the period, last values,
+    the largest force, the recent seat z mean squares). Plain sums over the period: they
+    differ from numpy's pairwise means by rounding only."""
+    m, n = f_sensor.shape
+    w = recent.shape[1]
+    for e in range(m):
+        k = idx[e]
+        s0 = stroke_static[k]
+        for s in range(n):
+            Y[e, s, c_stroke] += s0
+        for a in range(3):
+            sw = 0.0
+            ss = 0.0
+            for s in range(n):
+                sw += Y[e, s, c_w[a]] * Y[e, s, c_w[a]]
+                ss += Y[e, s, c_seat[a]] * Y[e, s, c_seat[a]]
+            last_w_rms[k, a] = np.sqrt(sw / n)
+            last_seat_rms[k, a] = np.sqrt(ss / n)
+            last_seat_acc[k, a] = Y[e, n - 1, c_seat[a]]
+        sc = 0.0
+        peak = f_sensor[e, 0]
+        for s in range(n):
+            sc += Y[e, s, c_cab] * Y[e, s, c_cab]
+            if f_sensor[e, s] > peak:
+                peak = f_sensor[e, s]
+        last_cab_rms[k] = np.sqrt(sc / n)
+        last_bed_n[k] = f_sensor[e, n - 1]
+        last_peak_n[k] = peak
+        stroke_m[k] = Y[e, n - 1, c_stroke]
+        for j in range(w - 1):
+            recent[k, j] = recent[k, j + 1]
+        recent[k, w - 1] = last_seat_rms[k, 2] ** 2
+        recent_count[k] += 1
+
+
 def _slump(h, limit_x, limit_y, iterations):  # pragma: no cover - compiled
     """`Pile._slumped_numpy` in place on ``h`` (nx, ny), the same floats: per iteration, each
     axis's neighbour pairs (i, i+1) with more than ``limit`` between them move a quarter of
@@ -518,3 +560,4 @@ launch = compiled(_launch)
 start_pulses = compiled(_start_pulses)
 settle = compiled(_settle)
 slump = compiled(_slump)
+outputs = compiled(_outputs)

@@ -858,24 +858,10 @@ class FastLoadingSim:
         # + D w_s, z_n = lambda^n z0 + sum_j lambda^(n-1-j) B w_j, per basis with its tables.
         Y = self._periods(idx, w.reshape(m_env, n * 3))
         Y = Y.reshape(m_env, n, self.out_idx.size)
-        Y[:, :, self._c_stroke] += self.stroke_static_m[idx][:, None]
-        seat = Y[:, :, self._c_seat]
-        cab = Y[:, :, self._c_cab]
+        self._outputs(idx, Y, f_sensor)
         weighted = Y[:, :, self._c_w].transpose(1, 0, 2)
         self.seat_meter.accumulate(weighted, records=idx)
         self.spine.accumulate(Y[:, :, self._c_spine].T, records=idx)
-        self.last_w_rms[idx] = np.sqrt(np.mean(weighted**2, axis=0))
-        self.last_seat_rms[idx] = np.sqrt(np.mean(seat**2, axis=1))
-        self.last_cab_rms[idx] = np.sqrt(np.mean(cab**2, axis=1))
-        self.last_seat_acc[idx] = seat[:, -1]
-        self.last_bed_n[idx] = f_sensor[:, -1]
-        self.last_peak_n[idx] = f_sensor.max(axis=1)
-        self.stroke_m[idx] = Y[:, -1, self._c_stroke]
-        recent = self.recent[idx]
-        recent[:, :-1] = recent[:, 1:]
-        recent[:, -1] = self.last_seat_rms[idx, 2] ** 2
-        self.recent[idx] = recent
-        self.recent_count[idx] += 1
         if self.record:
             for j, kk in enumerate(idx.tolist()):
                 hist = self.history[kk]
@@ -904,6 +890,41 @@ class FastLoadingSim:
             np.add.at(self.torque_fix[:, 0], re, -(y[rest] - 0.0) * mr * g)
             np.add.at(self.torque_fix[:, 1], re, (x[rest] - self.heap_centre_x_m) * mr * g)
             self._heap_moved(np.unique(re))
+
+    def _outputs(self, idx: np.ndarray, Y: np.ndarray, f_sensor: np.ndarray) -> None:
+        """A control period's read-outs of envs ``idx`` from its outputs ``Y`` (m, n, n_out),
+        whose seat stroke it makes absolute, and sensed bed force ``f_sensor`` (m, n): the
+        r.m.s. over the period, the last values, the largest force and the recent seat z mean
+        squares. Compiled (`_kernels.outputs`: one call instead of twenty small numpy
+        calls per control period, which a one-env step pays in call overhead) when numba
+        is there; else `_outputs_numpy` (its reference, the same to rounding)."""
+        if _kernels.outputs is None or not Y.flags.c_contiguous:
+            self._outputs_numpy(idx, Y, f_sensor)
+            return
+        _kernels.outputs(
+            idx, Y, f_sensor, self._c_seat, self._c_cab, self._c_w, self._c_stroke, self.stroke_static_m,
+            self.last_w_rms, self.last_seat_rms, self.last_cab_rms, self.last_seat_acc, self.last_bed_n,
+            self.last_peak_n, self.stroke_m, self.recent, self.recent_count,
+        )  # fmt: skip
+
+    def _outputs_numpy(self, idx: np.ndarray, Y: np.ndarray, f_sensor: np.ndarray) -> None:
+        """`_outputs` in array form."""
+        Y[:, :, self._c_stroke] += self.stroke_static_m[idx][:, None]
+        seat = Y[:, :, self._c_seat]
+        cab = Y[:, :, self._c_cab]
+        weighted = Y[:, :, self._c_w]
+        self.last_w_rms[idx] = np.sqrt(np.mean(weighted**2, axis=1))
+        self.last_seat_rms[idx] = np.sqrt(np.mean(seat**2, axis=1))
+        self.last_cab_rms[idx] = np.sqrt(np.mean(cab**2, axis=1))
+        self.last_seat_acc[idx] = seat[:, -1]
+        self.last_bed_n[idx] = f_sensor[:, -1]
+        self.last_peak_n[idx] = f_sensor.max(axis=1)
+        self.stroke_m[idx] = Y[:, -1, self._c_stroke]
+        recent = self.recent[idx]
+        recent[:, :-1] = recent[:, 1:]
+        recent[:, -1] = self.last_seat_rms[idx, 2] ** 2
+        self.recent[idx] = recent
+        self.recent_count[idx] += 1
 
     def _heap_moved(self, changed: np.ndarray) -> None:
         """Envs ``changed`` have new material at rest: the heap's centre and the truck's
@@ -1397,6 +1418,21 @@ class FastLoadingSim:
             "mass_total_kg": self.dipper_kg[idx] + air + self.body_kg[idx] + self.spilled_kg[idx],
             "mass_dug_kg": self.dug_kg[idx].copy(),
         } | ({"mass_initial_kg": self.initial_kg[idx].copy()} if self.track_initial else {})
+
+    def masses_of(self, k: int) -> dict[str, float]:
+        """`masses` of env ``k`` as floats (the same sums in the same order: the same
+        floats), without its arrays: a one-env step reads it every time."""
+        dipper, body, spilled = float(self.dipper_kg[k]), float(self.body_kg[k]), float(self.spilled_kg[k])
+        air = float(np.where(self.f_on[k], self.f_m[k], 0.0).sum())
+        return {
+            "mass_dipper_kg": dipper,
+            "mass_airborne_kg": air,
+            "mass_body_kg": body,
+            "mass_loose_kg": 0.0,
+            "mass_spilled_kg": spilled,
+            "mass_total_kg": dipper + air + body + spilled,
+            "mass_dug_kg": float(self.dug_kg[k]),
+        } | ({"mass_initial_kg": float(self.initial_kg[k])} if self.track_initial else {})
 
     def history_of(self, k: int) -> dict[str, np.ndarray]:
         hist = self.history[k]

@@ -202,7 +202,10 @@ class Pile:
         pos = m.geom_pos[geoms].copy()
         size[:, 2] = h / 2
         pos[:, 2] = self._base_z[changed] + h / 2
-        self.scene.runtime.set_boxes(geoms, size, pos)
         on = self.heights_m[changed] >= ACTIVE_HEIGHT_M
-        self.scene.runtime.set_collision(geoms, np.where(on, SURFACE_CONTYPE, 0), m.geom_conaffinity[geoms])
+        contype = np.where(on, SURFACE_CONTYPE, 0)
+        # (the collision bits first: set_boxes then refits the tree once, around the
+        # columns that can now collide)
+        self.scene.runtime.set_collision(geoms, contype, m.geom_conaffinity[geoms], refit=False)
+        self.scene.runtime.set_boxes(geoms, size, pos)
         m.geom_rgba[geoms, 3] = np.where(on, 1.0, 0.0)
