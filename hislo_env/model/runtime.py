@@ -133,6 +133,7 @@ class RuntimeModel:
         self._twin_pristine = (
             None if self._twin is None else {n: a.copy() for n, a in numeric_arrays(self._twin)}
         )
+        self._refit_trees()
 
     def _check_prefix(self, twin: mujoco.MjModel) -> None:
         check_truck_prefix(self.model, twin)
@@ -166,6 +167,13 @@ class RuntimeModel:
         if self._twin is not None:
             for name, arr in numeric_arrays(self._twin):
                 arr[...] = self._twin_pristine[name]
+        self._refit_trees()
+
+    def _refit_trees(self) -> None:
+        """Every tree of several geoms around its collidable geoms (`_refit_tree`), not
+        only those of bodies whose geoms are written later."""
+        for body in np.flatnonzero(self.model.body_bvhnum > 1):
+            self._refit_tree(int(body))
 
     # ------------------------------------------------------------------ lumps
     def set_sphere(self, body: int, geom: int, mass_kg: float, radius_m: float) -> None:
