@@ -198,3 +198,49 @@ def test_reset_restores_every_parameter(sim):
     for name, arr in numeric_arrays(sim.model):
         assert np.array_equal(arr, compiled[name]), name
     assert (sim.model.stat.meanmass, sim.model.stat.meaninertia) == stats
+
+
+_FOUR_GEOMS = """
+<mujoco>
+  <worldbody>
+    <body name="box">
+      <freejoint/>
+      <inertial pos="0 0 0" mass="1" diaginertia="1 1 1"/>
+      <geom name="off" type="box" size=".1 .1 .1" pos="-1 0 0" contype="0" conaffinity="0"/>
+      <geom name="affinity" type="box" size=".1 .1 .1" pos="0 0 0" contype="0" conaffinity="1"/>
+      <geom name="type" type="box" size=".1 .1 .1" pos="1 0 0" contype="1" conaffinity="0"/>
+      <geom name="both" type="box" size=".1 .1 .1" pos="2 0 0"/>
+      <body name="payload"/>
+    </body>
+  </worldbody>
+</mujoco>
+"""
+
+
+def test_collidable_geoms_are_the_ones_mujocos_compiler_puts_in_its_trees():
+    """`runtime.collidable` is MuJoCo's own rule: its compiler builds a body's tree from the
+    geoms with a nonzero contype or conaffinity (3 of 4 here, so 5 nodes), and the run-time
+    refit keeps that rule when a geom is switched off (its node parked, the rest tight)
+    or on again, which `derived_constants`'s comparison then holds."""
+    from hislo_env.model.runtime import PARKED_NODE_M, RuntimeModel, collidable
+
+    m = mujoco.MjModel.from_xml_string(_FOUR_GEOMS)
+    b = m.body("box").id
+    geoms = np.arange(m.body_geomadr[b], m.body_geomadr[b] + m.body_geomnum[b])
+    assert collidable(m, geoms).tolist() == [False, True, True, True]
+    assert m.body_bvhnum[b] == 2 * 3 - 1  # the compiler left "off" out
+    adr, num = int(m.body_bvhadr[b]), int(m.body_bvhnum[b])
+    in_tree = {int(g) for g in m.bvh_nodeid[adr : adr + num] if g >= 0}
+    assert in_tree == {int(g) for g in geoms[collidable(m, geoms)]}
+    runtime = RuntimeModel(m)
+    assert pc.setconst_difference(m)[0] < 1e-12
+    g_both = m.geom("both").id
+    runtime.set_collision(g_both, 0, 0)  # switched off: out of the boxes
+    assert pc.setconst_difference(m)[0] < 1e-12
+    leaf = adr + int(np.flatnonzero(m.bvh_nodeid[adr : adr + num] == g_both)[0])
+    np.testing.assert_array_equal(m.bvh_aabb[leaf, :3], PARKED_NODE_M)
+    assert m.bvh_aabb[adr, 0] + m.bvh_aabb[adr, 3] < 1.2  # the root now ends at x = 1.1
+    runtime.set_collision(g_both, 1, 1)  # and on again
+    assert pc.setconst_difference(m)[0] < 1e-12
+    runtime.set_collision(g_both, 0, 0, refit=False)  # the caller's refit left out: seen
+    assert pc.setconst_difference(m)[0] > 1e-3

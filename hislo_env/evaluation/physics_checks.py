@@ -399,6 +399,9 @@ def _subtree_leaves(m: mujoco.MjModel, adr: int, node: int) -> list[int]:
     return leaves
 
 
+_MJ_EPS = 1e-14  # MuJoCo's mjEPS
+
+
 def _collidable_trees(m: mujoco.MjModel, setconst_boxes: np.ndarray) -> np.ndarray:
     """The tree boxes `RuntimeModel` keeps (`RuntimeModel._refit_tree`), from
     `mj_setConst`'s (``setconst_boxes``, nbvh x 6): a node whose geoms can all collide
@@ -418,7 +421,9 @@ def _collidable_trees(m: mujoco.MjModel, setconst_boxes: np.ndarray) -> np.ndarr
             if len(live) == len(leaves):
                 continue
             if not live:
-                out[adr + node, :3], out[adr + node, 3:] = PARKED_NODE_M, 0.0
+                # a point, inflated along each axis as MuJoCo's compiler does a flat node
+                lo, hi = PARKED_NODE_M - _MJ_EPS, PARKED_NODE_M + _MJ_EPS
+                out[adr + node, :3], out[adr + node, 3:] = (hi + lo) / 2, (hi - lo) / 2
                 continue
             corners = corners if corners is not None else _leaf_corners(m, body)
             pts = np.concatenate([corners[k] for k in live])

@@ -218,6 +218,7 @@ class RuntimeModel:
             model.body_sameframe[b] = frame
         if self._twin is None:
             mujoco.mj_setConst(self.model, self._scratch)
+            self._refit_trees()  # mj_setConst (MuJoCo >= 4.1) refits the trees around every geom
             return
         t, m = self._twin, self.model
         mujoco.mj_setConst(t, self._scratch)
@@ -339,7 +340,9 @@ PARKED_NODE_M = np.array([0.0, 0.0, -1.0e6])
 def collidable(m: mujoco.MjModel, geoms: np.ndarray) -> np.ndarray:
     """Geoms that can collide with something: MuJoCo pairs two geoms only if the contype
     of one shares a bit with the conaffinity of the other, so a geom with both zero
-    never collides (the pile's empty columns, the parked lumps, visual geoms)."""
+    never collides (the pile's empty columns, the parked lumps, visual geoms). MuJoCo's
+    compiler leaves the same geoms out of the trees it builds (tests/test_physics_invariants.py
+    holds the two rules equal)."""
     return (m.geom_contype[geoms] != 0) | (m.geom_conaffinity[geoms] != 0)
 
 
