@@ -32,7 +32,7 @@ import mujoco
 import numpy as np
 
 from hislo_env.config import loader
-from hislo_env.model.runtime import PARKED_NODE_M, collidable, numeric_arrays
+from hislo_env.model.runtime import FLAT_EPS, PARKED_NODE_M, collidable, numeric_arrays
 from hislo_env.simulation.loading import LoadingSim
 from hislo_env.simulation.material import sphere_diameter_m, sphere_mass_kg
 
@@ -389,17 +389,16 @@ def _leaf_corners(m: mujoco.MjModel, body: int) -> dict[int, np.ndarray]:
     return corners
 
 
-def _subtree_leaves(m: mujoco.MjModel, adr: int, node: int) -> list[int]:
+def _subtree_leaves(m: mujoco.MjModel, adr: int, node: int) -> tuple[list[int], list[int]]:
+    """The leaves under ``node`` of the tree at ``adr``, and those whose geom can collide."""
     stack, leaves = [node], []
     while stack:
         k = stack.pop()
         if m.bvh_nodeid[adr + k] >= 0:
             leaves.append(k)
         stack.extend(int(c) for c in m.bvh_child[adr + k] if c >= 0)
-    return leaves
-
-
-_MJ_EPS = 1e-14  # MuJoCo's mjEPS
+    live = collidable(m, m.bvh_nodeid[adr + np.array(leaves, dtype=int)])
+    return leaves, [k for k, ok in zip(leaves, live.tolist(), strict=True) if ok]
 
 
 def _collidable_trees(m: mujoco.MjModel, setconst_boxes: np.ndarray) -> np.ndarray:
@@ -416,13 +415,12 @@ def _collidable_trees(m: mujoco.MjModel, setconst_boxes: np.ndarray) -> np.ndarr
             continue
         corners = None
         for node in range(num):
-            leaves = _subtree_leaves(m, adr, node)
-            live = [k for k in leaves if collidable(m, np.array([m.bvh_nodeid[adr + k]]))[0]]
+            leaves, live = _subtree_leaves(m, adr, node)
             if len(live) == len(leaves):
                 continue
             if not live:
                 # a point, inflated along each axis as MuJoCo's compiler does a flat node
-                lo, hi = PARKED_NODE_M - _MJ_EPS, PARKED_NODE_M + _MJ_EPS
+                lo, hi = PARKED_NODE_M - FLAT_EPS, PARKED_NODE_M + FLAT_EPS
                 out[adr + node, :3], out[adr + node, 3:] = (hi + lo) / 2, (hi - lo) / 2
                 continue
             corners = corners if corners is not None else _leaf_corners(m, body)
@@ -505,13 +503,9 @@ def _tree_excess_m(m: mujoco.MjModel, body: int) -> float:
     worst = -np.inf
     for node in range(num):
         box = m.bvh_aabb[adr + node]
-        live = [
-            corners[k]
-            for k in _subtree_leaves(m, adr, node)
-            if collidable(m, np.array([m.bvh_nodeid[adr + k]]))[0]
-        ]
+        live = _subtree_leaves(m, adr, node)[1]
         if live:
-            pts = np.concatenate(live)
+            pts = np.concatenate([corners[k] for k in live])
             worst = max(worst, float(np.max(np.abs(pts - box[:3]) - box[3:])))
     return worst
 

@@ -127,13 +127,15 @@ class RuntimeModel:
             self._slices = (t.nbody, t.njnt, t.nv, t.ntendon)
             self._check_twin_constants()
         self._trees: dict[int, _BodyTree] = {}
+        # Every tree of several geoms around its collidable geoms from the start, in the
+        # arrays that `restore` puts back too.
+        self._refit_trees()
         self._pristine = {name: arr.copy() for name, arr in numeric_arrays(model)}
-        self.compiled = self._pristine  # read-only view for checks: the arrays as compiled
+        self.compiled = self._pristine  # read-only view for checks: the arrays as compiled (trees refitted)
         self._pristine_stat = (float(model.stat.meanmass), float(model.stat.meaninertia))
         self._twin_pristine = (
             None if self._twin is None else {n: a.copy() for n, a in numeric_arrays(self._twin)}
         )
-        self._refit_trees()
 
     def _check_prefix(self, twin: mujoco.MjModel) -> None:
         check_truck_prefix(self.model, twin)
@@ -167,7 +169,6 @@ class RuntimeModel:
         if self._twin is not None:
             for name, arr in numeric_arrays(self._twin):
                 arr[...] = self._twin_pristine[name]
-        self._refit_trees()
 
     def _refit_trees(self) -> None:
         """Every tree of several geoms around its collidable geoms (`_refit_tree`), not
@@ -325,7 +326,7 @@ def _sameframe(ipos: np.ndarray, iquat: np.ndarray, eps: float = 1e-6) -> int:
 
 
 # MuJoCo's compiler inflates a tree node that is flat along an axis by this (mjEPS).
-_FLAT_EPS = 1e-14
+FLAT_EPS = 1e-14
 
 # The trees hold only collidable geoms (`RuntimeModel._refit_tree`). False: every geom,
 # as `mj_setConst` makes them (the same contacts; tests/test_twin.py plays an episode
@@ -400,9 +401,9 @@ class _BodyTree:
         empty = np.isinf(lo[:, 0])
         lo[empty] = PARKED_NODE_M
         hi[empty] = PARKED_NODE_M
-        flat = np.abs(hi - lo) < _FLAT_EPS
-        lo[flat] -= _FLAT_EPS
-        hi[flat] += _FLAT_EPS
+        flat = np.abs(hi - lo) < FLAT_EPS
+        lo[flat] -= FLAT_EPS
+        hi[flat] += FLAT_EPS
         box = m.bvh_aabb[self.adr : self.adr + self.num]
         box[:, :3] = (hi + lo) / 2
         box[:, 3:] = (hi - lo) / 2
