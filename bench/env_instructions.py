@@ -62,7 +62,15 @@ env = gym.make(hislo_env.ENV_ID)
 sim = env.unwrapped.sim
 sim.use_twin = mode != "scene"
 obs, info = env.reset(seed=seed)
-sim.pile._slumped(np.zeros(sim.pile.heights_m.shape))  # the compiled kernels loaded in every mode
+# Every compiled kernel the episode calls, loaded in every mode (setup included: loading one
+# from numba's cache is setup, not the episode's cost); none of these calls changes the state.
+from hislo_env.iso2631 import StreamingSpineDose, StreamingWeighting
+sim.pile._slumped(np.zeros(sim.pile.heights_m.shape))
+sim.pile._ceiling(np.zeros((0, 3)), np.zeros(0))
+sim.pile.heights_at(np.zeros(1), np.zeros(1))
+sim._first_clear(np.zeros((1, 2)), 0.0, 0.1, 0.0)
+StreamingWeighting(1.0 / sim.dt).process(np.zeros((2, 3)))
+StreamingSpineDose(1.0 / sim.dt).process(np.zeros(2))
 cfg = env.unwrapped.cfg.model_dump()
 truck = TruckModel(TruckSetup.default(cfg["truck"], cfg["ground"], cfg["operator"], cfg["simulation"]))
 d = mujoco.MjData(truck.model)
@@ -133,11 +141,13 @@ def main(argv=None) -> int:
     rows = {}
     t0 = time.perf_counter()
     # numba's on-disk cache (``cache=True``) is rebuilt by the first process after a change
-    # of the kernels' source: that compilation (about 4 G instructions) must not be counted
-    # in whichever callgrind run comes first, so a plain process brings the cache up to date.
+    # of the kernels' source: that compilation (about 1 G instructions a kernel) must not be
+    # counted in whichever callgrind run comes first, so a plain process plays the episode
+    # first and brings the cache up to date for every kernel and argument type it meets.
+    # (Do not edit the package while the bench runs: numba recompiles a changed file's kernels.)
     name, params = next(iter(CASES.values()))
-    subprocess.run([sys.executable, "-c", CHILD, name, json.dumps(params), "setup", "1", "0"], check=True,
-                   capture_output=True)  # fmt: skip
+    subprocess.run([sys.executable, "-c", CHILD, name, json.dumps(params), "twin", str(args.seed), "0"],
+                   check=True, capture_output=True)  # fmt: skip
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(args.workers) as pool:
         work = Path(tmp)
         # The episode first (it says how many steps the truck alone must take), then the rest.

@@ -152,3 +152,52 @@ def test_streaming_spine_dose_at_any_time_and_reset():
         stream.process(np.zeros((4, 2)))
     with pytest.raises(ValueError, match="fs_hz"):
         StreamingSpineDose(300.0)
+
+
+def test_compiled_sosfilt_gives_scipys_floats():
+    """`_kernels.sosfilt` against ``scipy.signal.sosfilt`` bit for bit: the weightings' and
+    the spine model's sections, chunks of 1 to 300 samples, 1 to 3 signals, any state."""
+    from scipy import signal
+
+    from hislo_env.iso2631 import _kernels
+    from hislo_env.iso2631.spine import spine_sos
+    from hislo_env.iso2631.weighting import weighting_sos
+
+    if _kernels.sosfilt is None:
+        pytest.skip("numba is not installed: scipy's sosfilt is the one used")
+    rng = np.random.default_rng(11)
+    for sos in (weighting_sos("Wd", 500.0), weighting_sos("Wk", 500.0), spine_sos(500.0)):
+        for _ in range(60):
+            n, m = int(rng.integers(1, 300)), int(rng.integers(1, 4))
+            x = rng.normal(size=(n, m)) * 10.0 ** rng.uniform(-3, 3)
+            zi = rng.normal(size=(sos.shape[0], 2, m))
+            y, zf = signal.sosfilt(sos, x, axis=0, zi=zi)
+            x_out, z_out = x.copy(), zi.copy()
+            _kernels.sosfilt(sos, x_out, z_out)
+            assert np.array_equal(x_out, y) and np.array_equal(z_out, zf)
+
+
+def test_streaming_with_the_compiled_filter_is_streaming_with_scipys(monkeypatch):
+    """The streams' every output and sum bit for bit with and without `_kernels.sosfilt`,
+    over random chunkings (the state carried in place between chunks)."""
+    from hislo_env.iso2631 import _kernels
+
+    if _kernels.sosfilt is None:
+        pytest.skip("numba is not installed: scipy's sosfilt is the one used")
+    rng = np.random.default_rng(12)
+    fs = 500.0
+    acc = rng.normal(size=(3000, 3)) * np.array([0.3, 0.2, 1.0])
+    chunks = random_chunks(rng, len(acc), 80)
+
+    def run():
+        w, s = StreamingWeighting(fs), StreamingSpineDose(fs)
+        out = [(w.process(acc[a:b]), s.process(acc[a:b, 2])) for a, b in chunks]
+        return out, (w.aw, w.vdv, w.energy, s.dose_mps2, s.n_peaks)
+
+    compiled = run()
+    monkeypatch.setattr(_kernels, "sosfilt", None)
+    reference = run()
+    for (wc, sc), (wr, sr) in zip(compiled[0], reference[0], strict=True):
+        assert np.array_equal(wc, wr) and np.array_equal(sc, sr)
+    for c, r in zip(compiled[1], reference[1], strict=True):
+        assert np.array_equal(c, r)

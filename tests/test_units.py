@@ -235,3 +235,23 @@ def test_ledger_accounts_for_every_kilogram(sim):
     assert m["mass_dug_kg"] == sim.shovel.pass_mass_kg + 50_000.0
     parts = m["mass_dipper_kg"] + m["mass_airborne_kg"] + m["mass_body_kg"] + m["mass_spilled_kg"]
     assert parts == pytest.approx(m["mass_dug_kg"], rel=1e-15)
+
+
+def test_compiled_ceiling_gives_the_numpy_floats(pile):
+    """`Pile._ceiling` (compiled) against `_ceiling_numpy` bit for bit: lumps over the floor,
+    beyond its edges (clamped), centred on cell edges, low (ceiling 0) and high."""
+    from hislo_env.simulation import _kernels
+
+    if _kernels.ceiling is None:
+        pytest.skip("numba is not installed: the numpy form is the one used")
+    rng = np.random.default_rng(4)
+    g = pile.grid
+    for n in (0, 1, 5, 60):
+        x = np.concatenate((rng.uniform(g.x_edges_m[0] - 2, g.x_edges_m[-1] + 2, n), g.x_edges_m[: n // 4]))
+        y = rng.uniform(g.y_edges_m[0] - 1, g.y_edges_m[-1] + 1, x.size)
+        z = g.floor_z_m + rng.uniform(-0.5, g.max_height_m + 1.0, x.size)
+        local, radii = np.column_stack((x, y, z)), rng.uniform(0.05, 0.9, x.size)
+        compiled, reference = pile._ceiling(local, radii), pile._ceiling_numpy(local, radii)
+        assert np.array_equal(compiled, reference)
+        if n == 60:
+            assert (reference < g.max_height_m).any() and (reference == 0.0).any()  # lumps lowered columns

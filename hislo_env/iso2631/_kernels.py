@@ -1,5 +1,6 @@
-"""Compiled (numba) forms of sequential scans of `streaming`, each with its pure-numpy
-reference beside it in `streaming` (tests/test_fast_tier.py checks that they agree).
+"""Compiled (numba) forms of sequential scans of `streaming`, each with its pure-numpy (or
+scipy) reference beside it in `streaming` (tests/test_fast_tier.py and
+tests/test_iso2631_streaming.py check that they agree).
 
 A scan over the samples of a record, e.g. the peaks of its positive excursions, is a few
 numpy calls per chunk in array form, each on few samples for the fast tier's many small
@@ -67,4 +68,25 @@ def _spine_accumulate(response, records, closed, open_peak):  # pragma: no cover
         open_peak[r] = peak if in_run else 0.0
 
 
+def _sosfilt(sos, x, zi):  # pragma: no cover - compiled
+    """``scipy.signal.sosfilt(sos, x, axis=0, zi=zi)`` in place: ``x`` (n_samples, n_signals)
+    becomes the filtered signals, ``zi`` (n_sections, 2, n_signals) the final states. The
+    same floats as scipy's: its direct form II transposed, term for term in its order
+    (scipy/signal/_sosfilt.pyx), without fused multiply-adds (numba does not contract).
+    One call instead of scipy's validation, axis moves and copies, which at the 50
+    samples of an env step cost 25-30 us a call, many times the arithmetic."""
+    n, m = x.shape
+    n_sections = sos.shape[0]
+    for i in range(m):
+        for t in range(n):
+            x_cur = x[t, i]
+            for s in range(n_sections):
+                x_new = sos[s, 0] * x_cur + zi[s, 0, i]
+                zi[s, 0, i] = sos[s, 1] * x_cur - sos[s, 4] * x_new + zi[s, 1, i]
+                zi[s, 1, i] = sos[s, 2] * x_cur - sos[s, 5] * x_new
+                x_cur = x_new
+            x[t, i] = x_cur
+
+
 spine_accumulate = compiled(_spine_accumulate)
+sosfilt = compiled(_sosfilt)

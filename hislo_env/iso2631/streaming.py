@@ -1,7 +1,8 @@
 """Chunk-by-chunk evaluation for simulators: weighted signals, r.m.s., VDV and ISO 2631-5 dose.
 
 An environment calls ``process`` once per step with the accelerations of that step's physics
-substeps. Each call filters only the new samples (``scipy.signal.sosfilt`` carrying its state)
+substeps. Each call filters only the new samples (``scipy.signal.sosfilt`` carrying its state;
+with numba, `_kernels.sosfilt`, scipy's recursion term for term, the same floats in one call)
 and adds their contributions to running sums, so the cost of a call does not grow with the
 episode.
 
@@ -113,9 +114,14 @@ class StreamingWeighting:
         if samples.shape[0] == 0:
             return weighted
         for group, (sos, columns) in enumerate(zip(self._sos, self._columns, strict=True)):
-            weighted[:, columns], self._states[group] = signal.sosfilt(
-                sos, samples[:, columns], axis=0, zi=self._states[group]
-            )
+            if _kernels.sosfilt is None:
+                weighted[:, columns], self._states[group] = signal.sosfilt(
+                    sos, samples[:, columns], axis=0, zi=self._states[group]
+                )
+            else:  # scipy's floats in one compiled call (`_kernels.sosfilt`), state in place
+                block = np.array(samples[:, columns], order="C")  # a copy: the caller's samples stay
+                _kernels.sosfilt(sos, block, self._states[group])
+                weighted[:, columns] = block
         squared = weighted * weighted
         self._sums.add(np.array((squared.sum(axis=0), np.einsum("ij,ij->j", squared, squared))))
         self.n_samples += samples.shape[0]
@@ -205,8 +211,15 @@ class StreamingSpineDose:
         return response
 
     def _respond(self, samples: np.ndarray) -> np.ndarray:
-        response, self._state = signal.sosfilt(self._sos, samples, zi=self._state)
-        return response
+        if _kernels.sosfilt is None:
+            response, self._state = signal.sosfilt(self._sos, samples, zi=self._state)
+            return response
+        # scipy's floats in one compiled call; the (n_sections, 2) state updated in place
+        response = samples.reshape(-1, 1).copy()
+        state = self._state.reshape(-1, 2, 1)  # a view, unless a scipy call left a copy-only layout
+        _kernels.sosfilt(self._sos, response, state)
+        self._state = state.reshape(-1, 2)
+        return response.ravel()
 
     @property
     def n_peaks(self) -> int:

@@ -93,6 +93,11 @@ class VibrationMeter:
         self.record = record
         self._acc_cols = (scene.acc_adr[:, None] + np.arange(3)).ravel()
         self._quat_cols = (scene.quat_adr[:, None] + np.arange(4)).ravel()
+        # Without a history only the seat and the cab floor are read: their columns alone
+        # (the same floats, gravity removed site by site).
+        read = np.array([SEAT, CAB])
+        self._read_acc_cols = (scene.acc_adr[read, None] + np.arange(3)).ravel()
+        self._read_quat_cols = (scene.quat_adr[read, None] + np.arange(4)).ravel()
         self._bed_col = scene.bed_adr + 2
         self.seat = StreamingWeighting(self.fs_hz, ("Wd", "Wd", "Wk"), HEALTH_K)
         self.spine = StreamingSpineDose(self.fs_hz)
@@ -106,10 +111,20 @@ class VibrationMeter:
     def process(self, t_s: np.ndarray, rows: np.ndarray) -> StepVibration:
         """Take the sensor rows (n, nsensordata) of one control step, sampled at ``t_s``."""
         n = rows.shape[0]
-        acc = gravity_free(
-            rows[:, self._acc_cols].reshape(n, -1, 3), rows[:, self._quat_cols].reshape(n, -1, 4), self.g_mps2
-        )
-        seat = acc[:, SEAT]
+        if self.record:
+            acc = gravity_free(
+                rows[:, self._acc_cols].reshape(n, -1, 3),
+                rows[:, self._quat_cols].reshape(n, -1, 4),
+                self.g_mps2,
+            )
+            seat, cab_z = acc[:, SEAT], acc[:, CAB, 2]
+        else:
+            read = gravity_free(
+                rows[:, self._read_acc_cols].reshape(n, 2, 3),
+                rows[:, self._read_quat_cols].reshape(n, 2, 4),
+                self.g_mps2,
+            )
+            seat, cab_z = read[:, 0], read[:, 1, 2]
         weighted = self.seat.process(seat)
         self.spine.process(seat[:, 2])
         # The contact sensor reports the force the body exerts on the material; the
@@ -124,7 +139,7 @@ class VibrationMeter:
             seat_acc_mps2=seat[-1].copy(),
             seat_weighted_rms_mps2=np.sqrt(np.mean(weighted**2, axis=0)),
             seat_rms_mps2=np.sqrt(np.mean(seat**2, axis=0)),
-            cab_rms_mps2=float(np.sqrt(np.mean(acc[:, CAB, 2] ** 2))),
+            cab_rms_mps2=float(np.sqrt(np.mean(cab_z**2))),
             bed_force_n=float(bed[-1]),
             bed_force_peak_n=float(bed.max()),
         )

@@ -11,12 +11,18 @@ are in array form some tens of numpy calls on a few lumps each: compiled, one ca
 `_plan`, `_launch` (but for an ulp of its power), `_start_pulses` and `_settle` give the
 numpy forms' floats; the others (and `_outputs`, a control period's read-outs) agree to
 rounding (tests/test_fast_tier.py says to what).
-One kernel is the full env's: `_slump`, the pile's slumping (`Pile._slumped`), the numpy
-form's floats (tests/test_units.py). ``cache=True`` keeps the machine code on disk
-(``__pycache__``). Without numba, `fast` and `Pile` use the numpy forms.
+Four kernels are the full env's, each giving its numpy form's results: `_slump`, the
+pile's slumping (`Pile._slumped`, tests/test_units.py); `_ceiling`, how high the columns
+may rise under the moving lumps (`Pile._ceiling`, tests/test_units.py); `_column_indices`,
+the columns under points (`Pile.heights_at`); and `_first_clear`, the door's test for a
+free place (`LoadingSim._first_clear`); whole episodes with and without them in
+tests/test_compiled_full_env.py. ``cache=True`` keeps the machine code on disk
+(``__pycache__``). Without numba, `fast`, `Pile` and `LoadingSim` use the numpy forms.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 
@@ -551,6 +557,66 @@ def _slump(h, limit_x, limit_y, iterations):  # pragma: no cover - compiled
     return h
 
 
+def _first_clear(xy, z, pos, radii, p0, v0, t0, fradii, t, half_g, radius, gap):  # pragma: no cover
+    """`LoadingSim._first_clear_numpy` in one call, the same decisions from the same floats:
+    the index of the first candidate centre (xy[c], z) farther than r_j + radius + gap from
+    every lump j in the scene, or -1. The lumps are the free bodies (world positions pos,
+    radii) and the lumps in flight, at time t on their free fall from p0 with v0 since t0
+    (`MaterialModel.flying_states`: p0 + v0 tau, z less (g/2) tau tau, ``half_g`` = g/2).
+    Distances as numpy's norm sums the squares: (dx^2 + dy^2) + dz^2."""
+    for c in range(xy.shape[0]):
+        cx, cy = xy[c, 0], xy[c, 1]
+        clear = True
+        for j in range(pos.shape[0]):
+            dx, dy, dz = cx - pos[j, 0], cy - pos[j, 1], z - pos[j, 2]
+            if not math.sqrt(dx * dx + dy * dy + dz * dz) > radii[j] + radius + gap:
+                clear = False
+                break
+        if not clear:
+            continue
+        for j in range(p0.shape[0]):
+            tau = t - t0[j]
+            dx = cx - (p0[j, 0] + v0[j, 0] * tau)
+            dy = cy - (p0[j, 1] + v0[j, 1] * tau)
+            dz = z - ((p0[j, 2] + v0[j, 2] * tau) - half_g * tau * tau)
+            if not math.sqrt(dx * dx + dy * dy + dz * dz) > fradii[j] + radius + gap:
+                clear = False
+                break
+        if clear:
+            return c
+    return -1
+
+
+def _ceiling(ceiling, local, radii, x0, dx, y0, dy, floor_z, gap):  # pragma: no cover - compiled
+    """`Pile._ceiling_numpy` in place on ``ceiling`` (nx, ny), the same floats: every column
+    under each lump's square (centre local[k, :2], half side radii[k]) kept at or below
+    the height under the lump, max(z - r - floor_z - gap, 0) as Python's max gives it."""
+    nx, ny = ceiling.shape
+    for k in range(local.shape[0]):
+        x, y, z, r = local[k, 0], local[k, 1], local[k, 2], radii[k]
+        below = z - r - floor_z - gap
+        height = 0.0 if 0.0 > below else below
+        # `Pile._column_x` / `_column_y` of the square's edges (Python's float floor
+        # division, which numba reproduces), clamped to the floor
+        i0 = min(max(int((x - r - x0) // dx), 0), nx - 1)
+        i1 = min(max(int((x + r - x0) // dx), 0), nx - 1)
+        j0 = min(max(int((y - r - y0) // dy), 0), ny - 1)
+        j1 = min(max(int((y + r - y0) // dy), 0), ny - 1)
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                ceiling[i, j] = np.minimum(ceiling[i, j], height)
+    return ceiling
+
+
+def _column_indices(v, v0, dv, n):  # pragma: no cover - compiled
+    """`Pile._column_x` (or `_column_y`) of every value in ``v``: Python's float floor
+    division (which numba reproduces), clamped to [0, n - 1]."""
+    out = np.empty(v.shape[0], dtype=np.int64)
+    for k in range(v.shape[0]):
+        out[k] = min(max(int((v[k] - v0) // dv), 0), n - 1)
+    return out
+
+
 period = compiled(_period)
 bed_forces = compiled(_bed_forces)
 land = compiled(_land)
@@ -561,3 +627,6 @@ start_pulses = compiled(_start_pulses)
 settle = compiled(_settle)
 slump = compiled(_slump)
 outputs = compiled(_outputs)
+first_clear = compiled(_first_clear)
+ceiling = compiled(_ceiling)
+column_indices = compiled(_column_indices)

@@ -31,6 +31,7 @@ from hislo_env.measurement.vibration import StepVibration, VibrationMeter
 from hislo_env.model.layout import Box, RigidPart, box_part
 from hislo_env.model.scene import LoadingScene
 from hislo_env.model.truck import TruckModel, TruckSetup
+from hislo_env.simulation import _kernels
 from hislo_env.simulation.dipper import Dipper, DoorPlan
 from hislo_env.simulation.material import FlyingLump, LumpSizer, MaterialModel
 from hislo_env.simulation.pile import LUMP_GAP_M, Pile
@@ -370,6 +371,8 @@ class LoadingSim:
         self._waits = 0
         if plan is not None:
             self._released = self.dipper.released_kg + np.cumsum(plan.rate_kg_per_s) * dt
+            # Mass through the door before substep i is released[i-1]; substep 0 sees what came earlier.
+            self._released_before = np.concatenate(([self.dipper.released_kg], self._released[:-1]))
             self._emitted = 0.0
         self._plan = plan
         if self.material.flying:
@@ -438,8 +441,7 @@ class LoadingSim:
         if self.dipper.pending is None:
             self.dipper.pending = self.sizer.draw(self.rng, self.dipper_remaining_kg)
         mass = self.dipper.pending[0]
-        # Mass through the door before substep i is released[i-1]; substep 0 sees what came earlier.
-        before = np.concatenate(([self.dipper.released_kg], self._released[:-1]))[start:] - self._emitted
+        before = self._released_before[start:] - self._emitted
         hits = np.flatnonzero(before >= mass * (1 - 1e-12))
         return start + int(hits[0]) if hits.size else self.n_sub
 
@@ -449,6 +451,32 @@ class LoadingSim:
         pa, ra = self.material.active_positions()
         pf, rf = self.material.flying_positions(t)
         return np.concatenate((pa, pf)), np.concatenate((ra, rf))
+
+    def _first_clear(self, xy: np.ndarray, z: float, radius: float, t: float) -> int:
+        """Index of the first candidate centre (xy[k], z) of a lump of ``radius`` clear of
+        every lump in the scene at time ``t`` by LUMP_GAP_M, or -1 if none. A door held shut
+        by the stream retries every DOOR_RETRY_STEPS steps (some ten times a lump at the
+        full rate): compiled (`_kernels.first_clear`), one call from the arrays the
+        material keeps, the same decisions as `_first_clear_numpy`."""
+        if _kernels.first_clear is None:
+            return self._first_clear_numpy(xy, z, radius, t)
+        pa, ra = self.material.active_positions()
+        p0, v0, t0, rf = self.material.flight_arrays()
+        g = float(-self.model.opt.gravity[2])
+        return _kernels.first_clear(xy, z, pa, ra, p0, v0, t0, rf, t, 0.5 * g, radius, LUMP_GAP_M)
+
+    def _first_clear_numpy(self, xy: np.ndarray, z: float, radius: float, t: float) -> int:
+        """`_first_clear` in numpy (the reference of the compiled form): all candidates
+        against all lumps at once."""
+        pos, radii = self._occupied(t)
+        if not radii.size:
+            return 0
+        centres = np.column_stack((xy, np.full(len(xy), z)))
+        clear = np.all(
+            np.linalg.norm(centres[:, None, :] - pos[None, :, :], axis=2) > radii + radius + LUMP_GAP_M,
+            axis=1,
+        )
+        return int(np.argmax(clear)) if clear.any() else -1
 
     def _launch(self, i: int, t: float) -> bool:
         """The pending lump leaves the door at the start of substep ``i``, at a free
@@ -460,22 +488,14 @@ class LoadingSim:
             return False
         mass, radius = self.dipper.pending
         plan = self._plan
-        pos, radii = self._occupied(t)
         z = self.floor_z_m + plan.height_m[i] - radius - LUMP_GAP_M
         # DOOR_CANDIDATES random places in the opening, tried in order: the first one clear
-        # of every other lump is taken (all tested at once: this runs for every lump).
+        # of every other lump is taken.
         xy = self.dipper.candidate_positions(self.rng, radius, DOOR_CANDIDATES)
-        centres = np.column_stack((xy, np.full(len(xy), z)))
-        if radii.size:
-            clear = np.all(
-                np.linalg.norm(centres[:, None, :] - pos[None, :, :], axis=2) > radii + radius + LUMP_GAP_M,
-                axis=1,
-            )
-            if not clear.any():
-                return False
-            centre = centres[int(np.argmax(clear))]
-        else:
-            centre = centres[0]
+        k = self._first_clear(xy, z, radius, t)
+        if k < 0:
+            return False
+        centre = np.array([xy[k, 0], xy[k, 1], z])
         rate = float(plan.rate_kg_per_s[i])
         velocity = np.array([0.0, 0.0, plan.hoist_speed_mps[i] - self.dipper.exit_speed_mps(rate)])
         fall = float(self._fall_times(centre[None], velocity[None], np.array([radius]))[0])
@@ -493,7 +513,7 @@ class LoadingSim:
         pa, ra = self.material.active_positions()
         if ra.size == 0:
             return pa, ra
-        slots = np.fromiter(self.material.active, dtype=int)
+        slots = self.material.active_arrays()[0]
         acc = self.data.qacc[self.scene.lump_dof[slots][:, None] + np.arange(3)] - self.model.opt.gravity
         fresh = (
             np.array([self.material.active[int(k)].emitted_s for k in slots])

@@ -184,6 +184,7 @@ class MaterialModel:
         self.active: dict[int, Lump] = {}
         self.flying: list[FlyingLump] = []
         self._flight: tuple[np.ndarray, ...] | None = None  # `flying` as arrays, rebuilt when it changes
+        self._active_cache: tuple | None = None  # `active` as arrays (`active_arrays`)
         self.free_slots = list(range(self.scene.n_lumps))
         self.ledger = Ledger()
         self.payload: RigidPart | None = None
@@ -217,15 +218,7 @@ class MaterialModel:
         order of ``flying``: `FlyingLump.state` of all of them at once (the same floats)."""
         if not self.flying:
             return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
-        if self._flight is None:
-            fl = self.flying
-            self._flight = (
-                np.array([f.p0_m for f in fl]),
-                np.array([f.v0_mps for f in fl]),
-                np.array([f.t0_s for f in fl]),
-                np.array([f.radius_m for f in fl]),
-            )
-        p0, v0, t0, radii = self._flight
+        p0, v0, t0, radii = self.flight_arrays()
         g = float(-self.model.opt.gravity[2])
         tau = t_s - t0
         pos = p0 + v0 * tau[:, None]
@@ -233,6 +226,21 @@ class MaterialModel:
         vel = v0.copy()
         vel[:, 2] -= g * tau
         return pos, vel, radii
+
+    def flight_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Launch positions (n, 3), velocities (n, 3), times (n,) and radii (n,) of the
+        lumps in flight, in the order of ``flying`` (kept until a lump leaves or joins)."""
+        if self._flight is None:
+            fl = self.flying
+            if not fl:
+                return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros(0)
+            self._flight = (
+                np.array([f.p0_m for f in fl]),
+                np.array([f.v0_mps for f in fl]),
+                np.array([f.t0_s for f in fl]),
+                np.array([f.radius_m for f in fl]),
+            )
+        return self._flight
 
     def flying_positions(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
         pos, _, radii = self.flying_states(t_s)
@@ -307,12 +315,29 @@ class MaterialModel:
         for a lump emitted since the last kinematics pass)."""
         return self.data.qpos[self.scene.lump_qpos[slots][:, None] + np.arange(3)]
 
+    def active_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Slots (n,), free-joint position addresses (n, 3) and radii (n,) of the active
+        lumps, in the order of ``active``. Kept while the same lumps are active: the door
+        asks at every retry, the checks every control period, and the lumps change far
+        less often (the cache holds the Lump objects it was built from, so a lump that
+        left and a new one in its slot never look alike)."""
+        lumps = tuple(self.active.values())
+        if self._active_cache is None or self._active_cache[0] != lumps:
+            slots = np.fromiter(self.active, dtype=int, count=len(lumps))
+            radii = np.fromiter((lump.radius_m for lump in lumps), dtype=float, count=len(lumps))
+            qpos_index = self.scene.lump_qpos[slots][:, None] + np.arange(3)
+            # Shared by every caller until the lumps change: read them, never write them.
+            # (Not flagged read-only: numba would compile the door's kernel once more for
+            # read-only arrays.)
+            self._active_cache = (lumps, slots, qpos_index, radii)
+        return self._active_cache[1:]
+
     def active_positions(self) -> tuple[np.ndarray, np.ndarray]:
         """World positions and radii of the active lumps."""
-        slots = np.fromiter(self.active, dtype=int, count=len(self.active))
-        if slots.size == 0:
+        if not self.active:
             return np.zeros((0, 3)), np.zeros(0)
-        return self.positions(slots), np.array([self.active[s].radius_m for s in slots])
+        _, qpos_index, radii = self.active_arrays()
+        return self.data.qpos[qpos_index], radii
 
     # ------------------------------------------------------------ body frame
     def to_truck_frame(self, points_m: np.ndarray) -> np.ndarray:
@@ -335,11 +360,10 @@ class MaterialModel:
         if not self.active:
             self._grow_pile(np.zeros((0, 3)), np.zeros(0))
             return
-        slots = np.fromiter(self.active, dtype=int, count=len(self.active))
-        pos = self.positions(slots)
+        slots, qpos_index, radii = self.active_arrays()
+        pos = self.data.qpos[qpos_index]
         local = self.to_truck_frame(pos)
         inside = self._inside(local)
-        radii = np.array([self.active[s].radius_m for s in slots])
         spilled = (~inside & (local[:, 2] < self._rim_z)) | (pos[:, 2] < radii + 0.05)
         for s, at in zip(slots[spilled], local[spilled], strict=True):
             lump = self.active.pop(int(s))
@@ -354,7 +378,7 @@ class MaterialModel:
         keep = ~spilled
         if not self.absorb:
             return
-        slots, pos, local = slots[keep], pos[keep], local[keep]
+        slots, pos, local, radii = slots[keep], pos[keep], local[keep], radii[keep]
         if slots.size == 0:
             self._grow_pile(np.zeros((0, 3)), np.zeros(0))
             return
@@ -368,8 +392,9 @@ class MaterialModel:
                 ready.append(k)
         if ready:
             self._absorb(slots[ready], pos[ready], local[ready], v_rel[ready])
-        remaining = np.array([k not in ready for k in range(len(slots))], dtype=bool)
-        self._grow_pile(local[remaining], np.array([self.active[int(s)].radius_m for s in slots[remaining]]))
+        remaining = np.ones(len(slots), dtype=bool)
+        remaining[ready] = False
+        self._grow_pile(local[remaining], radii[remaining])
 
     def _grow_pile(self, active_local: np.ndarray, active_radii: np.ndarray) -> None:
         """Let the pile columns rise, below every free body and every flying lump."""

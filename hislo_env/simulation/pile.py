@@ -126,10 +126,7 @@ class Pile:
         through a free body would eject it."""
         if not np.any(self.pending_m3 > 0):
             return
-        ceiling = np.full(self.grid.shape, self.grid.max_height_m)
-        for (x, y, z), r in zip(lump_local_m.tolist(), lump_radius_m.tolist(), strict=True):
-            sl = self._cell_range(x, y, r, r)
-            ceiling[sl] = np.minimum(ceiling[sl], max(z - r - self.grid.floor_z_m - LUMP_GAP_M, 0.0))
+        ceiling = self._ceiling(lump_local_m, lump_radius_m)
         area = self.grid.cell_area_m2
         target = self._slumped(self.heights_m + self.pending_m3 / area)
         # Columns may sink freely (the heap spreads) but rise only up to the ceiling;
@@ -142,6 +139,32 @@ class Pile:
         if np.any(changed):
             self.heights_m = new
             self._write(changed)
+
+    def _ceiling(self, lump_local_m: np.ndarray, lump_radius_m: np.ndarray) -> np.ndarray:
+        """How high each column may rise (m above the floor): the body's height, and under
+        each lump (truck-frame centres, radii) the height just below it. Compiled
+        (`_kernels.ceiling`, the same floats) when numba is there; else `_ceiling_numpy`."""
+        if _kernels.ceiling is None:
+            return self._ceiling_numpy(lump_local_m, lump_radius_m)
+        return _kernels.ceiling(
+            np.full(self.grid.shape, self.grid.max_height_m),
+            np.ascontiguousarray(lump_local_m, dtype=float).reshape(-1, 3),
+            np.ascontiguousarray(lump_radius_m, dtype=float).ravel(),
+            self._x0,
+            self._dx,
+            self._y0,
+            self._dy,
+            self.grid.floor_z_m,
+            LUMP_GAP_M,
+        )
+
+    def _ceiling_numpy(self, lump_local_m: np.ndarray, lump_radius_m: np.ndarray) -> np.ndarray:
+        """`_ceiling` in numpy (the reference of the compiled form)."""
+        ceiling = np.full(self.grid.shape, self.grid.max_height_m)
+        for (x, y, z), r in zip(lump_local_m.tolist(), lump_radius_m.tolist(), strict=True):
+            sl = self._cell_range(x, y, r, r)
+            ceiling[sl] = np.minimum(ceiling[sl], max(z - r - self.grid.floor_z_m - LUMP_GAP_M, 0.0))
+        return ceiling
 
     def _slumped(self, h: np.ndarray, iterations: int = 200) -> np.ndarray:
         """Let a heap steeper than the angle of repose slide down: wherever two
@@ -190,8 +213,18 @@ class Pile:
     def heights_at(self, x_m: np.ndarray, y_m: np.ndarray) -> np.ndarray:
         """Height of the column under each truck-frame point (m above the floor):
         `height_under` of zero-size rectangles, for many points at once."""
-        ix = [self._column_x(x) for x in np.asarray(x_m, dtype=float).tolist()]
-        iy = [self._column_y(y) for y in np.asarray(y_m, dtype=float).tolist()]
+        # (contiguous: one compiled form of the kernel for columns of arrays and arrays alike)
+        x_m, y_m = (
+            np.ascontiguousarray(x_m, dtype=float).ravel(),
+            np.ascontiguousarray(y_m, dtype=float).ravel(),
+        )
+        if _kernels.column_indices is None:
+            ix = [self._column_x(x) for x in x_m.tolist()]
+            iy = [self._column_y(y) for y in y_m.tolist()]
+        else:  # the same indices in one compiled call each
+            nx, ny = self.grid.shape
+            ix = _kernels.column_indices(x_m, self._x0, self._dx, nx)
+            iy = _kernels.column_indices(y_m, self._y0, self._dy, ny)
         return self.heights_m[ix, iy]
 
     def _write(self, changed: np.ndarray) -> None:

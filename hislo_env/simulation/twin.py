@@ -114,6 +114,7 @@ class QuietTwin:
         ]
         self._dt2 = 2.0 * float(t.opt.timestep)
         self.active = False  # whether the twin holds the current state
+        self._copies_of = None  # (scene data, its `_copies`)
         self.steps = 0  # physics steps the twin has taken since the last reset
         self.guarded = 0  # quiet steps left to the scene because a joint was near a stop
         self.constrained = 0  # twin steps that met a constraint all the same (should stay 0)
@@ -177,16 +178,10 @@ class QuietTwin:
 
     def enter(self, data: mujoco.MjData) -> None:
         """Take the scene's state (and the truck's current constants)."""
-        m, t, d = self.scene_model, self.model, self.data
-        for name in TRUCK_CONSTANTS:
-            dst = getattr(t, name)
-            dst[...] = getattr(m, name)[: dst.shape[0]]
-        d.time = data.time
-        d.qpos[:] = data.qpos[: self.nq]
-        d.qvel[:] = data.qvel[: self.nv]
-        d.qacc_warmstart[:] = data.qacc_warmstart[: self.nv]
-        if self.na:
-            d.act[:] = data.act[: self.na]
+        into, back = self._copies(data)
+        for dst, src in into:
+            dst[...] = src
+        self.data.time = data.time
         self.active = True
 
     def step(self) -> np.ndarray:
@@ -208,18 +203,36 @@ class QuietTwin:
         self.steps += 1
         return d.sensordata
 
+    def _copies(self, data: mujoco.MjData) -> tuple[list, list]:
+        """(destination, source) array pairs of `enter` (the truck's constants and state
+        into the twin) and of `leave` (state and kinematics back to the scene, but the
+        geoms' and sites' by index), as views of the two models' and datas' arrays, made
+        once per scene data: MuJoCo never moves an array of an MjModel or MjData."""
+        if self._copies_of is not None and self._copies_of[0] is data:
+            return self._copies_of[1]
+        m, t, d = self.scene_model, self.model, self.data
+        nq, nv, nb, na = self.nq, self.nv, self.nbody, self.na
+        into = [(getattr(t, name), getattr(m, name)[: getattr(t, name).shape[0]]) for name in TRUCK_CONSTANTS]
+        into += [
+            (d.qpos, data.qpos[:nq]),
+            (d.qvel, data.qvel[:nv]),
+            (d.qacc_warmstart, data.qacc_warmstart[:nv]),
+        ]
+        back = [(data.qpos[:nq], d.qpos)]
+        if na:
+            into.append((d.act, data.act[:na]))
+            back.append((data.act[:na], d.act))
+        back += [(getattr(data, name)[:nv], getattr(d, name)) for name in _DOF_DATA]
+        back += [(getattr(data, name)[:nb], getattr(d, name)) for name in _BODY_DATA]
+        self._copies_of = (data, (into, back))
+        return into, back
+
     def leave(self, data: mujoco.MjData) -> None:
         """Hand the state back to the scene, with what the last twin step computed."""
         d = self.data
         data.time = d.time
-        data.qpos[: self.nq] = d.qpos
-        if self.na:
-            data.act[: self.na] = d.act
-        nb, nv = self.nbody, self.nv
-        for name in _DOF_DATA:
-            getattr(data, name)[:nv] = getattr(d, name)
-        for name in _BODY_DATA:
-            getattr(data, name)[:nb] = getattr(d, name)
+        for dst, src in self._copies(data)[1]:
+            dst[...] = src
         data.geom_xpos[self.geoms] = d.geom_xpos
         data.geom_xmat[self.geoms] = d.geom_xmat
         data.site_xpos[self.sites] = d.site_xpos
