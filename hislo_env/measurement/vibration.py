@@ -93,8 +93,8 @@ class VibrationMeter:
         self.record = record
         self._acc_cols = (scene.acc_adr[:, None] + np.arange(3)).ravel()
         self._quat_cols = (scene.quat_adr[:, None] + np.arange(4)).ravel()
-        # Without a history only the seat and the cab floor are read: their columns alone
-        # (the same floats, gravity removed site by site).
+        # The measures read the seat and the cab floor only: their columns alone (the same
+        # floats, gravity removed site by site); a recorded history takes every site.
         read = np.array([SEAT, CAB])
         self._read_acc_cols = (scene.acc_adr[read, None] + np.arange(3)).ravel()
         self._read_quat_cols = (scene.quat_adr[read, None] + np.arange(4)).ravel()
@@ -111,26 +111,23 @@ class VibrationMeter:
     def process(self, t_s: np.ndarray, rows: np.ndarray) -> StepVibration:
         """Take the sensor rows (n, nsensordata) of one control step, sampled at ``t_s``."""
         n = rows.shape[0]
-        if self.record:
-            acc = gravity_free(
-                rows[:, self._acc_cols].reshape(n, -1, 3),
-                rows[:, self._quat_cols].reshape(n, -1, 4),
-                self.g_mps2,
-            )
-            seat, cab_z = acc[:, SEAT], acc[:, CAB, 2]
-        else:
-            read = gravity_free(
-                rows[:, self._read_acc_cols].reshape(n, 2, 3),
-                rows[:, self._read_quat_cols].reshape(n, 2, 4),
-                self.g_mps2,
-            )
-            seat, cab_z = read[:, 0], read[:, 1, 2]
+        read = gravity_free(
+            rows[:, self._read_acc_cols].reshape(n, 2, 3),
+            rows[:, self._read_quat_cols].reshape(n, 2, 4),
+            self.g_mps2,
+        )
+        seat, cab_z = read[:, 0], read[:, 1, 2]
         weighted = self.seat.process(seat)
         self.spine.process(seat[:, 2])
         # The contact sensor reports the force the body exerts on the material; the
         # material pushes down on the body with the same magnitude.
         bed = rows[:, self._bed_col]
-        if self.record:
+        if self.record:  # every site, for the history (the seat's and cab's the same floats)
+            acc = gravity_free(
+                rows[:, self._acc_cols].reshape(n, -1, 3),
+                rows[:, self._quat_cols].reshape(n, -1, 4),
+                self.g_mps2,
+            )
             self.history.t_s.append(np.array(t_s, dtype=float))
             self.history.acc_mps2.append(acc)
             self.history.seat_weighted_mps2.append(weighted)

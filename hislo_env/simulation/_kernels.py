@@ -557,13 +557,11 @@ def _slump(h, limit_x, limit_y, iterations):  # pragma: no cover - compiled
     return h
 
 
-def _first_clear(xy, z, pos, radii, p0, v0, t0, fradii, t, half_g, radius, gap):  # pragma: no cover
+def _first_clear(xy, z, pos, radii, radius, gap):  # pragma: no cover - compiled
     """`LoadingSim._first_clear_numpy` in one call, the same decisions from the same floats:
-    the index of the first candidate centre (xy[c], z) farther than r_j + radius + gap from
-    every lump j in the scene, or -1. The lumps are the free bodies (world positions pos,
-    radii) and the lumps in flight, at time t on their free fall from p0 with v0 since t0
-    (`MaterialModel.flying_states`: p0 + v0 tau, z less (g/2) tau tau, ``half_g`` = g/2).
-    Distances as numpy's norm sums the squares: (dx^2 + dy^2) + dz^2."""
+    the index of the first candidate centre (xy[c], z) farther than radii[j] + radius + gap
+    from every lump j (pos: `LoadingSim._occupied`), or -1. Distances as numpy's norm sums
+    the squares: (dx^2 + dy^2) + dz^2."""
     for c in range(xy.shape[0]):
         cx, cy = xy[c, 0], xy[c, 1]
         clear = True
@@ -572,38 +570,21 @@ def _first_clear(xy, z, pos, radii, p0, v0, t0, fradii, t, half_g, radius, gap):
             if not math.sqrt(dx * dx + dy * dy + dz * dz) > radii[j] + radius + gap:
                 clear = False
                 break
-        if not clear:
-            continue
-        for j in range(p0.shape[0]):
-            tau = t - t0[j]
-            dx = cx - (p0[j, 0] + v0[j, 0] * tau)
-            dy = cy - (p0[j, 1] + v0[j, 1] * tau)
-            dz = z - ((p0[j, 2] + v0[j, 2] * tau) - half_g * tau * tau)
-            if not math.sqrt(dx * dx + dy * dy + dz * dz) > fradii[j] + radius + gap:
-                clear = False
-                break
         if clear:
             return c
     return -1
 
 
-def _ceiling(ceiling, local, radii, x0, dx, y0, dy, floor_z, gap):  # pragma: no cover - compiled
-    """`Pile._ceiling_numpy` in place on ``ceiling`` (nx, ny), the same floats: every column
-    under each lump's square (centre local[k, :2], half side radii[k]) kept at or below
-    the height under the lump, max(z - r - floor_z - gap, 0) as Python's max gives it."""
-    nx, ny = ceiling.shape
-    for k in range(local.shape[0]):
-        x, y, z, r = local[k, 0], local[k, 1], local[k, 2], radii[k]
-        below = z - r - floor_z - gap
+def _ceiling(ceiling, local_z, radii, i0, i1, j0, j1, floor_z, gap):  # pragma: no cover - compiled
+    """`Pile._ceiling_numpy` in place on ``ceiling`` (nx, ny), the same floats: the columns
+    [i0[k], i1[k]] x [j0[k], j1[k]] under lump k's square (`_column_indices` of its edges)
+    kept at or below the height under the lump, max(z - r - floor_z - gap, 0) as Python's
+    max gives it."""
+    for k in range(local_z.shape[0]):
+        below = local_z[k] - radii[k] - floor_z - gap
         height = 0.0 if 0.0 > below else below
-        # `Pile._column_x` / `_column_y` of the square's edges (Python's float floor
-        # division, which numba reproduces), clamped to the floor
-        i0 = min(max(int((x - r - x0) // dx), 0), nx - 1)
-        i1 = min(max(int((x + r - x0) // dx), 0), nx - 1)
-        j0 = min(max(int((y - r - y0) // dy), 0), ny - 1)
-        j1 = min(max(int((y + r - y0) // dy), 0), ny - 1)
-        for i in range(i0, i1 + 1):
-            for j in range(j0, j1 + 1):
+        for i in range(i0[k], i1[k] + 1):
+            for j in range(j0[k], j1[k] + 1):
                 ceiling[i, j] = np.minimum(ceiling[i, j], height)
     return ceiling
 

@@ -46,7 +46,6 @@ class Dipper:
         self.shovel = shovel
         self.material = material
         self.floor_z_m = floor_z_m
-        self._half_m: tuple | None = None  # `candidate_positions`' half opening, by lump radius
         self.max_height_m = shovel.max_door_height_above_ground_m - floor_z_m
         self.min_height_m = shovel.min_height_above_floor_m
         if self.max_height_m <= self.min_height_m:
@@ -133,8 +132,5 @@ class Dipper:
     def candidate_positions(self, rng: np.random.Generator, radius_m: float, n: int) -> np.ndarray:
         """``n`` random places (n x 2, world x, y) for a lump's centre in the door opening,
         with the lump inside it (z is set by the caller from the door height)."""
-        key = (radius_m, self.shovel.door_length_m, self.shovel.door_width_m)
-        if self._half_m is None or self._half_m[0] != key:  # a lump's retries share it
-            door = np.array([self.shovel.door_length_m, self.shovel.door_width_m])
-            self._half_m = (key, np.maximum(door / 2 - radius_m, 0.0))
-        return self.spot_m + self._half_m[1] * rng.uniform(-1.0, 1.0, size=(n, 2))
+        half = np.maximum(np.array([self.shovel.door_length_m, self.shovel.door_width_m]) / 2 - radius_m, 0.0)
+        return self.spot_m + half * rng.uniform(-1.0, 1.0, size=(n, 2))

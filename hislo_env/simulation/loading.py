@@ -456,14 +456,12 @@ class LoadingSim:
         """Index of the first candidate centre (xy[k], z) of a lump of ``radius`` clear of
         every lump in the scene at time ``t`` by LUMP_GAP_M, or -1 if none. A door held shut
         by the stream retries every DOOR_RETRY_STEPS steps (some ten times a lump at the
-        full rate): compiled (`_kernels.first_clear`), one call from the arrays the
-        material keeps, the same decisions as `_first_clear_numpy`."""
+        full rate): compiled (`_kernels.first_clear`), one call instead of numpy's dozen,
+        the same decisions as `_first_clear_numpy`."""
         if _kernels.first_clear is None:
             return self._first_clear_numpy(xy, z, radius, t)
-        pa, ra = self.material.active_positions()
-        p0, v0, t0, rf = self.material.flight_arrays()
-        g = float(-self.model.opt.gravity[2])
-        return _kernels.first_clear(xy, z, pa, ra, p0, v0, t0, rf, t, 0.5 * g, radius, LUMP_GAP_M)
+        pos, radii = self._occupied(t)
+        return _kernels.first_clear(xy, z, pos, radii, radius, LUMP_GAP_M)
 
     def _first_clear_numpy(self, xy: np.ndarray, z: float, radius: float, t: float) -> int:
         """`_first_clear` in numpy (the reference of the compiled form): all candidates

@@ -218,7 +218,15 @@ class MaterialModel:
         order of ``flying``: `FlyingLump.state` of all of them at once (the same floats)."""
         if not self.flying:
             return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0)
-        p0, v0, t0, radii = self.flight_arrays()
+        if self._flight is None:
+            fl = self.flying
+            self._flight = (
+                np.array([f.p0_m for f in fl]),
+                np.array([f.v0_mps for f in fl]),
+                np.array([f.t0_s for f in fl]),
+                np.array([f.radius_m for f in fl]),
+            )
+        p0, v0, t0, radii = self._flight
         g = float(-self.model.opt.gravity[2])
         tau = t_s - t0
         pos = p0 + v0 * tau[:, None]
@@ -226,21 +234,6 @@ class MaterialModel:
         vel = v0.copy()
         vel[:, 2] -= g * tau
         return pos, vel, radii
-
-    def flight_arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Launch positions (n, 3), velocities (n, 3), times (n,) and radii (n,) of the
-        lumps in flight, in the order of ``flying`` (kept until a lump leaves or joins)."""
-        if self._flight is None:
-            fl = self.flying
-            if not fl:
-                return np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros(0)
-            self._flight = (
-                np.array([f.p0_m for f in fl]),
-                np.array([f.v0_mps for f in fl]),
-                np.array([f.t0_s for f in fl]),
-                np.array([f.radius_m for f in fl]),
-            )
-        return self._flight
 
     def flying_positions(self, t_s: float) -> tuple[np.ndarray, np.ndarray]:
         pos, _, radii = self.flying_states(t_s)
@@ -327,8 +320,6 @@ class MaterialModel:
             radii = np.fromiter((lump.radius_m for lump in lumps), dtype=float, count=len(lumps))
             qpos_index = self.scene.lump_qpos[slots][:, None] + np.arange(3)
             # Shared by every caller until the lumps change: read them, never write them.
-            # (Not flagged read-only: numba would compile the door's kernel once more for
-            # read-only arrays.)
             self._active_cache = (lumps, slots, qpos_index, radii)
         return self._active_cache[1:]
 

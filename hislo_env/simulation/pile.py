@@ -143,17 +143,28 @@ class Pile:
     def _ceiling(self, lump_local_m: np.ndarray, lump_radius_m: np.ndarray) -> np.ndarray:
         """How high each column may rise (m above the floor): the body's height, and under
         each lump (truck-frame centres, radii) the height just below it. Compiled
-        (`_kernels.ceiling`, the same floats) when numba is there; else `_ceiling_numpy`."""
+        (`_kernels.ceiling` over the columns `_kernels.column_indices` finds under each
+        lump's square, the same floats) when numba is there; else `_ceiling_numpy`."""
         if _kernels.ceiling is None:
             return self._ceiling_numpy(lump_local_m, lump_radius_m)
+        local = np.ascontiguousarray(lump_local_m, dtype=float).reshape(-1, 3)
+        radii = np.ascontiguousarray(lump_radius_m, dtype=float).ravel()
+        x, y = local[:, 0], local[:, 1]
+        nx, ny = self.grid.shape
+        columns = [
+            _kernels.column_indices(np.ascontiguousarray(edge), origin, spacing, n)
+            for edge, origin, spacing, n in (
+                (x - radii, self._x0, self._dx, nx),
+                (x + radii, self._x0, self._dx, nx),
+                (y - radii, self._y0, self._dy, ny),
+                (y + radii, self._y0, self._dy, ny),
+            )
+        ]
         return _kernels.ceiling(
             np.full(self.grid.shape, self.grid.max_height_m),
-            np.ascontiguousarray(lump_local_m, dtype=float).reshape(-1, 3),
-            np.ascontiguousarray(lump_radius_m, dtype=float).ravel(),
-            self._x0,
-            self._dx,
-            self._y0,
-            self._dy,
+            np.ascontiguousarray(local[:, 2]),
+            radii,
+            *columns,
             self.grid.floor_z_m,
             LUMP_GAP_M,
         )
