@@ -140,14 +140,17 @@ def main(argv=None) -> int:
 
     rows = {}
     t0 = time.perf_counter()
-    # numba's on-disk cache (``cache=True``) is rebuilt by the first process after a change
-    # of the kernels' source: that compilation (about 1 G instructions a kernel) must not be
-    # counted in whichever callgrind run comes first, so a plain process plays the episode
-    # first and brings the cache up to date for every kernel and argument type it meets.
+    # numba's on-disk cache (``cache=True``) holds machine code per CPU: the one valgrind
+    # emulates (no AVX-512, LLVM's "haswell" here) gets its own entries, which a process
+    # outside valgrind does not write. After a change of the kernels' source the first
+    # process under valgrind compiles them (about 1 G instructions a kernel): that must not
+    # be counted in whichever callgrind run comes first, so a process under valgrind's
+    # uninstrumented tool (`none`, a few times faster) plays the episode first and brings
+    # that cache up to date for every kernel and argument type it meets.
     # (Do not edit the package while the bench runs: numba recompiles a changed file's kernels.)
     name, params = next(iter(CASES.values()))
-    subprocess.run([sys.executable, "-c", CHILD, name, json.dumps(params), "twin", str(args.seed), "0"],
-                   check=True, capture_output=True)  # fmt: skip
+    subprocess.run(["valgrind", "--tool=none", sys.executable, "-c", CHILD, name, json.dumps(params), "twin",
+                    str(args.seed), "0"], check=True, capture_output=True)  # fmt: skip
     with tempfile.TemporaryDirectory() as tmp, ThreadPoolExecutor(args.workers) as pool:
         work = Path(tmp)
         # The episode first (it says how many steps the truck alone must take), then the rest.
