@@ -151,7 +151,9 @@ def compare(full: list[dict], fast: list[dict]) -> dict:
     # Episode by episode the tiers share a seed but not a sequence of lumps (the full env
     # draws door places between lump sizes, and retries), so per-episode errors contain both
     # tiers' seed-to-seed scatter: for independent normal scatter of relative std s1, s2 the
-    # expected |difference| is sqrt(2 / pi) sqrt(s1^2 + s2^2), the floor any model meets.
+    # expected |difference| is sqrt(2 / pi) sqrt(s1^2 + s2^2): the floor of a model with the
+    # fast tier's own scatter. One with less has a lower floor (bench/fidelity_floor.py
+    # measures what any model can reach, the full env replayed with imperceptible changes among them).
     # The errors of the policies' means over the seeds are the model's own.
     for name in METRICS:
         m = out["metrics"][name]
