@@ -14,7 +14,9 @@ Reported per episode:
   steps), and per simulated second (``x truck sim``: over the episode's whole simulated
   time, which includes the time a truck at rest is fast-forwarded);
 - overhead of ``env.step`` over the bare ``mj_step`` calls it makes, on the same model
-  and states: (wall of env.step - wall inside mj_step) / wall inside mj_step;
+  and states: (wall of env.step - wall inside mj_step) / wall inside mj_step; and those
+  ``mj_step`` calls alone against the truck alone over the simulated time (``physics x
+  truck sim``): the ratio the env would have with no Python at all;
 - where the time goes: MuJoCo's own stage timers and the top Python functions;
 - the same episode with the truck twin switched off (``sim.use_twin = False``: the whole
   scene stepped throughout, `hislo_env.simulation.twin`), played alternately with the
@@ -182,12 +184,17 @@ def main() -> None:
             # ... and over the episode's simulated time, stepping all of it.
             truck_wall_s = 1e-6 * r["truck_alone_us_per_step"] * r["simulated_s"] / dt
             r["cost_vs_truck_alone_simulated_time"] = r["wall_s"] / truck_wall_s
+            r["mj_step_vs_truck_alone_simulated_time"] = r["mj_step_wall_s"] / truck_wall_s
         walls = [r["wall_s"] for r in runs]
         row = sorted(runs, key=lambda r: r["wall_s"])[len(runs) // 2]
         row["repeats_wall_s"] = walls
         # The ratios of each round (the env and the truck timed one after the other) and their
         # median: steadier than a ratio of medians when the machine drifts.
-        for key in ("cost_vs_truck_alone", "cost_vs_truck_alone_simulated_time"):
+        for key in (
+            "cost_vs_truck_alone",
+            "cost_vs_truck_alone_simulated_time",
+            "mj_step_vs_truck_alone_simulated_time",
+        ):
             row[f"{key}_per_round"] = [r[key] for r in runs]
             row[key] = float(np.median(row[f"{key}_per_round"]))
         row["without_twin_wall_s"] = [r["wall_s"] for r in scene_only]
@@ -204,7 +211,7 @@ def main() -> None:
     print(
         f"{'case':26s} {'sim s':>6s} {'wall s':>7s} {'RTF':>6s} {'RTF stepped':>11s} "
         f"{'steps/s':>8s} {'mj_step us':>10s} {'overhead':>9s} {'truck us':>9s} {'x truck':>8s} "
-        f"{'x truck sim':>11s}"
+        f"{'x truck sim':>11s} {'physics x truck sim':>19s}"
     )
     for r in rows:
         print(
@@ -212,12 +219,14 @@ def main() -> None:
             f"{r['real_time_factor']:6.1f} {r['stepped_real_time_factor']:11.1f} "
             f"{r['env_steps_per_s']:8.1f} {r['mj_step_us']:10.1f} {100 * r['env_overhead']:8.1f}% "
             f"{r['truck_alone_us_per_step']:9.1f} {r['cost_vs_truck_alone']:8.2f} "
-            f"{r['cost_vs_truck_alone_simulated_time']:11.2f}"
+            f"{r['cost_vs_truck_alone_simulated_time']:11.2f} "
+            f"{r['mj_step_vs_truck_alone_simulated_time']:19.2f}"
         )
     print(
         "x truck: env wall time per stepped physics step / the truck alone's bare mj_step "
         "(same integrator and timestep, same run);\nx truck sim: env wall time / the truck "
-        "alone's over the episode's simulated time (the env fast-forwards a truck at rest)"
+        "alone's over the episode's simulated time (the env fast-forwards a truck at rest);\nphysics x "
+        "truck sim: the env's mj_step calls alone, the same way (what the env would cost with no Python)"
     )
     for r in rows:
         print(
@@ -234,7 +243,9 @@ def main() -> None:
                 + ", ".join(f"{w:.2f}" for w in r["repeats_wall_s"])
                 + "; x truck sim per round: "
                 + ", ".join(f"{w:.2f}" for w in r["cost_vs_truck_alone_simulated_time_per_round"])
-                + " (the table gives their median)"
+                + "; physics x truck sim per round: "
+                + ", ".join(f"{w:.2f}" for w in r["mj_step_vs_truck_alone_simulated_time_per_round"])
+                + " (the table gives their medians)"
             )
     for r in rows:
         stages = ", ".join(
