@@ -21,6 +21,8 @@ of a model that knows nothing of the seed: the full env's policy means used as t
 prediction of every episode, and the fast tier's own.
 
     python bench/fidelity_floor.py [--seeds 1000 ... 1019] [--workers 2] [--json out.json] [--txt out.txt]
+        [--figure out.png]
+    python bench/fidelity_floor.py --replot out.json --figure out.png   # the figure of a stored run
 
 It is a study of where the error comes from, not a mode of the fast tier: the fast tier
 cannot know the full env's lumps without running its physics (the retries).
@@ -29,6 +31,7 @@ cannot know the full env's lumps without running its physics (the retries).
 from __future__ import annotations
 
 import argparse
+import json
 import multiprocessing as mp
 import os
 import sys
@@ -145,6 +148,59 @@ def errors(full: list[dict], fast: list[dict], name: str) -> dict:
     }
 
 
+PANELS = [
+    ("full_moved", "the full env, actions moved by 9 mm / 0.2 %"),
+    ("fast_own_lumps", "the fast tier"),
+    ("fast_full_env_lumps", "the fast tier given the full env's lumps"),
+]
+
+
+def figure(rows: dict, path: str, measures=("seat_vdv_total", "bed_force_peak_n")) -> None:
+    """Each episode's value (y) against the full env's as played (x), one column per
+    comparison, one row per measure, coloured by policy; the dashed lines are +-10 % (the
+    episode-by-episode goal of seat VDV and a_w z) and the text gives the mean error."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    labels = {"seat_vdv_total": "seat VDV, m/s^1.75", "bed_force_peak_n": "peak bed force, MN"}
+    scale = {"seat_vdv_total": 1.0, "bed_force_peak_n": 1e-6}
+    full = rows["full"]
+    policies = sorted({r["policy"] for r in full})
+    colors = dict(zip(policies, plt.cm.tab10.colors, strict=False))
+    fig, axes = plt.subplots(len(measures), len(PANELS), figsize=(13, 4.3 * len(measures)), squeeze=False)
+    for i, name in enumerate(measures):
+        ref = np.array([r[name] for r in full]) * scale[name]
+        lo, hi = 0.9 * ref.min(), 1.1 * ref.max()
+        for j, (key, title) in enumerate(PANELS):
+            ax = axes[i, j]
+            val = np.array([r[name] for r in rows[key]]) * scale[name]
+            for p in policies:
+                sel = np.array([r["policy"] == p for r in full])
+                ax.scatter(ref[sel], val[sel], s=14, color=colors[p], label=p if i == j == 0 else None)
+            lo, hi = min(lo, 0.9 * val.min()), max(hi, 1.1 * val.max())
+            err = float(np.mean(np.abs(val - ref) / np.abs(ref)))
+            ax.text(0.04, 0.94, f"mean |error| {100 * err:.1f} %", transform=ax.transAxes, va="top")
+            ax.set_title(title, fontsize=10)
+            ax.set_xlabel(f"full env as played: {labels[name]}")
+            if j == 0:
+                ax.set_ylabel(labels[name])
+            ax.grid(alpha=0.3)
+        for ax in axes[i]:
+            line = np.array([lo, hi])
+            ax.plot(line, line, "k-", lw=0.8)
+            ax.plot(line, 1.1 * line, "k--", lw=0.6)
+            ax.plot(line, 0.9 * line, "k--", lw=0.6)
+            ax.set_xlim(lo, hi)
+            ax.set_ylim(lo, hi)
+    fig.legend(loc="lower center", ncol=3, fontsize=8, frameon=False)
+    fig.suptitle("Episode by episode against the full env (same policy and seed; dashed: +-10 %)")
+    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=list(range(1000, 1020)))
@@ -153,7 +209,16 @@ def main() -> None:
     ap.add_argument("--offset", type=float, default=OFFSET, help="the moved replay's offset (range units)")
     ap.add_argument("--json")
     ap.add_argument("--txt")
+    ap.add_argument("--figure", help="write the episodes' scatter plots to this file")
+    ap.add_argument("--replot", help="only draw --figure from this JSON of an earlier run")
     args = ap.parse_args()
+    if args.replot:
+        if not args.figure:
+            raise SystemExit("--replot needs --figure")
+        with open(args.replot) as f:
+            figure(json.load(f)["rows"], args.figure)
+        print(f"wrote {args.figure}")
+        return
     from tqdm import tqdm
 
     if not 0.0 < args.offset < 0.5:
@@ -231,6 +296,8 @@ def main() -> None:
             f.write(text + "\n")
     if args.json:
         write_json(args.json, result)
+    if args.figure:
+        figure(result["rows"], args.figure)
 
 
 if __name__ == "__main__":

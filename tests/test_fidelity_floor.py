@@ -13,7 +13,7 @@ import hislo_env
 from hislo_env.evaluation import fidelity
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-from fidelity_floor import _inject, errors  # noqa: E402
+from fidelity_floor import PANELS, _inject, errors, figure  # noqa: E402
 
 
 def _lumps(pass_kg: float, rng: np.random.Generator) -> np.ndarray:
@@ -89,3 +89,16 @@ def test_errors_of_exact_scaled_and_mean_predictions():
     mirror = {"a": 4.0, "b": 8.0}  # each value reflected about its policy's mean
     flipped = [dict(r, seat_vdv_total=mirror[r["policy"]] - r["seat_vdv_total"]) for r in full]
     assert errors(full, flipped, "seat_vdv_total")["deviation_correlation"] == pytest.approx(-1.0)
+
+
+def test_figure_of_stored_rows(tmp_path):
+    rng = np.random.default_rng(0)
+    full = [
+        {"policy": p, "seed": k, "seat_vdv_total": v, "bed_force_peak_n": 1e6 * v}
+        for p in ("a", "b")
+        for k, v in enumerate(rng.uniform(1.0, 3.0, 4))
+    ]
+    rows = {"full": full} | {key: [dict(r) for r in full] for key, _ in PANELS}
+    out = tmp_path / "floor.png"
+    figure(rows, str(out))
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
