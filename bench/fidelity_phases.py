@@ -55,12 +55,51 @@ def parts_of(t_s: np.ndarray, weighted: np.ndarray, bounds_s: tuple[float, float
     return {name: float(per_sample[part == j].sum()) for j, name in enumerate(PARTS)}
 
 
+def _watch_pass_ends(env: gym.Env, tier: str) -> list[dict]:
+    """A list that gets, each time a pass's dipper is empty (when the sim starts to idle),
+    the material of the episode not yet at rest: in flight (kg; the full env counts the
+    lumps in the physics outside the body too, as its ledger does), loose in the body (kg)
+    and the lumps in the physics (the full env's; the fast tier's lumps join the payload as
+    they land)."""
+    seen: list[dict] = []
+    sim = env.unwrapped.sim
+    if tier == "full":
+        idle = sim._idle_until
+
+        def watched(done, until_s=None):
+            m = sim.material.masses()
+            seen.append(
+                {
+                    "in_flight_kg": m["mass_airborne_kg"],
+                    "loose_kg": m["mass_loose_kg"],
+                    "lumps_in_physics": len(sim.material.active),
+                }
+            )
+            return idle(done, until_s)
+
+        sim._idle_until = watched
+    else:
+        batch = sim.batch
+        idle = batch._idle
+
+        def watched(idx, arrival_s, limit_s):
+            seen.append(
+                {"in_flight_kg": float(batch.airborne_kg(idx)[0]), "loose_kg": 0.0, "lumps_in_physics": 0}
+            )
+            return idle(idx, arrival_s, limit_s)
+
+        batch._idle = watched
+    return seen
+
+
 def episode(job: tuple[str, str, int]) -> dict:
-    """One recorded episode of ``spec`` on ``tier`` and ``seed``, split into `PARTS`."""
+    """One recorded episode of ``spec`` on ``tier`` and ``seed``, split into `PARTS`, with
+    the material not yet at rest when each pass's dipper was empty (`_watch_pass_ends`)."""
     tier, spec, seed = job
     env = gym.make(TIERS[tier], record=True)
     period_s = env.unwrapped.cfg.control_period_s
     bounds: list[float] = []
+    pass_ends = _watch_pass_ends(env, tier)
 
     def on_step(step: Step) -> None:
         if step.next_info["pass_index"] != step.info["pass_index"]:
@@ -73,6 +112,8 @@ def episode(job: tuple[str, str, int]) -> dict:
     info, h = r.final_info, r.history
     out = parts_of(h["t_s"], h["seat_weighted_mps2"], (*bounds, info["cycle_time_s"]))
     out["vdv_total"] = float(info["seat_vdv"][3])
+    out["bounds_s"] = [*bounds, float(info["cycle_time_s"])]
+    out["pass_ends"] = pass_ends
     env.close()
     return {"tier": tier, "policy": spec, "seed": seed, **out}
 
@@ -86,11 +127,19 @@ def summarise(rows: list[dict], policies: list[str]) -> dict:
             sel = [r for r in rows if r["policy"] == p and r["tier"] == tier]
             q[tier] = {k: float(np.mean([r[k] for r in sel])) for k in (*PARTS, "vdv_total")}
             q[tier]["sum"] = float(sum(q[tier][k] for k in PARTS))
+            for j in range(2):  # the material not at rest when pass j + 1's dipper was empty
+                for key in ("in_flight_kg", "loose_kg", "lumps_in_physics"):
+                    q[tier][f"pass {j + 1} end {key}"] = float(np.mean([r["pass_ends"][j][key] for r in sel]))
         q["ratio"] = {
             k: q["fast"][k] / q["full"][k] if q["full"][k] else float("nan") for k in (*PARTS, "sum")
         }
         out[p] = q
     return out
+
+
+def _pass_end_cells(q: dict, j: int) -> str:
+    flight, loose = q[f"pass {j} end in_flight_kg"] / 1e3, q[f"pass {j} end loose_kg"] / 1e3
+    return f"{flight:14.1f} {loose:6.1f} {q[f'pass {j} end lumps_in_physics']:6.1f}"
 
 
 def figure(summary: dict, labels: dict, path: str) -> None:
@@ -162,6 +211,20 @@ def main() -> None:
                 + f" {q[tier]['sum']:9.2f} {q[tier]['vdv_total']:7.3f}"
             )  # fmt: skip
         lines.append(f"{'':32s} {'ratio':5s} " + " ".join(f"{q['ratio'][k]:9.2f}" for k in (*PARTS, "sum")))
+    lines += [
+        "",
+        "when a pass's dipper is empty: material in flight (t; the full env's includes lumps in the physics",
+        "outside the body), loose in the body (t) and lumps in the physics (the full env's), means",
+        "",
+        f"{'policy':32s} {'tier':5s} {'pass 1: flight':>14s} {'loose':>6s} {'lumps':>6s} "
+        f"{'pass 2: flight':>14s} {'loose':>6s} {'lumps':>6s}",
+    ]
+    for p, q in summary.items():
+        for tier in TIERS:
+            lines.append(
+                f"{labels[p]:32s} {tier:5s} "
+                + " ".join(_pass_end_cells(q[tier], j) for j in (1, 2))
+            )  # fmt: skip
     lines += [
         "",
         "pass 1: from the start to the end of its dipper's last control period; wait: until the second",

@@ -13,7 +13,7 @@ import hislo_env
 from hislo_env.evaluation import fidelity
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-from fidelity_floor import PANELS, _inject, errors, figure  # noqa: E402
+from fidelity_floor import PANELS, _inject, errors, figure, full_episode  # noqa: E402
 
 
 def _lumps(pass_kg: float, rng: np.random.Generator) -> np.ndarray:
@@ -45,6 +45,9 @@ def test_injected_lumps_are_the_ones_the_fast_tier_launches():
 
     sim._launch = watch
     obs, info = env.reset(seed=5)
+    assert sim.lump_cum[0, 39] == pass_kg and np.isinf(
+        sim.lump_cum[0, 40]
+    )  # the pass ends with the 40th lump
     done = False
     actor = fidelity.actor_for("impulse", 5)
     actor.reset()
@@ -102,3 +105,19 @@ def test_figure_of_stored_rows(tmp_path):
     out = tmp_path / "floor.png"
     figure(rows, str(out))
     assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_full_envs_recorded_lumps_are_its_passes():
+    row, record = full_episode(("impulse", 2, 0.0))
+    env = gym.make(hislo_env.ENV_ID)
+    sim = env.unwrapped.sim
+    half = np.array([sim.shovel.door_length_m, sim.shovel.door_width_m]) / 2
+    assert sorted(record) == [0, 1]
+    for spot, lumps in record.values():
+        assert lumps[:, 0].sum() == pytest.approx(sim.shovel.pass_mass_kg, rel=1e-9)  # every lump of the pass
+        # places in the door opening, about the pass's own spot
+        assert np.all(np.abs(lumps[:, 2:4]) <= half - lumps[:, 1:2] + 1e-9)
+        assert np.all(np.abs(spot - [sim.truck.layout.payload_cg_x_m, 0.0]) <= sim.shovel.spot_noise_m)
+    assert not np.array_equal(record[0][0], record[1][0])  # each pass is spotted anew
+    # the recording does not change the episode
+    assert row == pytest.approx(fidelity.summary(env, "impulse", 2) | {"wall_s": row["wall_s"]})

@@ -4,6 +4,7 @@ episodes of both tiers, is ``python bench/fidelity_phases.py``)."""
 import sys
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -14,11 +15,28 @@ from fidelity_phases import PARTS, TIERS, episode, parts_of, summarise  # noqa: 
 
 
 @pytest.mark.parametrize("tier", list(TIERS))
-def test_the_parts_of_an_episode_add_up_to_its_seat_vdv(tier):
+def test_the_parts_of_an_episode_add_up_to_its_seat_vdv(tier, monkeypatch):
+    made = []
+    make = gym.make
+    monkeypatch.setattr(gym, "make", lambda *a, **k: made.append(make(*a, **k)) or made[-1])
     row = episode((tier, "impulse", 3))
     parts = np.array([row[k] for k in PARTS])
     assert np.all(parts > 0.0)  # both passes, the wait and the settling shake the seat
     assert parts.sum() ** 0.25 == pytest.approx(row["vdv_total"], rel=1e-9)
+    # the bounds are the sim's own: the first pass's end (it arrived at 0), the second's
+    # arrival and the loading time
+    sim = made[0].unwrapped.sim
+    if tier == "full":
+        first_end, second_arrival, done = sim.pass_over_truck_s[0], sim.pass_arrival_s, sim.loading_done_s
+    else:
+        b = sim.batch
+        first_end = b.arrival_s[0] - b.shovel.swing_dig_swing_s
+        second_arrival, done = b.arrival_s[0], b.loading_done_s[0]
+    assert row["bounds_s"] == pytest.approx([first_end, second_arrival, done], abs=1e-9)
+    # material not at rest when each dipper was empty: in flight on the fast tier, in the body on the full env
+    assert len(row["pass_ends"]) == 2
+    key = "loose_kg" if tier == "full" else "in_flight_kg"
+    assert all(end[key] > 0.0 for end in row["pass_ends"])
 
 
 def test_parts_split_at_the_bounds_with_the_health_factors():
@@ -38,9 +56,17 @@ def test_parts_split_at_the_bounds_with_the_health_factors():
 
 def test_summary_ratios():
     rows = [
-        {"tier": tier, "policy": "a", "seed": 0, "vdv_total": 1.0, **dict.fromkeys(PARTS, v)}
+        {
+            "tier": tier,
+            "policy": "a",
+            "seed": 0,
+            "vdv_total": 1.0,
+            **dict.fromkeys(PARTS, v),
+            "pass_ends": [{"in_flight_kg": v, "loose_kg": 0.0, "lumps_in_physics": 3}] * 2,
+        }
         for tier, v in (("full", 2.0), ("fast", 1.0))
     ]
     s = summarise(rows, ["a"])["a"]
     assert s["full"]["sum"] == 8.0 and s["ratio"]["sum"] == 0.5
+    assert s["full"]["pass 2 end in_flight_kg"] == 2.0 and s["fast"]["pass 1 end lumps_in_physics"] == 3
     assert set(TIERS.values()) == {hislo_env.ENV_ID, hislo_env.FAST_ENV_ID}
