@@ -173,6 +173,9 @@ def figure(summary: dict, labels: dict, path: str) -> None:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=list(range(1000, 1020)))
+    ap.add_argument(
+        "--policies", nargs="+", help="policy specs or model .zip files (default: fidelity.POLICY_SET)"
+    )
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--json")
     ap.add_argument("--txt")
@@ -189,7 +192,7 @@ def main() -> None:
         return
     from tqdm import tqdm
 
-    policies = [spec for _, spec in fidelity.POLICY_SET]
+    policies = args.policies or [spec for _, spec in fidelity.POLICY_SET]
     jobs = [(tier, p, s) for p in policies for s in args.seeds for tier in TIERS]
     t0 = time.perf_counter()
     with mp.get_context("spawn").Pool(args.workers) as pool:
@@ -207,7 +210,7 @@ def main() -> None:
     for p, q in summary.items():
         for tier in TIERS:
             lines.append(
-                f"{labels[p]:32s} {tier:5s} " + " ".join(f"{q[tier][k]:9.2f}" for k in PARTS)
+                f"{labels.get(p, p)[-32:]:32s} {tier:5s} " + " ".join(f"{q[tier][k]:9.2f}" for k in PARTS)
                 + f" {q[tier]['sum']:9.2f} {q[tier]['vdv_total']:7.3f}"
             )  # fmt: skip
         lines.append(f"{'':32s} {'ratio':5s} " + " ".join(f"{q['ratio'][k]:9.2f}" for k in (*PARTS, "sum")))
@@ -222,7 +225,7 @@ def main() -> None:
     for p, q in summary.items():
         for tier in TIERS:
             lines.append(
-                f"{labels[p]:32s} {tier:5s} "
+                f"{labels.get(p, p)[-32:]:32s} {tier:5s} "
                 + " ".join(_pass_end_cells(q[tier], j) for j in (1, 2))
             )  # fmt: skip
     lines += [
