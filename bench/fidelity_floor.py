@@ -44,7 +44,7 @@ import numpy as np  # noqa: E402
 
 import hislo_env  # noqa: E402
 from hislo_env.evaluation import fidelity  # noqa: E402
-from hislo_env.evaluation.results import write_json  # noqa: E402
+from hislo_env.evaluation.results import publish  # noqa: E402
 from hislo_env.simulation import fast as fast_sim  # noqa: E402
 from hislo_env.simulation.dipper import Dipper  # noqa: E402
 from hislo_env.simulation.material import MaterialModel  # noqa: E402
@@ -289,13 +289,7 @@ def main() -> None:
         "do / the fast tier's means)",
         f"full env: {full_s:.0f} s on {args.workers} workers; MuJoCo {full[0]['mujoco']}",
     ]
-    text = "\n".join(lines)
-    print(text)
-    if args.txt:
-        with open(args.txt, "w") as f:
-            f.write(text + "\n")
-    if args.json:
-        write_json(args.json, result)
+    publish("\n".join(lines), args.txt, args.json, result)
     if args.figure:
         figure(result["rows"], args.figure)
 

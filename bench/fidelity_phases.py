@@ -33,7 +33,7 @@ import numpy as np  # noqa: E402
 
 import hislo_env  # noqa: E402
 from hislo_env.evaluation import fidelity  # noqa: E402
-from hislo_env.evaluation.results import write_json  # noqa: E402
+from hislo_env.evaluation.results import publish  # noqa: E402
 from hislo_env.evaluation.rollout import Step, rollout  # noqa: E402
 from hislo_env.iso2631.exposure import K_FACTORS  # noqa: E402
 
@@ -235,13 +235,12 @@ def main() -> None:
         "sum^(1/4) of an episode is its seat VDV total (the column VDV is the episodes' mean VDV)",
         f"{len(jobs)} episodes in {wall_s:.0f} s on {args.workers} workers; MuJoCo {mujoco.__version__}",
     ]
-    text = "\n".join(lines)
-    print(text)
-    if args.txt:
-        with open(args.txt, "w") as f:
-            f.write(text + "\n")
-    if args.json:
-        write_json(args.json, {"seeds": args.seeds, "wall_s": wall_s, "summary": summary, "rows": rows})
+    publish(
+        "\n".join(lines),
+        args.txt,
+        args.json,
+        {"seeds": args.seeds, "wall_s": wall_s, "summary": summary, "rows": rows},
+    )
     if args.figure:
         figure(summary, labels, args.figure)
 

@@ -47,3 +47,15 @@ def dumps(payload: Any, indent: int | None = 2) -> str:
 
 def write_json(path: str | Path, payload: Any, indent: int | None = 2) -> None:
     Path(path).write_text(dumps(payload, indent))
+
+
+def publish(
+    text: str, txt: str | Path | None = None, json_path: str | Path | None = None, payload: Any = None
+) -> None:
+    """A bench's report: ``text`` printed and, when given, written to ``txt``; ``payload``
+    written to ``json_path`` with the provenance (`write_json`)."""
+    print(text)
+    if txt:
+        Path(txt).write_text(text + "\n")
+    if json_path:
+        write_json(json_path, payload)
