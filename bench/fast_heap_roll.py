@@ -47,7 +47,7 @@ from hislo_env.simulation import _kernels  # noqa: E402
 from hislo_env.simulation import fast as fast_sim  # noqa: E402
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from fidelity_phases import PARTS, episode, summarise  # noqa: E402
+from fidelity_phases import PARTS, TOTALS, episode, summarise  # noqa: E402
 
 G_MPS2 = 9.81
 # Pulses a landing makes with the roll: its own, the dip and the stop (room in the buffer).
@@ -131,7 +131,7 @@ def main() -> None:
         with HeapRoll(frac, slope) as roll:
             rows = [episode(("fast", p, s)) for p in policies for s in args.seeds]
         summary = summarise(full + rows, policies)
-        ratios = {k: [summary[p]["ratio"][k] for p in policies] for k in (*PARTS, "sum")}
+        ratios = {k: [summary[p]["ratio"][k] for p in policies] for k in (*PARTS, *TOTALS)}
         rel = [summary[p]["fast"]["vdv_total"] / summary[p]["full"]["vdv_total"] - 1 for p in policies]
         results.append(
             {
@@ -148,13 +148,13 @@ def main() -> None:
         f"parts ({len(policies)} policies, {len(args.seeds)} seeds); fast/full: median (range) by policy",
         "",
         f"{'f':>5s} "
-        + " ".join(f"{k:>17s}" for k in (*PARTS, "sum"))
+        + " ".join(f"{k:>17s}" for k in (*PARTS, *TOTALS))
         + "  policy-mean VDV error (max), bias",
     ]
     for r in results:
         cells = " ".join(
             f"{np.median(v):5.2f} ({min(v):4.2f}-{max(v):4.2f})"
-            for v in (r["ratios"][k] for k in (*PARTS, "sum"))
+            for v in (r["ratios"][k] for k in (*PARTS, *TOTALS))
         )
         lines.append(
             f"{r['f']:5.2f} {cells}  {100 * r['vdv_mean_error']:4.1f} % ({100 * r['vdv_max_error']:4.1f} %), "

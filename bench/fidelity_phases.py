@@ -38,6 +38,7 @@ from hislo_env.evaluation.rollout import Step, rollout  # noqa: E402
 from hislo_env.iso2631.exposure import K_FACTORS  # noqa: E402
 
 PARTS = ("pass 1", "wait", "pass 2", "settling")
+TOTALS = ("sum", "after pass 1")  # of all the parts, and of those after the first pass
 TIERS = {"full": hislo_env.ENV_ID, "fast": hislo_env.FAST_ENV_ID}
 
 
@@ -127,11 +128,12 @@ def summarise(rows: list[dict], policies: list[str]) -> dict:
             sel = [r for r in rows if r["policy"] == p and r["tier"] == tier]
             q[tier] = {k: float(np.mean([r[k] for r in sel])) for k in (*PARTS, "vdv_total")}
             q[tier]["sum"] = float(sum(q[tier][k] for k in PARTS))
+            q[tier]["after pass 1"] = float(sum(q[tier][k] for k in PARTS[1:]))
             for j in range(2):  # the material not at rest when pass j + 1's dipper was empty
                 for key in ("in_flight_kg", "loose_kg", "lumps_in_physics"):
                     q[tier][f"pass {j + 1} end {key}"] = float(np.mean([r["pass_ends"][j][key] for r in sel]))
         q["ratio"] = {
-            k: q["fast"][k] / q["full"][k] if q["full"][k] else float("nan") for k in (*PARTS, "sum")
+            k: q["fast"][k] / q["full"][k] if q["full"][k] else float("nan") for k in (*PARTS, *TOTALS)
         }
         out[p] = q
     return out
@@ -205,15 +207,18 @@ def main() -> None:
         f"seat VDV_total^4 (m^4/s^7) by part of the episode, means over {len(args.seeds)} seeds "
         f"({args.seeds[0]}-{args.seeds[-1]}); fast/full ratio below each",
         "",
-        f"{'policy':32s} {'tier':5s} " + " ".join(f"{p:>9s}" for p in PARTS) + f" {'sum':>9s} {'VDV':>7s}",
+        f"{'policy':32s} {'tier':5s} "
+        + " ".join(f"{p:>9s}" for p in PARTS)
+        + f" {'sum':>9s} {'after 1':>9s} "
+        f"{'VDV':>7s}",
     ]
     for p, q in summary.items():
         for tier in TIERS:
             lines.append(
                 f"{labels.get(p, p)[-32:]:32s} {tier:5s} " + " ".join(f"{q[tier][k]:9.2f}" for k in PARTS)
-                + f" {q[tier]['sum']:9.2f} {q[tier]['vdv_total']:7.3f}"
+                + f" {q[tier]['sum']:9.2f} {q[tier]['after pass 1']:9.2f} {q[tier]['vdv_total']:7.3f}"
             )  # fmt: skip
-        lines.append(f"{'':32s} {'ratio':5s} " + " ".join(f"{q['ratio'][k]:9.2f}" for k in (*PARTS, "sum")))
+        lines.append(f"{'':32s} {'ratio':5s} " + " ".join(f"{q['ratio'][k]:9.2f}" for k in (*PARTS, *TOTALS)))
     lines += [
         "",
         "when a pass's dipper is empty: material in flight (t; the full env's includes lumps in the physics",
@@ -232,7 +237,8 @@ def main() -> None:
         "",
         "pass 1: from the start to the end of its dipper's last control period; wait: until the second",
         "pass arrives; pass 2: until its dipper is empty (the loading time); settling: the rest;",
-        "sum^(1/4) of an episode is its seat VDV total (the column VDV is the episodes' mean VDV)",
+        "sum^(1/4) of an episode is its seat VDV total (the column VDV is the episodes' mean VDV);",
+        "after 1: the parts after the first pass (the wait, the second pass and the settling)",
         f"{len(jobs)} episodes in {wall_s:.0f} s on {args.workers} workers; MuJoCo {mujoco.__version__}",
     ]
     publish(

@@ -68,5 +68,6 @@ def test_summary_ratios():
     ]
     s = summarise(rows, ["a"])["a"]
     assert s["full"]["sum"] == 8.0 and s["ratio"]["sum"] == 0.5
+    assert s["full"]["after pass 1"] == 6.0 and s["ratio"]["after pass 1"] == 0.5
     assert s["full"]["pass 2 end in_flight_kg"] == 2.0 and s["fast"]["pass 1 end lumps_in_physics"] == 3
     assert set(TIERS.values()) == {hislo_env.ENV_ID, hislo_env.FAST_ENV_ID}
