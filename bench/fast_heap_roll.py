@@ -39,8 +39,8 @@ import time
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
-import yaml  # noqa: E402
 
+from hislo_env.config import loader  # noqa: E402
 from hislo_env.evaluation import fidelity  # noqa: E402
 from hislo_env.evaluation.results import publish  # noqa: E402
 from hislo_env.simulation import _kernels  # noqa: E402
@@ -124,8 +124,7 @@ def main() -> None:
     policies = [spec for _, spec in fidelity.POLICY_SET]
     if {(r["policy"], r["seed"]) for r in full} != {(p, s) for p in policies for s in seeds}:
         raise SystemExit(f"{args.full} lacks full-env rows of these policies and seeds")
-    with open("configs/fast/default.yaml") as f:
-        slope = float(yaml.safe_load(f)["pile_repose_deg"])
+    slope = float(loader.load("fast", "default").pile_repose_deg)  # the fast tier's own heap slope
     results, t0 = [], time.perf_counter()
     for frac in args.fractions:
         with HeapRoll(frac, slope) as roll:
@@ -163,7 +162,8 @@ def main() -> None:
     lines += [
         "",
         f"f = 0: the fast tier as it is; roll: a solid sphere down the slope of {slope:.1f} deg (5/7 g sin);",
-        "policy-mean VDV error: of the policies' 20-seed mean seat VDV; bias: the mean of (fast / full - 1)",
+        f"policy-mean VDV error: of the policies' {len(args.seeds)}-seed mean seat VDV; "
+        "bias: the mean of (fast / full - 1)",
         f"fast-tier episodes: {time.perf_counter() - t0:.0f} s",
     ]
     publish(
