@@ -10,16 +10,23 @@ docs/results/spill_traces.jsonl) and reports, for every lump the env woke:
   prediction for the same lumps beside it;
 - the per-lump logistic fits: the fast tier's model (body, forward, radius) and the same
   with the impact speed added (its coefficient says whether a gentler drop spills less);
-- the policies' mean spillage per episode, and what the model expects of the same lumps.
+- the policies' mean spillage per episode, and what the model expects of the same lumps;
+- whether the policy changes the spillage at all: the full env's episodes of the 9
+  policies on the seeds they share (``--rows``, the fidelity benches' full-env rows), tested
+  for a difference between policies (`spill_study.policy_effect`), and each trained agent's
+  evaluation (``--evals``) against the scripted policies on the same seeds
+  (`spill_study.against_scripted`), with what the fast tier said of the same agent.
 
     python bench/spill_mechanism.py [--traces docs/results/spill_traces.jsonl]
         [--json docs/results/spill_mechanism.json] [--txt docs/results/spill_mechanism.txt]
         [--figure docs/figures/spill_mechanism.png]
+        [--rows docs/results/fidelity_full_rows.jsonl] [--evals docs/results/*_seed*.json]
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 from collections import defaultdict
 from pathlib import Path
 
@@ -44,6 +51,19 @@ def main(argv=None) -> int:
     ap.add_argument("--traces", type=Path, default=Path("docs/results/spill_traces.jsonl"))
     ap.add_argument(
         "--fast", default="logistic_spill", help="the fast tier's config whose logistic model is compared"
+    )
+    ap.add_argument(
+        "--rows",
+        type=Path,
+        default=Path("docs/results/fidelity_full_rows.jsonl"),
+        help="full-env episode rows (JSON lines: policy, seed, spilled_kg): the test of the policy's effect",
+    )
+    ap.add_argument(
+        "--evals",
+        type=Path,
+        nargs="*",
+        default=[],
+        help="hislo-eval JSON files (trained agents) to compare with the scripted policies on the same seeds",
     )
     ap.add_argument("--json", type=Path)
     ap.add_argument("--txt", type=Path)
@@ -142,6 +162,9 @@ def main(argv=None) -> int:
             f"{k[:60]:60s} {v.mean():6.2f} +- {v.std(ddof=1) / np.sqrt(len(v)):.2f}  (n {len(v)})"
             f"   {np.mean(predicted[k]) / 1000.0:6.2f}"
         )
+    effect, trained = None, {}
+    if args.rows and args.rows.exists():
+        effect, trained = _policy_effect(args.rows, args.evals, lines)
     text = "\n".join(lines)
     print(text)
     if args.txt:
@@ -165,6 +188,9 @@ def main(argv=None) -> int:
                 "configured_model": list(coef),
                 "spilled_kg_per_policy": {k: list(v) for k, v in per_policy.items()},
                 "model_expected_spilled_kg_per_policy": {k: list(v) for k, v in predicted.items()},
+                "policy_effect": effect,
+                "policy_effect_rows": str(args.rows),
+                "trained_against_scripted": trained,
             },
         )
     if args.figure:
@@ -194,6 +220,64 @@ def main(argv=None) -> int:
         fig.savefig(args.figure, dpi=120)
         print(f"wrote {args.figure}")
     return 0
+
+
+def _policy_effect(rows_path: Path, evals: list[Path], lines: list[str]) -> tuple[dict, dict]:
+    """The test of the policy's effect on the full env's spillage (appends its lines)."""
+    scripted: dict[str, dict[int, float]] = defaultdict(dict)
+    for line in rows_path.read_text().splitlines():
+        if line.strip():
+            r = json.loads(line)
+            scripted[r["policy"]][int(r["seed"])] = float(r["spilled_kg"])
+    effect = spill_study.policy_effect(scripted)
+    seeds = effect["seeds"]
+    lines += [
+        "",
+        f"does the policy change the full env's spillage? {len(scripted)} policies on the {len(seeds)} "
+        f"seeds they share ({rows_path}):",
+    ]
+    lines += [
+        f"  {p[:60]:60s} {v['mean']:5.2f} +- {v['se']:.2f} t" for p, v in effect["per_policy_t"].items()
+    ]
+    lines.append(
+        f"  all alike? Kruskal-Wallis p {effect['kruskal_p']:.2f}, Friedman (by seed) p "
+        f"{effect['friedman_p']:.2f}, ANOVA p {effect['anova_p']:.2f}; an episode scatters by "
+        f"{effect['pooled_sd_t']:.2f} t (sd), so these seeds resolve a difference of "
+        f"{effect['resolvable_difference_t']:.2f} t between two policies"
+    )
+    trained = {}
+    for path in evals:
+        ev = json.loads(path.read_text())
+        if "GentleDumpFast" in ev.get("env", "") or "episodes" not in ev:
+            continue  # a fast-tier evaluation: read beside its full-env one below
+        episodes = {int(e["seed"]): float(e["spilled_kg"]) for e in ev["episodes"]}
+        try:
+            cmp = spill_study.against_scripted(episodes, scripted)
+        except ValueError:
+            continue
+        fast = path.with_name(path.stem + "_fast.json")
+        if fast.exists():
+            fe = json.loads(fast.read_text())["episodes"]
+            cmp["fast_tier_mean_t"] = float(np.mean([e["spilled_kg"] for e in fe]) / 1000.0)
+        trained[path.stem] = cmp
+    if trained:
+        lines.append("trained agents on the full env against the scripted policies' mean on the same seeds:")
+        lines.append(
+            f"  {'evaluation':32s} {'agent t':>8s} {'scripted t':>10s} {'difference t':>16s}"
+            f" {'Wilcoxon p':>10s} {'fast tier t':>11s}"
+        )
+        for k, c in trained.items():
+            fast_t = f"{c['fast_tier_mean_t']:11.2f}" if "fast_tier_mean_t" in c else f"{'':11s}"
+            lines.append(
+                f"  {k[:32]:32s} {c['mean_t']:8.2f} {c['scripted_mean_t']:10.2f} "
+                f"{c['difference_t']:+8.2f} +- {c['difference_se_t']:.2f} {c['wilcoxon_p']:10.2f} {fast_t}"
+            )
+        d = np.array([c["difference_t"] for c in trained.values()])
+        lines.append(
+            f"  the {len(d)} evaluations' differences: mean {d.mean():+.2f} t, {int((d > 0).sum())} above "
+            f"the scripted mean, {int(sum(c['wilcoxon_p'] < 0.05 for c in trained.values()))} with p < 0.05"
+        )
+    return effect, trained
 
 
 if __name__ == "__main__":

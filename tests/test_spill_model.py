@@ -158,3 +158,44 @@ def test_default_fast_tier_keeps_the_impact_speed_spill_model():
     fast = loader.load("fast", "default")
     assert fast.spill_model == "impact_speed" and fast.spill_per_mps > 0
     assert loader.load("fast", "logistic_spill").spill_model == "logistic"
+
+
+def _spill_rows(shift_t: float, n_seeds: int = 30, seed: int = 3) -> dict[str, dict[int, float]]:
+    """Three policies' spillage (kg) by seed, drawn from one gamma distribution; the third
+    policy shifted by ``shift_t``."""
+    rng = np.random.default_rng(seed)
+    rows = {p: {k: float(rng.gamma(1.0, 3000.0)) for k in range(n_seeds)} for p in ("a", "b", "c")}
+    rows["c"] = {k: v + 1000.0 * shift_t for k, v in rows["c"].items()}
+    return rows
+
+
+def test_policy_effect_finds_a_real_difference_and_not_an_absent_one():
+    alike = spill_study.policy_effect(_spill_rows(0.0))
+    assert min(alike["kruskal_p"], alike["friedman_p"], alike["anova_p"]) > 0.05
+    apart = spill_study.policy_effect(_spill_rows(6.0))  # two standard deviations
+    assert max(apart["kruskal_p"], apart["friedman_p"], apart["anova_p"]) < 1e-3
+    assert apart["per_policy_t"]["c"]["mean"] == pytest.approx(
+        apart["per_policy_t"]["a"]["mean"] + 6.0, abs=2.5
+    )
+    # the resolvable difference: 2.8 sd sqrt(2/n) with the pooled sd of the three policies
+    M = np.array([[v / 1000.0 for v in r.values()] for r in _spill_rows(0.0).values()])
+    sd = np.sqrt(np.mean(M.var(axis=1, ddof=1)))
+    assert alike["resolvable_difference_t"] == pytest.approx(2.8 * sd * np.sqrt(2 / 30))
+    with pytest.raises(ValueError, match="common seeds"):
+        spill_study.policy_effect({"a": {1: 0.0, 2: 1.0}, "b": {1: 0.0, 2: 1.0}})
+
+
+def test_against_scripted_pairs_the_agent_with_the_scripted_mean_by_seed():
+    scripted = _spill_rows(0.0)
+    mean = {k: np.mean([r[k] for r in scripted.values()]) for k in range(30)}
+    same = spill_study.against_scripted({k: mean[k] for k in range(30)}, scripted)
+    assert same["difference_t"] == pytest.approx(0.0, abs=1e-12)
+    assert same["wilcoxon_p"] == 1.0  # no difference at all
+    more = spill_study.against_scripted(
+        {k: mean.get(k, 0.0) + 2000.0 + 100.0 * (k % 3) for k in range(40)}, scripted
+    )
+    assert more["n"] == 30  # only the seeds the scripted rows have
+    assert more["difference_t"] == pytest.approx(2.1, abs=1e-9)
+    assert more["wilcoxon_p"] < 1e-4
+    with pytest.raises(ValueError, match="3 seeds"):
+        spill_study.against_scripted({100: 1.0}, scripted)

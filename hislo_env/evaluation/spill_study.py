@@ -181,3 +181,61 @@ def binned(X: np.ndarray, y: np.ndarray, mass: np.ndarray, column: int, edges) -
                 }
             )
     return out
+
+
+def policy_effect(spilled_kg: dict[str, dict[int, float]]) -> dict:
+    """Does the policy change the spillage, beyond what episodes scatter by? ``spilled_kg``
+    maps each policy to its episodes' spillage by seed (one env, the same seeds for all).
+
+    Over the seeds every policy has: each policy's mean and standard error (t), and three
+    tests of "all policies spill alike": Kruskal-Wallis (ranks, no normality), Friedman
+    (ranks within each seed: a seed's lumps are drawn from the same stream for every
+    policy) and one-way ANOVA (scipy.stats). The pooled within-policy standard deviation
+    gives the smallest difference between two policies' means that these seeds resolve
+    (two-sided 5 %, power 80 %: 2.8 sd sqrt(2 / n))."""
+    from scipy import stats
+
+    seeds = sorted(set.intersection(*(set(v) for v in spilled_kg.values())))
+    if len(spilled_kg) < 2 or len(seeds) < 3:
+        raise ValueError(
+            f"policy_effect needs >= 2 policies on >= 3 common seeds, got {len(spilled_kg)} on {len(seeds)}"
+        )
+    names = list(spilled_kg)
+    M = np.array([[spilled_kg[p][k] / 1000.0 for k in seeds] for p in names])
+    n = len(seeds)
+    pooled_sd = float(np.sqrt(np.mean(M.var(axis=1, ddof=1))))
+    return {
+        "seeds": seeds,
+        "per_policy_t": {
+            p: {"mean": float(r.mean()), "se": float(r.std(ddof=1) / np.sqrt(n)), "n": n}
+            for p, r in zip(names, M, strict=True)
+        },
+        "pooled_sd_t": pooled_sd,
+        "resolvable_difference_t": float(2.8 * pooled_sd * np.sqrt(2.0 / n)),
+        "kruskal_p": float(stats.kruskal(*M).pvalue),
+        "friedman_p": float(stats.friedmanchisquare(*M).pvalue) if len(names) >= 3 else float("nan"),
+        "anova_p": float(stats.f_oneway(*M).pvalue),
+    }
+
+
+def against_scripted(episodes: dict[int, float], spilled_kg: dict[str, dict[int, float]]) -> dict:
+    """One policy's spillage (``episodes``: seed -> kg, e.g. a trained agent's evaluation)
+    against the scripted policies' mean on the same seeds: both means (t), the paired
+    difference with its standard error, and the Wilcoxon signed-rank p value."""
+    from scipy import stats
+
+    seeds = sorted(set(episodes).intersection(*(set(v) for v in spilled_kg.values())))
+    if len(seeds) < 3:
+        raise ValueError(f"against_scripted needs >= 3 seeds shared with the scripted rows, got {len(seeds)}")
+    a = np.array([episodes[k] for k in seeds]) / 1000.0
+    s = np.array([np.mean([v[k] for v in spilled_kg.values()]) for k in seeds]) / 1000.0
+    d = a - s
+    return {
+        "n": len(seeds),
+        "mean_t": float(a.mean()),
+        "scripted_mean_t": float(s.mean()),
+        "difference_t": float(d.mean()),
+        "difference_se_t": float(d.std(ddof=1) / np.sqrt(len(d))),
+        # (all differences zero: nothing to test, and scipy would return nan)
+        "wilcoxon_p": float(stats.wilcoxon(a, s).pvalue) if np.any(d != 0) else 1.0,
+    }
