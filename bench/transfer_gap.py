@@ -5,9 +5,10 @@ spillage; they add up to it), beside the gaps in seat VDV, loading time and spil
 (`hislo_env.evaluation.transfer`). Reads evaluation files only (no episode is run):
 
     python bench/transfer_gap.py docs/results/ppo_fastv2_seed0.json ... \\
-        [--json docs/results/transfer_gap.json] [--txt docs/results/transfer_gap.txt]
+        [--fast-suffix _fast] [--json docs/results/transfer_gap.json] [--txt docs/results/transfer_gap.txt]
 
-Give the full-env files; each one's ``_fast.json`` beside it is its fast-tier evaluation.
+Give the full-env files; each one's ``X<suffix>.json`` beside it is its fast-tier evaluation
+(``--fast-suffix _placement_fast``: the same models played on another fast-tier config).
 """
 
 from __future__ import annotations
@@ -29,12 +30,13 @@ def main(argv=None) -> int:
     ap.add_argument(
         "full", type=Path, nargs="+", help="full-env hislo-eval files (X.json beside X_fast.json)"
     )
+    ap.add_argument("--fast-suffix", default="_fast", help="X.json's fast-tier evaluation is X<suffix>.json")
     ap.add_argument("--json", type=Path)
     ap.add_argument("--txt", type=Path)
     args = ap.parse_args(argv)
     gaps = {}
     for path in args.full:
-        fast = path.with_name(path.stem + "_fast.json")
+        fast = path.with_name(path.stem + args.fast_suffix + ".json")
         if not fast.exists():
             raise SystemExit(f"{path}: no fast-tier evaluation {fast} beside it")
         full_ev, fast_ev = json.loads(path.read_text()), json.loads(fast.read_text())

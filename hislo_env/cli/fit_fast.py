@@ -247,6 +247,11 @@ def main(argv=None) -> int:
     if not full or missing:
         ap.error(f"--rows {args.rows} lacks full-env episodes of the fit: {missing[:5] or 'all of them'}")
     start, sources = loader.load_with_sources("fast", args.start)
+    if start.door_model == "placement" and "door_throughput_kg_per_s" in names:
+        ap.error(
+            f"--fit door_throughput_kg_per_s: --start {args.start} has door_model = 'placement', whose door "
+            "lets out what the stream clears and does not use it (leave it out of --fit)"
+        )
     # (the fields the start sets: a field it leaves at the schema's default has no source to cite)
     base = start.model_dump(exclude_unset=True)
     history = []

@@ -428,6 +428,11 @@ class FastTierConfig(_Strict):
     spill_logit_per_forward_m: Annotated[float, Field(ge=-20.0, le=20.0)]
     spill_logit_per_radius_m: Annotated[float, Field(ge=-50.0, le=50.0)]
     door_throughput_kg_per_s: Annotated[float, Field(gt=1000.0, le=1e6)]
+    # How fast the door lets lumps out (`hislo_env.simulation.fast`): "throughput" (GentleDumpFast-v2's),
+    # no faster than door_throughput_kg_per_s, fitted; "placement", the full env's own rule: a lump
+    # takes a random free place in the opening, clear of the lumps in flight, or waits (the door's
+    # throughput then follows from the stream's speed; door_throughput_kg_per_s is not used).
+    door_model: Literal["throughput", "placement"] = "throughput"
     # How a landing lump loads the body (`hislo_env.simulation.fast`): "vertical" (GentleDumpFast-v2's),
     # a vertical impulse (1 + restitution) m v on the truck's three inputs (Fz, Mx, My); "slope", on the
     # heap a lump lands on a slope of pile_repose_deg: the impulse has the slope's horizontal part, the

@@ -516,12 +516,26 @@ def _launch(
     f_vz0,
     f_t0,
     f_u,
+    placement,
+    door_key,
+    door_attempts,
+    door_half,
+    g,
+    candidates,
+    retry_steps,
 ):  # pragma: no cover - compiled
     """`FastLoadingSim._launch_numpy` env by env, in place: the lumps whose mass the door
     lets through this control period (``rate`` (m, n) from `_plan`) leave it in order, each
     at the first substep with enough mass through the door and no earlier than the previous
     lump's departure plus its own clearing time; they go into the flight slots. Returns
-    False if an env has no free flight slot (the caller raises)."""
+    False if an env has no free flight slot (the caller raises).
+
+    With ``placement`` (``door_model: placement``; `FastLoadingSim._launch_placement_numpy`,
+    the full env's door, `LoadingSim._events` and `_launch`), a due lump instead takes the
+    first of ``candidates`` random places in the opening whose centre, at the door height
+    less its radius and the gap, is clear of every lump in flight by ``gap``; with none, it
+    tries again ``retry_steps`` substeps later (from substep 0 in the next control period).
+    ``throughput``, ``last_launch_s`` and ``lump_off`` are then not used."""
     m, n = rate.shape
     K = lump_cum.shape[1]
     F = f_on.shape[1]
@@ -562,6 +576,7 @@ def _launch(
         s_acc = 0.0
         best = -np.inf  # running max of release - S
         t_last = last_launch_s[k]
+        s_from = 0  # placement: the substep of the last launch (the next one's earliest)
         count = 0
         for j in range(W):
             col = min(nl + j, K - 1)
@@ -572,25 +587,70 @@ def _launch(
             for q in range(n):
                 if before[q] < cum:
                     sub += 1
-            s_acc += lump_m[k, col] / throughput
-            release = t0 + sub * dt
-            best = max(best, release - s_acc)
-            t_k = s_acc + max(t_last, best)
-            s = int(np.ceil((t_k - t0) / dt - 1e-9))
-            if s >= n:
-                break
+            mk, rk = lump_m[k, col], lump_r[k, col]
+            if placement:
+                s = max(sub, s_from)
+                hx = max(door_half[0] - rk, 0.0)
+                hy = max(door_half[1] - rk, 0.0)
+                found = False
+                cx = 0.0
+                cy = 0.0
+                while s < n:
+                    t = t0 + s * dt
+                    cz = floor_z + height[e, s] - rk - gap
+                    base = door_attempts[k] * 2 * candidates
+                    door_attempts[k] += 1
+                    for c in range(candidates):
+                        u2 = np.empty(2)
+                        for a in range(2):  # splitmix64: draw base + 2c + a of the pass's stream
+                            zz = door_key[k] + np.uint64(base + 2 * c + a) * _GOLDEN
+                            zz = (zz ^ (zz >> np.uint64(30))) * _MIX1
+                            zz = (zz ^ (zz >> np.uint64(27))) * _MIX2
+                            zz = zz ^ (zz >> np.uint64(31))
+                            u2[a] = float(zz >> np.uint64(11)) * (2.0 / 9007199254740992.0) - 1.0
+                        cx = spot[k, 0] + hx * u2[0]
+                        cy = spot[k, 1] + hy * u2[1]
+                        clear = True
+                        for f in range(F):
+                            if not f_on[k, f]:
+                                continue
+                            tau = t - f_t0[k, f]
+                            fz = f_z0[k, f] + f_vz0[k, f] * tau - 0.5 * g * tau * tau
+                            dx, dy, dz = cx - f_x[k, f], cy - f_y[k, f], cz - fz
+                            if math.sqrt(dx * dx + dy * dy + dz * dz) <= f_r[k, f] + rk + gap:
+                                clear = False
+                                break
+                        if clear:
+                            found = True
+                            break
+                    if found:
+                        break
+                    s += retry_steps
+                if not found:
+                    break
+                s_from = s
+            else:
+                s_acc += mk / throughput
+                release = t0 + sub * dt
+                best = max(best, release - s_acc)
+                t_k = s_acc + max(t_last, best)
+                s = int(np.ceil((t_k - t0) / dt - 1e-9))
+                if s >= n:
+                    break
+                cx = spot[k, 0] + lump_off[k, col, 0]
+                cy = spot[k, 1] + lump_off[k, col, 1]
             slot = (f_head[k] + count) % F
             if f_on[k, slot]:
                 return False
-            last_launch_s[k] = t_k
-            mk, rk = lump_m[k, col], lump_r[k, col]
+            if not placement:
+                last_launch_s[k] = t_k
             r_launch = rate[e, s]
             phi = (r_launch / max_rate) ** 0.4
             exit_speed = r_launch / (bulk_density[k] * max(phi, 1e-12) * door_area) if phi > 0 else 0.0
             f_on[k, slot] = True
             f_m[k, slot], f_r[k, slot] = mk, rk
-            f_x[k, slot] = spot[k, 0] + lump_off[k, col, 0]
-            f_y[k, slot] = spot[k, 1] + lump_off[k, col, 1]
+            f_x[k, slot] = cx
+            f_y[k, slot] = cy
             f_z0[k, slot] = floor_z + height[e, s] - rk - gap
             f_vz0[k, slot] = speed[e, s] - exit_speed
             f_t0[k, slot] = time_s[k] + s * dt
@@ -605,6 +665,15 @@ def _launch(
         if lump_cum[k, max(nl + count - 1, 0)] >= pass_mass:
             dipper_kg[k] = 0.0
     return True
+
+
+# splitmix64 (Steele, Lea & Flood 2014): the n-th number of a stream is mix(key + n * GOLDEN),
+# so an env's door draws are addressed by its attempt counter (no stored draws, the same
+# numbers batched or alone). `fast.door_uniforms` is its numpy form; `_launch` has it inline
+# (uniform in [-1, 1) from the top 53 bits).
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_MIX1 = np.uint64(0xBF58476D1CE4E5B9)
+_MIX2 = np.uint64(0x94D049BB133111EB)
 
 
 def _start_pulses(

@@ -62,6 +62,10 @@ from hislo_env.model import linear_truck
 from hislo_env.model.truck import TruckModel, TruckSetup
 from hislo_env.simulation import _kernels
 from hislo_env.simulation.dipper import Dipper
+
+# ``door_model: placement`` is the full env's door: a due lump tries DOOR_CANDIDATES random
+# places in the opening, and waits DOOR_RETRY_STEPS physics steps before it tries again.
+from hislo_env.simulation.loading import DOOR_CANDIDATES, DOOR_RETRY_STEPS
 from hislo_env.simulation.material import sphere_mass_kg
 from hislo_env.simulation.pile import LUMP_GAP_M
 from hislo_env.simulation.spill import spill_probability
@@ -82,6 +86,22 @@ PHASES = ("dumping", "away", "settling", "done")
 SKIP_TOLERANCE = 1e-6
 DUMPING, AWAY, SETTLING, DONE = range(4)
 _G_END = 1.0 + np.exp(-2.0)  # integral of (2 - u) exp(-u) over [0, 2]
+
+
+_SPLITMIX = (0x9E3779B97F4A7C15, 0xBF58476D1CE4E5B9, 0x94D049BB133111EB)
+
+
+def door_uniforms(key: int, first: int, count: int) -> np.ndarray:
+    """Draws ``first`` .. ``first + count - 1`` of the door's stream ``key``, uniform in
+    [-1, 1): splitmix64, the n-th number mix(key + n * GOLDEN) (`_kernels._door_uniform`, the
+    same floats). Addressed by an env's attempt counter, so a batch draws what one env alone
+    does, with nothing stored."""
+    golden, m1, m2 = (np.uint64(c) for c in _SPLITMIX)
+    z = np.uint64(key) + np.arange(first, first + count, dtype=np.uint64) * golden  # wraps mod 2^64
+    z = (z ^ (z >> np.uint64(30))) * m1
+    z = (z ^ (z >> np.uint64(27))) * m2
+    z = z ^ (z >> np.uint64(31))
+    return (z >> np.uint64(11)).astype(float) * (2.0 / 9007199254740992.0) - 1.0
 
 
 def _pulse_integral(u: np.ndarray) -> np.ndarray:
@@ -325,6 +345,7 @@ class FastLoadingSim:
             cfg.n_passes * self.shovel.pass_mass_kg + fast.payload_step_kg + (max_initial_payload_kg or 0.0)
         )
         self.slope = fast.landing_model == "slope"
+        self.placement = fast.door_model == "placement"
         self.n_in = len(INPUTS[fast.landing_model])
         # where the moments about x and y (Mx, My: the payload's correction) sit in the inputs
         self._moment_xy = [INPUTS[fast.landing_model].index(c) for c in (3, 4)]
@@ -457,6 +478,8 @@ class FastLoadingSim:
         self.lump_off, self.lump_u = z((n, K, 2)), z((n, K))
         self.next_lump = z(n, dtype=int)
         self.last_launch_s = np.full(n, -np.inf)
+        # ``door_model: placement``: each pass's stream of door draws and the attempts made on it
+        self.door_key, self.door_attempts = z(n, dtype=np.uint64), z(n, dtype=np.int64)
         self.f_on = z((n, F), dtype=bool)
         self.f_m, self.f_r, self.f_x, self.f_y, self.f_z0, self.f_vz0, self.f_t0 = (
             z((n, F)) for _ in range(7)
@@ -576,6 +599,8 @@ class FastLoadingSim:
             gauss[j] = rng.standard_normal(K)
             u_off[j] = rng.uniform(-1.0, 1.0, size=(K, 2))
             u_lump[j] = rng.uniform(size=K)
+            if self.placement:  # drawn last: the lumps are the same with either door model
+                self.door_key[k] = rng.integers(0, 2**64, dtype=np.uint64, endpoint=False)
 
         def col(name):
             return np.array([getattr(mat, name) for mat in mats], dtype=float)[:, None]
@@ -606,6 +631,7 @@ class FastLoadingSim:
         self.lump_u[idx] = u_lump
         self.next_lump[idx] = 0
         self.last_launch_s[idx] = -np.inf
+        self.door_attempts[idx] = 0
         self.present[idx] = True
         self.height_m[idx] = self.dipper_limits.max_height_m
         self.rate_kg_per_s[idx] = 0.0
@@ -729,9 +755,12 @@ class FastLoadingSim:
         """Lumps whose mass the door lets through this step leave it (into free fall).
         Compiled (`_kernels.launch`) when numba is there and a control period has at most
         128 substeps (the kernel sums a period's mass as numpy does up to there); else
-        `_launch_numpy` (its reference, the same floats)."""
+        `_launch_numpy` (its reference, the same floats). With ``door_model: placement`` the
+        kernel's placement branch, else `_launch_placement_numpy` (the same floats)."""
         if _kernels.launch is None or self.n_sub > 128:
-            return self._launch_numpy(idx, plan)
+            return (
+                self._launch_placement_numpy(idx, plan) if self.placement else self._launch_numpy(idx, plan)
+            )
         ok = _kernels.launch(
             idx, plan["rate"], plan["height"], plan["speed"], self.time_s, self.door_kg, self.next_lump,
             self.lump_cum, self.lump_m, self.lump_r, self.lump_off, self.lump_u, self.last_launch_s,
@@ -739,6 +768,8 @@ class FastLoadingSim:
             self.shovel.max_release_rate_kg_per_s, self.dipper_limits.door_area_m2, self.floor_z_m,
             LUMP_GAP_M, self.dt, self.shovel.pass_mass_kg, self.dipper_kg, self.f_head, self.f_on,
             self.f_m, self.f_r, self.f_x, self.f_y, self.f_z0, self.f_vz0, self.f_t0, self.f_u,
+            self.placement, self.door_key, self.door_attempts, self.door_half, self.g, DOOR_CANDIDATES,
+            DOOR_RETRY_STEPS,
         )  # fmt: skip
         if not ok:
             raise RuntimeError("fast tier: more than MAX_FLYING lumps in flight in one env")
@@ -812,6 +843,82 @@ class FastLoadingSim:
         done = self.next_lump[idx] > 0
         done &= self.lump_cum[idx, np.maximum(self.next_lump[idx] - 1, 0)] >= self.shovel.pass_mass_kg
         self.dipper_kg[idx[done]] = 0.0
+
+    def _launch_placement_numpy(self, idx: np.ndarray, plan: dict[str, np.ndarray]) -> None:
+        """`_launch` with ``door_model: placement``, the full env's door (`LoadingSim._events`,
+        `_launch`), env by env. A lump is due at the first substep at whose start the door has let its mass
+        through. It then takes the first of DOOR_CANDIDATES random places in the opening (the
+        lump inside it) whose centre, at the door height less its radius and LUMP_GAP_M, is
+        more than LUMP_GAP_M from every lump in flight (their free fall at that substep); with
+        none free it tries again DOOR_RETRY_STEPS substeps later, and from the next control
+        period's first substep. The door's throughput is what this lets through: it falls
+        when the stream is slow to clear the opening (low rates leave the door slowly) and
+        door_throughput_kg_per_s is not used. The full env also keeps the door's places free
+        of lumps in its physics (a heap risen to the door, lumps bouncing up): not modelled."""
+        n, dt, g = self.n_sub, self.dt, self.g
+        rate, height, speed = plan["rate"], plan["height"], plan["speed"]
+        max_rate, area = self.shovel.max_release_rate_kg_per_s, self.dipper_limits.door_area_m2
+        for e, k in enumerate(idx.tolist()):
+            before = self.door_kg[k] + np.concatenate(([0.0], np.cumsum(rate[e])[:-1] * dt))
+            self.door_kg[k] += rate[e].sum() * dt
+            top, nl, t0, s_from, count = before.max(), int(self.next_lump[k]), self.time_s[k], 0, 0
+            for j in range(64):
+                col = min(nl + j, self.MAX_LUMPS - 1)
+                cum = self.lump_cum[k, col] * (1 - 1e-12)
+                if not (top >= cum and col >= nl):
+                    break
+                s = max(int((before < cum).sum()), s_from)
+                rk = self.lump_r[k, col]
+                half = np.maximum(self.door_half - rk, 0.0)
+                place = None
+                while s < n:
+                    t = t0 + s * dt
+                    cz = self.floor_z_m + height[e, s] - rk - LUMP_GAP_M
+                    u = door_uniforms(
+                        int(self.door_key[k]),
+                        int(self.door_attempts[k]) * 2 * DOOR_CANDIDATES,
+                        2 * DOOR_CANDIDATES,
+                    ).reshape(DOOR_CANDIDATES, 2)
+                    self.door_attempts[k] += 1
+                    xy = self.spot_m[k] + half * u
+                    on = self.f_on[k]
+                    tau = t - self.f_t0[k, on]
+                    fz = self.f_z0[k, on] + self.f_vz0[k, on] * tau - 0.5 * g * tau * tau
+                    d = np.sqrt(
+                        (xy[:, None, 0] - self.f_x[k, on]) ** 2 + (xy[:, None, 1] - self.f_y[k, on]) ** 2
+                        + (cz - fz) ** 2
+                    )  # fmt: skip
+                    clear = np.all(d > self.f_r[k, on] + rk + LUMP_GAP_M, axis=1)
+                    if clear.any():
+                        place = xy[int(np.argmax(clear))]
+                        break
+                    s += DOOR_RETRY_STEPS
+                if place is None:
+                    break
+                s_from = s
+                slot = (self.f_head[k] + count) % self.MAX_FLYING
+                if self.f_on[k, slot]:
+                    raise RuntimeError("fast tier: more than MAX_FLYING lumps in flight in one env")
+                mk = self.lump_m[k, col]
+                r_launch = rate[e, s]
+                phi = (r_launch / max_rate) ** 0.4
+                exit_speed = r_launch / (self.bulk_density[k] * max(phi, 1e-12) * area) if phi > 0 else 0.0
+                self.f_on[k, slot] = True
+                self.f_m[k, slot], self.f_r[k, slot] = mk, rk
+                self.f_x[k, slot], self.f_y[k, slot] = place
+                self.f_z0[k, slot] = self.floor_z_m + height[e, s] - rk - LUMP_GAP_M
+                self.f_vz0[k, slot] = speed[e, s] - exit_speed
+                self.f_t0[k, slot] = self.time_s[k] + s * dt
+                self.f_u[k, slot] = self.lump_u[k, col]
+                self.dipper_kg[k] -= mk
+                count += 1
+            if count == 0:
+                continue
+            self.f_head[k] = (self.f_head[k] + count) % self.MAX_FLYING
+            self.next_lump[k] = nl + count
+            self.dipper_kg[k] = max(self.dipper_kg[k], 0.0)
+            if self.lump_cum[k, max(nl + count - 1, 0)] >= self.shovel.pass_mass_kg:
+                self.dipper_kg[k] = 0.0
 
     def _land(self, idx: np.ndarray) -> tuple[np.ndarray, ...]:
         """Lumps in flight that reach the material under them this step: (env rows, slots,

@@ -1,0 +1,62 @@
+# GentleDumpFast-v2 with the full env's door (door_model: placement): the fast tier's parameters,
+# written by hislo-fit-fast (see provenance), starting from configs/fast/default.yaml with door_model: placement.
+payload_step_kg: 2000.0
+steel_timeconst_s: 0.008
+material_timeconst_s: 0.015
+restitution: 0.07069912690017824
+pile_repose_deg: 44.53150055680828
+material_contact_height_m: 0.3
+spill_model: impact_speed
+spill_fraction: 0.0
+spill_per_mps: 0.0021649954617430803
+spill_logit_intercept: 0.0
+spill_logit_per_body_t: 0.0
+spill_logit_per_forward_m: 0.0
+spill_logit_per_radius_m: 0.0
+door_throughput_kg_per_s: 30663.617799246083
+door_model: placement
+provenance:
+  command: hislo-fit-fast --start placement --fit restitution pile_repose_deg spill_per_mps --seeds 100 101 102 103 104 105
+    106 107 108 109 110 111 --max-evals 80 --out configs/fast/placement.yaml --no-progress
+  fit_seeds: 100 101 102 103 104 105 106 107 108 109 110 111
+  policies: constant:rate_fraction=0.2,height_m=1.8; constant:rate_fraction=0.5,height_m=4.5; constant:rate_fraction=1.0,height_m=3.0;
+    feathered:height_m=2.0,start_fraction=0.1,end_fraction=1.0; feathered:height_m=3.0,start_fraction=0.2,end_fraction=0.8;
+    impulse; lower-then-release:height_m=2.0,rate_fraction=0.5; lower-then-release:height_m=3.5,rate_fraction=1.0; random
+  fitted: restitution, pile_repose_deg, spill_per_mps
+  loss: 0.02840 (start 0.03111, 81 evaluations, 119 s)
+  fit_errors: seat_vdv_total 14.0 %, seat_aw_z_mps2 12.4 %, bed_force_peak_n 29.1 %, seat_vdv_z 14.0 %, loading_time_s 0.7
+    %, spilled_kg 224.0 %
+  mujoco: 4.1.0
+  date: '2026-12-25'
+sources:
+  payload_step_kg: 'modelling choice: the linear truck is linearised every 2 t of payload (a truck of 160-380 t: neighbouring
+    grid points differ by at most 0.8 % in a natural frequency, so the nearest one used is within 0.4 %, tests/test_fast_tier.py)'
+  steel_timeconst_s: 'the full env''s own (configs/material/frozen_oil_sand.yaml on_steel.timeconst_s, the MuJoCo solref of
+    a lump on the body''s steel): the fast tier''s pulse is that critically damped contact (not fitted: tests/test_fast_tier.py
+    keeps the two equal)'
+  material_timeconst_s: 'the full env''s own (configs/material/frozen_oil_sand.yaml on_material.timeconst_s, lump on lump):
+    the fast tier''s pulse on material is that critically damped contact (not fitted: tests/test_fast_tier.py keeps the two
+    equal)'
+  restitution: fitted by hislo-fit-fast to full-env episodes (seeds 100 101 102 103 104 105 106 107 108 109 110 111), bounded
+    to [0, 0.8]
+  pile_repose_deg: fitted by hislo-fit-fast to full-env episodes (seeds 100 101 102 103 104 105 106 107 108 109 110 111),
+    bounded to [25, 45]
+  material_contact_height_m: 'modelling choice: a lump lands on material, not steel, once the heap under it is a third of
+    a median lump (0.9 m) high'
+  spill_fraction: 'modelling choice, not fitted: 0, so a lump''s chance to spill grows from zero with its impact speed (spill_per_mps,
+    fitted)'
+  spill_per_mps: fitted by hislo-fit-fast to full-env episodes (seeds 100 101 102 103 104 105 106 107 108 109 110 111), bounded
+    to [0, 0.05]
+  door_throughput_kg_per_s: 'unused (door_model placement: the door lets out what the stream clears); configs/fast/default.yaml''s
+    fitted value kept'
+  provenance: written by hislo-fit-fast
+  spill_model: 'GentleDumpFast-v2''s: a landing lump spills with a probability growing with its impact speed (spill_fraction,
+    spill_per_mps); configs/fast/logistic_spill.yaml has the per-lump fit to the full env''s traces instead (docs/environment.md,
+    "What spills")'
+  spill_logit_intercept: unused (spill_model impact_speed)
+  spill_logit_per_body_t: unused (spill_model impact_speed)
+  spill_logit_per_forward_m: unused (spill_model impact_speed)
+  spill_logit_per_radius_m: unused (spill_model impact_speed)
+  door_model: 'the full env''s door (hislo_env.simulation.loading, LoadingSim._launch): a lump leaves at the first of DOOR_CANDIDATES
+    random places in the opening clear of the lumps in flight by LUMP_GAP_M, or waits DOOR_RETRY_STEPS physics steps; the
+    fitted door_throughput_kg_per_s is then unused (docs/environment.md, "The full env''s door on the fast tier")'
