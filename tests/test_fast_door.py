@@ -97,10 +97,11 @@ def test_no_lump_leaves_before_the_door_has_let_its_mass_through(monkeypatch):
             assert sim.dipper_kg[0] == pytest.approx(sim.shovel.pass_mass_kg - launched, rel=1e-12, abs=1e-6)
 
 
-def test_compiled_placement_door_equals_its_numpy_reference(monkeypatch):
+@pytest.mark.parametrize("config", ["placement", "slope_placement"])
+def test_compiled_placement_door_equals_its_numpy_reference(monkeypatch, config):
     if _kernels.launch is None:
         pytest.skip("numba is not installed (the numpy form is then the only one)")
-    a, b = _sim(4), _sim(4)
+    a, b = _sim(4, config), _sim(4, config)
     idx = np.array([3, 0, 2])
     rng = np.random.default_rng(5)
     for _ in range(60):
@@ -154,5 +155,10 @@ def test_fit_fast_refuses_to_fit_a_throughput_the_placement_door_does_not_use(ca
     from hislo_env.cli import fit_fast
 
     with pytest.raises(SystemExit):
-        fit_fast.main(["--start", "placement", "--seeds", "100", "--loss-only"])  # default --fit has it
+        fit_fast.main(
+            ["--start", "placement", "--seeds", "100", "--loss-only", "--fit", "door_throughput_kg_per_s"]
+        )
     assert "door_throughput_kg_per_s" in capsys.readouterr().err
+    # the default --fit leaves it out with a placement door
+    assert fit_fast.main(["--start", "placement", "--seeds", "100", "--loss-only", "--no-progress"]) == 0
+    assert "loss of placement on seeds 100" in capsys.readouterr().out

@@ -160,6 +160,7 @@ def test_ring_down_equals_stepping(monkeypatch):
         (hislo_env.FAST_ENV_ID, {}),
         (hislo_env.FAST_ENV_ID, {"fast": "slope"}),
         (hislo_env.FAST_ENV_ID, {"fast": "placement"}),
+        (hislo_env.FAST_ENV_ID, {"fast": "slope_placement"}),
     ],
 )
 def test_both_tiers_share_the_contract(env_id, kwargs):
@@ -191,7 +192,7 @@ def test_both_tiers_share_the_contract(env_id, kwargs):
     assert -exposure == pytest.approx(info["seat_vdv"][3], rel=1e-9)  # exposure return = -VDV
 
 
-@pytest.mark.parametrize("fast", [None, "slope", "placement"])
+@pytest.mark.parametrize("fast", [None, "slope", "placement", "slope_placement"])
 def test_fast_tier_is_deterministic_and_batch_equals_single(fast):
     env = gym.make(hislo_env.FAST_ENV_ID, **({"fast": fast} if fast else {}))
     specs = ["impulse", "random", "lower-then-release:height_m=2.0,rate_fraction=0.5"]
@@ -713,7 +714,7 @@ def test_contact_pulse_delivers_its_impulse_and_reads_like_a_sensor():
     assert read.max() > 1.2 * mean.max()
 
 
-@pytest.mark.parametrize("config", ["default", "logistic_spill", "slope", "placement"])
+@pytest.mark.parametrize("config", ["default", "logistic_spill", "slope", "placement", "slope_placement"])
 def test_fast_tier_contacts_are_the_full_envs(config):
     """The fast tier's pulses are the full env's critically damped lump contacts: the same
     time constants as the material's MuJoCo contacts on steel and on material."""

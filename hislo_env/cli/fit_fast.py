@@ -204,9 +204,10 @@ def main(argv=None) -> int:
         "--fit",
         nargs="+",
         choices=sorted(BOUNDS),
-        default=list(DEFAULT_FIT),
+        default=None,
         metavar="NAME",
-        help=f"parameters to fit (default: {' '.join(DEFAULT_FIT)}); the others keep the start's values",
+        help=f"parameters to fit (default: {' '.join(DEFAULT_FIT)}, less door_throughput_kg_per_s with a "
+        "placement door); the others keep the start's values",
     )
     ap.add_argument(
         "--spill",
@@ -234,7 +235,6 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     if args.spill:
         return fit_spill(args, argv)
-    names = tuple(dict.fromkeys(args.fit))
     if not args.rows.exists():
         ap.error(
             f"--rows {args.rows}: no such file (run bench/fidelity_gap.py --tier full --seeds ... first)"
@@ -247,6 +247,11 @@ def main(argv=None) -> int:
     if not full or missing:
         ap.error(f"--rows {args.rows} lacks full-env episodes of the fit: {missing[:5] or 'all of them'}")
     start, sources = loader.load_with_sources("fast", args.start)
+    if args.fit is None:
+        # the placement door lets out what the stream clears: its throughput is no parameter
+        unused = {"door_throughput_kg_per_s"} if start.door_model == "placement" else set()
+        args.fit = [n for n in DEFAULT_FIT if n not in unused]
+    names = tuple(dict.fromkeys(args.fit))
     if start.door_model == "placement" and "door_throughput_kg_per_s" in names:
         ap.error(
             f"--fit door_throughput_kg_per_s: --start {args.start} has door_model = 'placement', whose door "
