@@ -225,10 +225,8 @@ def main(argv=None) -> int:
 def _policy_effect(rows_path: Path, evals: list[Path], lines: list[str]) -> tuple[dict, dict]:
     """The test of the policy's effect on the full env's spillage (appends its lines)."""
     scripted: dict[str, dict[int, float]] = defaultdict(dict)
-    for line in rows_path.read_text().splitlines():
-        if line.strip():
-            r = json.loads(line)
-            scripted[r["policy"]][int(r["seed"])] = float(r["spilled_kg"])
+    for r in spill_study.read(rows_path):
+        scripted[r["policy"]][int(r["seed"])] = float(r["spilled_kg"])
     effect = spill_study.policy_effect(scripted)
     seeds = effect["seeds"]
     lines += [

@@ -12,14 +12,19 @@ from __future__ import annotations
 import numpy as np
 
 TERMS = ("reward_exposure", "reward_time", "reward_spill")
-# (name in the result, how one episode of an hislo-eval file gives it, unit scale)
+# (name in the result, the key of an hislo-eval episode that gives it, unit scale); the
+# reward's terms are under the episode's "reward_terms"
 QUANTITIES = (
-    ("return", lambda e: e["total_reward"], 1.0),
-    *((t, (lambda name: lambda e: e["reward_terms"][name])(t), 1.0) for t in TERMS),
-    ("seat_vdv", lambda e: e["seat_vdv_total"], 1.0),
-    ("loading_time_s", lambda e: e["cycle_time_s"], 1.0),
-    ("spilled_t", lambda e: e["spilled_kg"], 1e-3),
+    ("return", "total_reward", 1.0),
+    *((t, t, 1.0) for t in TERMS),
+    ("seat_vdv", "seat_vdv_total", 1.0),
+    ("loading_time_s", "cycle_time_s", 1.0),
+    ("spilled_t", "spilled_kg", 1e-3),
 )
+
+
+def _value(episode: dict, key: str) -> float:
+    return episode["reward_terms"][key] if key in TERMS else episode[key]
 
 
 def tier_gap(full: dict, fast: dict) -> dict:
@@ -32,9 +37,9 @@ def tier_gap(full: dict, fast: dict) -> dict:
     if len(seeds) < 2:
         raise ValueError(f"tier_gap needs >= 2 seeds played on both tiers, got {len(seeds)}")
     out = {"seeds": seeds, "n": len(seeds)}
-    for name, get, scale in QUANTITIES:
-        x = np.array([get(a[k]) for k in seeds], dtype=float) * scale
-        y = np.array([get(b[k]) for k in seeds], dtype=float) * scale
+    for name, key, scale in QUANTITIES:
+        x = np.array([_value(a[k], key) for k in seeds], dtype=float) * scale
+        y = np.array([_value(b[k], key) for k in seeds], dtype=float) * scale
         d = x - y
         out[name] = {
             "full": float(x.mean()),

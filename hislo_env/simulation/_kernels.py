@@ -541,6 +541,7 @@ def _launch(
     F = f_on.shape[1]
     W = 64  # at most this many lumps leave one env's door in a control step (as `_launch_numpy`)
     before = np.empty(n)
+    u2 = np.empty(2)  # placement: a candidate place's two draws
     for e in range(m):
         k = idx[e]
         # the mass through the door before each substep
@@ -601,7 +602,6 @@ def _launch(
                     base = door_attempts[k] * 2 * candidates
                     door_attempts[k] += 1
                     for c in range(candidates):
-                        u2 = np.empty(2)
                         for a in range(2):  # splitmix64: draw base + 2c + a of the pass's stream
                             zz = door_key[k] + np.uint64(base + 2 * c + a) * _GOLDEN
                             zz = (zz ^ (zz >> np.uint64(30))) * _MIX1

@@ -88,15 +88,12 @@ DUMPING, AWAY, SETTLING, DONE = range(4)
 _G_END = 1.0 + np.exp(-2.0)  # integral of (2 - u) exp(-u) over [0, 2]
 
 
-_SPLITMIX = (0x9E3779B97F4A7C15, 0xBF58476D1CE4E5B9, 0x94D049BB133111EB)
-
-
 def door_uniforms(key: int, first: int, count: int) -> np.ndarray:
     """Draws ``first`` .. ``first + count - 1`` of the door's stream ``key``, uniform in
-    [-1, 1): splitmix64, the n-th number mix(key + n * GOLDEN) (`_kernels._door_uniform`, the
-    same floats). Addressed by an env's attempt counter, so a batch draws what one env alone
-    does, with nothing stored."""
-    golden, m1, m2 = (np.uint64(c) for c in _SPLITMIX)
+    [-1, 1): splitmix64, the n-th number mix(key + n * GOLDEN) (inline in `_kernels._launch`,
+    the same floats). Addressed by an env's attempt counter, so a batch draws what one env
+    alone does, with nothing stored."""
+    golden, m1, m2 = _kernels._GOLDEN, _kernels._MIX1, _kernels._MIX2
     z = np.uint64(key) + np.arange(first, first + count, dtype=np.uint64) * golden  # wraps mod 2^64
     z = (z ^ (z >> np.uint64(30))) * m1
     z = (z ^ (z >> np.uint64(27))) * m2
@@ -816,26 +813,10 @@ class FastLoadingSim:
         lump = cols[rows, js]
         s = sub[rows, js]
         self.last_launch_s[env] = t_k[rows, js]  # rows ascend: each env ends with its last launch
-        m = self.lump_m[env, lump]
-        r = self.lump_r[env, lump]
-        r_launch = plan["rate"][rows, s]
-        phi = (r_launch / self.shovel.max_release_rate_kg_per_s) ** 0.4
-        exit_speed = np.where(
-            phi > 0,
-            r_launch / (self.bulk_density[env] * np.maximum(phi, 1e-12) * self.dipper_limits.door_area_m2),
-            0.0,
-        )
         slot = (self.f_head[env] + np.arange(rows.size) - np.searchsorted(rows, rows)) % self.MAX_FLYING
-        if np.any(self.f_on[env, slot]):
-            raise RuntimeError("fast tier: more than MAX_FLYING lumps in flight in one env")
-        self.f_on[env, slot] = True
-        self.f_m[env, slot], self.f_r[env, slot] = m, r
         xy = self.spot_m[env] + self.lump_off[env, lump]
-        self.f_x[env, slot], self.f_y[env, slot] = xy[:, 0], xy[:, 1]
-        self.f_z0[env, slot] = self.floor_z_m + plan["height"][rows, s] - r - LUMP_GAP_M
-        self.f_vz0[env, slot] = plan["speed"][rows, s] - exit_speed
-        self.f_t0[env, slot] = self.time_s[env] + s * dt
-        self.f_u[env, slot] = self.lump_u[env, lump]
+        self._take_off(env, slot, lump, xy[:, 0], xy[:, 1], plan, rows, s)
+        m = self.lump_m[env, lump]
         self.f_head[idx] = (self.f_head[idx] + count) % self.MAX_FLYING
         self.next_lump[idx] += count
         np.subtract.at(self.dipper_kg, env, m)  # (env repeats: a plain -= would count each env once)
@@ -856,8 +837,7 @@ class FastLoadingSim:
         door_throughput_kg_per_s is not used. The full env also keeps the door's places free
         of lumps in its physics (a heap risen to the door, lumps bouncing up): not modelled."""
         n, dt, g = self.n_sub, self.dt, self.g
-        rate, height, speed = plan["rate"], plan["height"], plan["speed"]
-        max_rate, area = self.shovel.max_release_rate_kg_per_s, self.dipper_limits.door_area_m2
+        rate, height = plan["rate"], plan["height"]
         for e, k in enumerate(idx.tolist()):
             before = self.door_kg[k] + np.concatenate(([0.0], np.cumsum(rate[e])[:-1] * dt))
             self.door_kg[k] += rate[e].sum() * dt
@@ -897,20 +877,8 @@ class FastLoadingSim:
                     break
                 s_from = s
                 slot = (self.f_head[k] + count) % self.MAX_FLYING
-                if self.f_on[k, slot]:
-                    raise RuntimeError("fast tier: more than MAX_FLYING lumps in flight in one env")
-                mk = self.lump_m[k, col]
-                r_launch = rate[e, s]
-                phi = (r_launch / max_rate) ** 0.4
-                exit_speed = r_launch / (self.bulk_density[k] * max(phi, 1e-12) * area) if phi > 0 else 0.0
-                self.f_on[k, slot] = True
-                self.f_m[k, slot], self.f_r[k, slot] = mk, rk
-                self.f_x[k, slot], self.f_y[k, slot] = place
-                self.f_z0[k, slot] = self.floor_z_m + height[e, s] - rk - LUMP_GAP_M
-                self.f_vz0[k, slot] = speed[e, s] - exit_speed
-                self.f_t0[k, slot] = self.time_s[k] + s * dt
-                self.f_u[k, slot] = self.lump_u[k, col]
-                self.dipper_kg[k] -= mk
+                self._take_off(k, slot, col, place[0], place[1], plan, e, s)
+                self.dipper_kg[k] -= self.lump_m[k, col]
                 count += 1
             if count == 0:
                 continue
@@ -919,6 +887,30 @@ class FastLoadingSim:
             self.dipper_kg[k] = max(self.dipper_kg[k], 0.0)
             if self.lump_cum[k, max(nl + count - 1, 0)] >= self.shovel.pass_mass_kg:
                 self.dipper_kg[k] = 0.0
+
+    def _take_off(self, env, slot, lump, x, y, plan: dict[str, np.ndarray], row, s) -> None:
+        """Lumps ``lump`` of envs ``env`` (arrays of them, or one) leave the door at substep
+        ``s`` of their plan's row ``row``, at (x, y), into flight slots ``slot``: from the door
+        height less their radius and LUMP_GAP_M, with the hoist's vertical speed less the
+        stream's exit speed (the commanded rate through the part of the door's area it opens,
+        as `_kernels._launch`). Both numpy forms of the launch end here."""
+        if np.any(self.f_on[env, slot]):
+            raise RuntimeError("fast tier: more than MAX_FLYING lumps in flight in one env")
+        rate = plan["rate"][row, s]
+        r = self.lump_r[env, lump]
+        phi = (rate / self.shovel.max_release_rate_kg_per_s) ** 0.4
+        exit_speed = np.where(
+            phi > 0,
+            rate / (self.bulk_density[env] * np.maximum(phi, 1e-12) * self.dipper_limits.door_area_m2),
+            0.0,
+        )
+        self.f_on[env, slot] = True
+        self.f_m[env, slot], self.f_r[env, slot] = self.lump_m[env, lump], r
+        self.f_x[env, slot], self.f_y[env, slot] = x, y
+        self.f_z0[env, slot] = self.floor_z_m + plan["height"][row, s] - r - LUMP_GAP_M
+        self.f_vz0[env, slot] = plan["speed"][row, s] - exit_speed
+        self.f_t0[env, slot] = self.time_s[env] + s * self.dt
+        self.f_u[env, slot] = self.lump_u[env, lump]
 
     def _land(self, idx: np.ndarray) -> tuple[np.ndarray, ...]:
         """Lumps in flight that reach the material under them this step: (env rows, slots,
