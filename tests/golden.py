@@ -1,18 +1,31 @@
 """Golden results: fixed-seed episodes and CLI outputs stored before a restructuring,
 compared bit for bit after it (tests/test_golden.py).
 
-    python tests/golden.py            # compare the installed code with the fixtures, print a table
-    python tests/golden.py --write    # (re)write tests/fixtures/golden/ (only on purpose: say why
-                                        in the commit)
+    python tests/golden.py                 # compare the installed code with the fixtures, print a table
+    python tests/golden.py --write         # (re)write tests/fixtures/golden/ (only on purpose: say why
+                                             in the commit)
+    python tests/golden.py --add-machine   # add this kind of CPU's record, after proving that the
+                                             fixtures' own commit computes it here too
 
 The fixtures are what the code computed at the commit that wrote them, on the MuJoCo
 version and the kind of CPU they record. The test refuses to compare across MuJoCo
 versions (the physics is that version's, see pyproject.toml). Across CPUs with other
 vector instructions the same code rounds differently (measured: the physics checks'
-pass momentum differs by 1e-13 relative between two machines of this project, and the
-20-seed impulse evaluation by up to 0.1 % per seed, because the lumps' contacts amplify
-rounding), so on another CPU the episodes are not compared (skipped, saying why) and the
-CLI outputs, which involve no lumps, are compared to ``CROSS_MACHINE_RTOL``.
+pass momentum differs by 1e-13 relative between two machines of this project, the
+20-seed impulse evaluation by up to 0.1 % per seed, and these fixtures' two-pass
+feathered episode by 2e-5 of its return, because the lumps' contacts amplify rounding).
+
+So each fixture file holds one record per kind of CPU: its first (the primary, the CPU of
+the commit that wrote them) and any others added with ``--add-machine``. The test compares
+with the record of this machine's kind bit for bit; with none, it skips the episodes
+(saying why) and compares the CLI outputs, which involve no lumps, with the primary to
+``CROSS_MACHINE_RTOL``. ``--add-machine`` cannot take the installed code's word for what
+the old code computed: it checks out the commit that last wrote the fixture files (a git
+worktree), runs that commit's own harness on this machine with that commit's package first
+on ``PYTHONPATH``, and adds the record only if the installed code computes exactly the
+same; the record names both commits. ``--write`` (a deliberate change of behaviour) keeps
+only this machine's record, since the others record the old behaviour; add them again on
+their machines.
 
 An episode is played through the public interface (``gymnasium.make``, the scripted
 policies acting on the observation and the env's published action limits); the harness
@@ -167,8 +180,121 @@ def names() -> list[str]:
     return [e[0] for e in EPISODES] + [c[0] for c in COMMANDS]
 
 
+def _path(name: str) -> Path:
+    return FIXTURES / f"{name}.json"
+
+
+def records(name: str) -> list[dict[str, Any]]:
+    """Every record of a fixture, the primary first (a file of the one-record form that
+    came before ``--add-machine`` reads as one record)."""
+    data = json.loads(_path(name).read_text())
+    return data["records"] if "records" in data else [data]
+
+
 def load(name: str) -> dict[str, Any]:
-    return json.loads((FIXTURES / f"{name}.json").read_text())
+    """The primary record: the CPU and MuJoCo of the commit that wrote the fixtures."""
+    return records(name)[0]
+
+
+def this_machines(name: str) -> dict[str, Any] | None:
+    """The record written on this kind of CPU with the installed MuJoCo, if there is one."""
+    here, version = machine(), mujoco_version()
+    for rec in records(name):
+        if rec.get("machine") == here and rec.get("mujoco") == version:
+            return rec
+    return None
+
+
+def _save(name: str, recs: list[dict[str, Any]]) -> None:
+    _path(name).write_text(json.dumps({"records": recs}, indent=1) + "\n")
+
+
+def _git(*args: str) -> str:
+    root = Path(__file__).resolve().parent.parent
+    return subprocess.run(
+        ["git", "-C", str(root), *args], capture_output=True, text=True, check=True
+    ).stdout.strip()
+
+
+_DUMP = """
+import json, sys
+tree, out, names = sys.argv[1], sys.argv[2], sys.argv[3:]
+sys.path.insert(0, tree + "/tests")
+import golden
+import hislo_env
+if not hislo_env.__file__.startswith(tree):
+    raise SystemExit(f"imported {hislo_env.__file__}, not the package of {tree}")
+json.dump({n: golden.compute(n) for n in names}, open(out, "w"))
+"""
+
+
+def _writer(name: str) -> str:
+    """The commit whose code computed the primary record: named in it, or the first commit
+    after the one ``--write`` ran on that touched the file."""
+    primary = load(name)
+    if "written_by" in primary:
+        return primary["written_by"]
+    if "written_on" not in primary:
+        raise SystemExit(f"{name}: the primary record names no commit")
+    after = _git("log", "--reverse", "--format=%H", f"{primary['written_on']}..HEAD", "--", str(_path(name)))
+    if not after:
+        raise SystemExit(f"{name}: the fixture written on {primary['written_on'][:10]} is not committed yet")
+    return after.split()[0]
+
+
+def add_machine(cases: list[str]) -> int:
+    """This kind of CPU's records, proven to be what the fixtures' own commit computes here."""
+    here = machine()
+    todo = [n for n in cases if this_machines(n) is None]
+    if not todo:
+        print("this kind of CPU has a record in every fixture asked for: nothing to add")
+        return 0
+    wrote = {_writer(n) for n in todo}
+    if len(wrote) != 1:
+        raise SystemExit(f"the fixtures {todo} were written by different commits ({sorted(wrote)})")
+    (commit,) = wrote
+    head = _git("rev-parse", "HEAD")
+    if _git("status", "--porcelain", "--untracked-files=no"):
+        raise SystemExit(
+            "the work tree has changes: commit them first (the record names the commit it checked)"
+        )
+    with tempfile.TemporaryDirectory() as tmp:
+        tree, out = Path(tmp) / "tree", Path(tmp) / "old.json"
+        _git("worktree", "add", "--detach", "--force", str(tree), commit)
+        try:
+            print(
+                f"running the fixtures' commit {commit[:10]} on this machine ({len(todo)} cases) ...",
+                flush=True,
+            )
+            env = {**os.environ, "PYTHONPATH": str(tree)}
+            subprocess.run(
+                [sys.executable, "-c", _DUMP, str(tree), str(out), *todo], check=True, env=env, cwd=tree
+            )
+            old = json.loads(out.read_text())
+        finally:
+            _git("worktree", "remove", "--force", str(tree))
+    failed = 0
+    for name in todo:
+        result = compute(name)
+        diff = differences(old[name], result)
+        if diff:
+            failed += 1
+            print(f"{name:28s} NOT added: {len(diff)} values differ from {commit[:10]} here: {diff[0]}")
+            continue
+        primary = load(name)
+        cross = differences(primary["result"], result, rtol=0.0)
+        rec = {
+            "mujoco": mujoco_version(),
+            "machine": here,
+            "written_by": commit,
+            "checked_at": head,
+            "note": f"commit {commit[:10]} (which wrote the primary record) and commit {head[:10]} compute "
+            f"this bit for bit on this CPU; {len(cross)} values differ from the primary record's CPU",
+            "result": result,
+        }
+        _save(name, [*records(name), rec])
+        print(f"{name:28s} added: as {commit[:10]} computes here ({len(cross)} differ on the primary CPU)")
+    return 1 if failed else 0
 
 
 def differences(expected: Any, actual: Any, path: str = "", rtol: float = 0.0) -> list[str]:
@@ -199,23 +325,38 @@ def differences(expected: Any, actual: Any, path: str = "", rtol: float = 0.0) -
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--write", action="store_true", help="rewrite the fixtures from the installed code")
+    ap.add_argument(
+        "--add-machine",
+        action="store_true",
+        help="add this kind of CPU's record, after checking that the fixtures' commit computes it here",
+    )
     ap.add_argument("cases", nargs="*", help=f"a subset of {names()}")
     args = ap.parse_args(argv)
     FIXTURES.mkdir(parents=True, exist_ok=True)
+    if args.add_machine:
+        return add_machine(args.cases or names())
     failed = 0
     for name in args.cases or names():
         result = compute(name)
         if args.write:
-            payload = {"mujoco": mujoco_version(), "machine": machine(), "result": result}
-            (FIXTURES / f"{name}.json").write_text(json.dumps(payload, indent=1) + "\n")
-            print(f"{name:28s} written")
+            others = (
+                [r for r in records(name) if r.get("machine") != machine()] if _path(name).exists() else []
+            )
+            rec = {"mujoco": mujoco_version(), "machine": machine(), "written_on": _git("rev-parse", "HEAD")}
+            _save(name, [{**rec, "result": result}])
+            dropped = (
+                f" (dropped {len(others)} other CPU kinds' records: add them again there)" if others else ""
+            )
+            print(f"{name:28s} written{dropped}")
             continue
-        fixture = load(name)
-        same = fixture.get("machine") == machine()
-        if not same and is_episode(name):
-            print(f"{name:28s} not compared: recorded on another CPU ({fixture.get('machine')})")
+        rec = this_machines(name)
+        if rec is None and is_episode(name):
+            print(f"{name:28s} not compared: no record for this kind of CPU (--add-machine adds one)")
             continue
-        diff = differences(fixture["result"], result, rtol=0.0 if same else CROSS_MACHINE_RTOL)
+        rec = rec or load(name)
+        diff = differences(
+            rec["result"], result, rtol=0.0 if rec.get("machine") == machine() else CROSS_MACHINE_RTOL
+        )
         failed += bool(diff)
         print(f"{name:28s} {'identical' if not diff else f'{len(diff)} differences, first: ' + diff[0]}")
     return 1 if failed else 0
