@@ -5,8 +5,8 @@ fixed-seed episodes bit for bit, then compare two recordings.
     python tests/same_episodes.py record /tmp/after.pkl
     python tests/same_episodes.py compare /tmp/before.pkl /tmp/after.pkl   # exit 1 if any differs
 
-The golden fixtures (tests/golden.py) do this across commits, but only on the kind of CPU
-that wrote them (the lumps' contacts amplify the rounding of other vector instructions);
+The golden fixtures (tests/golden.py) do this across commits, but only on the kinds of CPU
+they hold a record for (the lumps' contacts amplify the rounding of other vector instructions);
 this does it on any machine, for the cases below: every observation, reward and numeric info
 value of every step and the scene's qpos, qvel, sensor data and time after it. The cases
 cover both passes, the scripted families, a random policy, domain randomisation and
