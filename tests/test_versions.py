@@ -32,3 +32,22 @@ def test_results_files_record_the_mujoco_version():
     assert data["value"] is None and data["rows"] == [1.0, None]  # strict JSON: no NaN tokens
     assert "NaN" not in text and "Infinity" not in text
     assert provenance()["provenance"]["hislo_env"] is not None
+
+
+def _requirements() -> list[str]:
+    """Every requirement string of pyproject.toml's dependencies and extras (tomllib is not in
+    Python 3.10): the quoted entries of its `[project]` arrays."""
+    text = (ROOT / "pyproject.toml").read_text()
+    project = text.split("[project]", 1)[1].split("[project.scripts]", 1)[0]
+    return re.findall(r'^\s*"([A-Za-z0-9_.-]+(?:\[[^\]]*\])?\s*[<>=!~][^"]*)"', project, flags=re.MULTILINE)
+
+
+def test_every_dependency_is_bounded_to_a_tested_series():
+    """A fresh install cannot pull an untested major (or, for the physics, minor) release:
+    every requirement has an upper bound or a pin."""
+    from packaging.requirements import Requirement
+
+    reqs = [Requirement(r) for r in _requirements()]
+    assert {"mujoco", "numpy", "gymnasium", "stable-baselines3", "torch"} <= {r.name for r in reqs}
+    unbounded = [str(r) for r in reqs if not any(s.operator in ("<", "<=", "==", "~=") for s in r.specifier)]
+    assert not unbounded, f"requirements without an upper bound in pyproject.toml: {unbounded}"
