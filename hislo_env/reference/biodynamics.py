@@ -14,7 +14,7 @@ What this project could obtain, and how sure it is (data to compare against, nev
   copyrighted; stored copies expose only its contents). The validation therefore cannot test
   "inside the standard's range"; it tests the properties below and says so.
 - **Seated apparent mass in z**: principal resonance at 4-6 Hz with a peak of about 1.5 times
-  the static mass (Fairley & Griffin 1989, as summarised in ../shared/reference/hislo-facts.md
+  the static mass (Fairley & Griffin 1989, as summarised in docs/hislo-facts.md
   section 6; ISO 5982 is built on such data).
 """
 
