@@ -160,6 +160,35 @@ def test_eval_json_has_the_documented_schema(tmp_path):
     assert compare.main([str(ref), str(other_seed)]) == 2  # different seeds: refused
 
 
+def test_compare_refuses_to_mix_envs_unless_asked(tmp_path, capsys):
+    full = {"policy": {"name": "impulse", "params": {}}, "env": "hislo/GentleDump-v2", "config": {}}
+    episodes = [{"seed": s, "total_reward": -7.0, "seat_vdv_total": 2.4} for s in (1, 2)]
+    summary = {
+        k: {"mean": v, "std": 0.1, "n": 2}
+        for k, v in (
+            ("seat_vdv_total", 2.4),
+            ("cycle_time_s", 42.0),
+            ("total_reward", -7.0),
+            ("spilled_kg", 1000.0),
+            ("bed_force_peak_n", 6e6),
+        )
+    }
+    a, b = tmp_path / "full.json", tmp_path / "fast.json"
+    a.write_text(json.dumps({**full, "episodes": episodes, "summary": summary}))
+    b.write_text(
+        json.dumps({**full, "env": "hislo/GentleDumpFast-v2", "episodes": episodes, "summary": summary})
+    )
+    assert compare.main([str(a), str(b)]) == 2
+    err = capsys.readouterr().err
+    assert "different envs" in err and "hislo/GentleDumpFast-v2" in err and "--mixed-envs" in err
+    assert compare.main([str(a), str(b), "--mixed-envs"]) == 0
+    assert "hislo/GentleDumpFast-v2" in capsys.readouterr().out
+    c = tmp_path / "other_seeds.json"
+    c.write_text(json.dumps({**full, "episodes": [{**episodes[0], "seed": 7}], "summary": summary}))
+    assert compare.main([str(a), str(c)]) == 2
+    assert "seeds 1-2" in capsys.readouterr().err
+
+
 def test_profiles_show_what_a_policy_does(tmp_path):
     ltr = profiles.profile(
         make_policy("lower-then-release", height_m=2.5, rate_fraction=0.5), seed=0, overrides=SHORT
@@ -281,6 +310,10 @@ def test_eval_plays_the_fast_tier_config_it_is_given(tmp_path, capsys):
     out = tmp_path / "slope.json"
     argv = ["--policy", "impulse", "--env", "fast", "--fast", "slope", "--episodes", "1", "--quiet"]
     assert ev.main([*argv, "--json", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "on hislo/GentleDumpFast-v2 (fast tier config: slope), seed 1000" in printed
+    assert "reduced-order model" in printed and "when not to trust it" in printed
+    assert "comparisons" in printed and " met on these episodes" in printed
     res = json.loads(out.read_text())
     assert res["fast_config"]["landing_model"] == "slope"
     assert ev.main(["--policy", "impulse", "--fast", "slope", "--episodes", "1", "--quiet"]) == 2

@@ -32,6 +32,7 @@ from hislo_env.evaluation.results import write_json
 
 VDV_SAVING_BAR = 0.50  # at least this fraction of the reference's seat VDV saved ...
 TIME_BAR = 0.10  # ... with at most this fraction more loading time
+UNKNOWN_ENV = "env not recorded"
 
 
 def load(path: Path) -> dict:
@@ -55,6 +56,25 @@ def label(data: dict) -> str:
     )
     name = Path(p["name"]).name if str(p["name"]).endswith(".zip") else p["name"]
     return f"{name}({params})" if params else name
+
+
+def env_label(data: dict) -> str:
+    """The env that played an evaluation, with the fast tier's config where it has one."""
+    env = str(data.get("env", UNKNOWN_ENV))
+    fast = data.get("fast_config")
+    if fast:
+        from hislo_env.cli.eval import _fast_name
+
+        env += f" ({_fast_name(fast)})"
+    return env
+
+
+def _seed_text(seeds: list[int]) -> str:
+    if not seeds:
+        return "no episodes"
+    if seeds == list(range(seeds[0], seeds[0] + len(seeds))):
+        return f"seeds {seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else f"seed {seeds[0]}"
+    return "seeds " + ", ".join(map(str, seeds))
 
 
 def paired(data: dict, reference: dict, key: str) -> tuple[float, float] | None:
@@ -87,6 +107,7 @@ def rows(results: list[dict]) -> list[dict]:
         out.append(
             {
                 "policy": label(data),
+                "env": env_label(data),
                 "episodes": s["seat_vdv_total"]["n"],
                 "first_seed": min(e["seed"] for e in data["episodes"]),
                 "seat_vdv": s["seat_vdv_total"]["mean"],
@@ -129,7 +150,8 @@ def _bars(row: dict) -> str:
 def markdown(table: list[dict]) -> str:
     ref = table[0]
     lines = [
-        f"Episode means ± standard deviation, {ref['episodes']} episodes from seed {ref['first_seed']}; "
+        f"Episode means ± standard deviation, {ref['episodes']} episodes from seed {ref['first_seed']} "
+        f"on {' and '.join(sorted({r['env'] for r in table}))}; "
         f"savings against {ref['policy']}; bars: seat VDV at least {VDV_SAVING_BAR:.0%} lower with at most "
         f"{TIME_BAR:.0%} more loading time; paired: the mean difference from the reference seed by "
         "seed ± its standard error (* beyond two).",
@@ -160,25 +182,43 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--markdown", type=Path, help="also write the table as Markdown")
     ap.add_argument("--json", type=Path, help="also write the table as JSON")
+    ap.add_argument(
+        "--mixed-envs",
+        action="store_true",
+        help="compare results of different envs or fast-tier configs (refused otherwise); adds an env column",
+    )
     args = ap.parse_args(argv)
     try:
         results = [load(p) for p in args.results]
         seeds = [sorted(e["seed"] for e in r["episodes"]) for r in results]
         if any(s != seeds[0] for s in seeds):
-            raise ValueError("the results were not evaluated on the same seeds: compare like with like")
+            held = "; ".join(f"{p}: {_seed_text(s)}" for p, s in zip(args.results, seeds, strict=True))
+            raise ValueError(
+                f"the results were not evaluated on the same seeds ({held}): compare like with like"
+            )
+        envs = [env_label(r) for r in results]
+        # Files written before the env was recorded say nothing: they are not held against the others.
+        if len(set(envs) - {UNKNOWN_ENV}) > 1 and not args.mixed_envs:
+            held = "; ".join(f"{p}: {e}" for p, e in zip(args.results, envs, strict=True))
+            raise ValueError(
+                f"the results come from different envs ({held}): the same policy scores differently "
+                "on each (bench/fidelity_gap.py compares the tiers); --mixed-envs compares them anyway"
+            )
     except ValueError as err:
         print(f"hislo-compare: {err}", file=sys.stderr)
         return 2
     table = rows(results)
     out = Table(
         title=(
-            f"Against {table[0]['policy']} ({table[0]['episodes']} episodes "
-            f"from seed {table[0]['first_seed']})"
+            f"Against {table[0]['policy']} ({table[0]['episodes']} episodes, {_seed_text(seeds[0])}, "
+            f"on {table[0]['env']})"
         )
     )
+    mixed = len({r["env"] for r in table}) > 1
     for col in (
+        *(("env",) if mixed else ()),
         "policy",
-        "seat VDV",
+        "seat VDV m/s^1.75",
         "saved",
         "VDV paired",
         "loading s",
@@ -193,6 +233,7 @@ def main(argv: list[str] | None = None) -> int:
         out.add_column(col, justify="left" if col == "policy" else "right")
     for r in table:
         out.add_row(
+            *((r["env"],) if mixed else ()),
             r["policy"],
             f"{r['seat_vdv']:.2f} ± {r['seat_vdv_std']:.2f}",
             f"{r['vdv_saved']:.0%}",

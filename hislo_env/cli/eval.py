@@ -6,7 +6,7 @@ lumbar and cervical r.m.s. accelerations (x, y, z, unweighted, over Kumar's 5.6 
 window from the pass's first impact) next to the dissertation's ADAMS results
 (Table 6.8) and Kumar's field data (Table 6.6) with percent differences; the ISO 2631-1
 seat values (a_w, VDV, MTVV, crest factor, comfort); cab, chassis and body r.m.s.; the
-peak impact force; and for the cycle: A(8) if it were repeated over a shift, cycle time,
+peak impact force; and for the cycle: A(8) if it were repeated over a shift, loading time,
 time over the truck and spillage. ``--json`` writes everything, ``--plot`` the seat
 acceleration and its running r.m.s. against the ISO comfort bands, and the impact force
 (the dissertation's Figures 7.1/7.2).
@@ -30,6 +30,16 @@ def _pct(model: float, ref: float) -> str:
     return f"{100 * (model / ref - 1):+.0f}%"
 
 
+def _fast_name(fast_cfg: dict) -> str:
+    """The name of configs/fast/ whose values these are, or "custom"."""
+    from hislo_env.config import loader
+
+    for name in loader.available("fast"):
+        if loader.load("fast", name).model_dump() == fast_cfg:
+            return name
+    return "custom"
+
+
 def render(res: dict) -> str:
     from rich.console import Console
     from rich.table import Table
@@ -41,10 +51,28 @@ def render(res: dict) -> str:
     n = s["total_reward"]["n"]
     pol = res["policy"]
     params = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in pol["params"].items())
+    seeds = [int(e["seed"]) for e in res["episodes"]]
+    contiguous = seeds == list(range(seeds[0], seeds[0] + len(seeds)))
+    seed_text = (
+        f"seed {seeds[0]}"
+        if len(seeds) == 1
+        else f"seeds {seeds[0]}-{seeds[-1]}"
+        if contiguous
+        else "seeds " + ", ".join(map(str, seeds))
+    )
+    fast_cfg = res.get("fast_config")
+    tier = f"{res['env']}" + (f" (fast tier config: {_fast_name(fast_cfg)})" if fast_cfg else "")
     console.print(
         f"[bold]Policy {pol['name']}[/bold] {('(' + params + ')') if params else ''}: "
-        f"{n} episode(s), mean ± std"
+        f"{n} {'episode' if n == 1 else 'episodes'} on {tier}, {seed_text}; mean ± std"
     )
+    if fast_cfg:
+        console.print(
+            "  The fast tier is a reduced-order model fitted to the full env: use it to compare and "
+            "pre-train policies, prove them on the full env (--env full). It leaves out the material's "
+            "motion after landing and misses single episodes by more than policy means: "
+            'docs/environment.md, "Fast tier", says when not to trust it.'
+        )
     for p in s["passes"]:
         k = p["pass"] - 1
         if not p.get("episodes"):
@@ -88,6 +116,15 @@ def render(res: dict) -> str:
             )
             + f"peak impact force {p['bed_force_peak_n']['mean'] / 1e6:.2f} MN"
         )
+    from hislo_env.cli.report import comparisons
+
+    checks = comparisons(res)
+    met = sum(bool(c["met"]) for c in checks)
+    console.print(
+        f"Against the validation report's {len(checks)} comparisons (Kumar: band-limited signal, bars "
+        f"±10 % z / ±25 % x, y in the first pass, ±25 % in the second; ADAMS cab, chassis, body z ±25 %): "
+        f"{met} of {len(checks)} met on these episodes. docs/validation.md discusses each departure."
+    )
     c = Table(title="Whole cycle")
     c.add_column("quantity")
     c.add_column("mean", justify="right")
@@ -99,7 +136,7 @@ def render(res: dict) -> str:
         ("A(8), cycle repeated over a shift, m/s^2", "a8_mps2", 1.0, ""),
         ("daily VDV, cycle repeated over a shift, m/s^1.75", "vdv_daily", 1.0, ""),
         ("ISO 2631-5 dose D_z, m/s^2", "spine_dose_mps2", 1.0, ""),
-        ("cycle time, s", "cycle_time_s", 1.0, ""),
+        ("loading time, s", "cycle_time_s", 1.0, ""),
         ("dipper over the truck, s", "over_truck_s", 1.0, ""),
         ("spilled, t", "spilled_kg", 1e-3, ""),
         ("peak impact force, MN", "bed_force_peak_n", 1e-6, ""),
