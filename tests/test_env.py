@@ -227,3 +227,20 @@ def test_dump_physics_plot_shows_a_harder_fast_dump(tmp_path, capsys):
     # dump s, peak force MN, seat VDV z, seat a_w z, spilled t: the slow low dump takes
     # longer and is gentler in force and in every seat measure.
     assert slow[0] > fast[0] and slow[1] < fast[1] and slow[2] < fast[2] and slow[3] < fast[3]
+
+
+def test_documented_action_ranges_are_the_envs():
+    """The door-height and rate ranges the README and the env's docstring give are the ones
+    the env maps its action to (the top height follows from the shovel and the truck)."""
+    from pathlib import Path
+
+    from hislo_env.envs.gentle_dump import GentleDumpEnv
+
+    env = gym.make(ENV_ID)
+    lim = env.unwrapped.action_limits
+    env.close()
+    top = f"{lim.max_height_m:.2f}"
+    rate_t = f"{lim.max_rate_kg_per_s / 1000:g}"
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
+    assert f"0-{rate_t} t/s and {lim.min_height_m:g}-{top} m above" in readme
+    assert f"[{lim.min_height_m:g}, {top} m]" in GentleDumpEnv.__doc__

@@ -318,3 +318,13 @@ def test_eval_plays_the_fast_tier_config_it_is_given(tmp_path, capsys):
     assert res["fast_config"]["landing_model"] == "slope"
     assert ev.main(["--policy", "impulse", "--fast", "slope", "--episodes", "1", "--quiet"]) == 2
     assert "needs the fast tier" in capsys.readouterr().err
+
+
+def test_sweep_refuses_a_grid_point_outside_the_shovels_range_before_any_episode(capsys):
+    from hislo_env.cli import sweep as sweep_cli
+
+    argv = ["--policy", "constant", "--grid", "rate_fraction=0.5", "--grid", "height_m=1,3", "--seeds", "1"]
+    assert sweep_cli.main(argv) == 2
+    captured = capsys.readouterr()
+    assert "height_m = 1.0 m is outside this shovel's door-height range" in captured.err
+    assert "episode/s" not in captured.err  # no progress bar: no episode ran

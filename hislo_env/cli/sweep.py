@@ -3,7 +3,7 @@ front of seat VDV against loading time.
 
     hislo-sweep                                   # the default grid over all families
     hislo-sweep --quick --seeds 1                 # a small grid
-    hislo-sweep --policy constant --grid rate_fraction=0.1,0.3,1 --grid height_m=1,3,6
+    hislo-sweep --policy constant --grid rate_fraction=0.1,0.3,1 --grid height_m=1.8,3,6
     hislo-sweep --ray [--ray-address auto]        # the same grid as Ray Tune trials
 
 Prints every point (mean over the seeds), the Pareto front and the seat VDV the best
@@ -73,6 +73,13 @@ def main(argv: list[str] | None = None) -> int:
         from hislo_env.config import loader
 
         loader.check_env_config(overrides)  # bad settings fail here, with the field named, not in a worker
+        from hislo_env.envs import make_gentle_dump
+
+        env = make_gentle_dump(overrides)  # the configured shovel's ranges, so that every point is
+        limits = env.unwrapped.action_limits  # checked against them before any episode runs
+        env.close()
+        for p in points:
+            make_policy(p.policy, **p.params).check_limits(limits)
     except (ValueError, FileNotFoundError) as err:
         print(f"hislo-sweep: {err}", file=sys.stderr)
         return 2

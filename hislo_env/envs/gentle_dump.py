@@ -77,7 +77,7 @@ class GentleDumpEnv(gym.Env, EzPickle):
 
     **Action** ``Box(-1, 1, (2,), float32)``: (release-rate command, height command).
     Both are mapped linearly: rate in [0, 50 t/s] (the door follows at most from shut to
-    full in 0.5 s), door height above the body floor in [1.8, 6.25 m] (the dipper moves
+    full in 0.5 s), door height above the body floor in [1.8, 6.31 m] (the dipper moves
     at most 1.0 m/s and stays 1.8 m, the largest lump plus 0.3 m, above the material
     under it). Actions outside the
     box are clipped; NaN, infinite or wrongly shaped actions raise ``ValueError``.

@@ -22,7 +22,7 @@ import numpy as np
 from hislo_env.envs.contract import SEAT_TOTAL
 
 # A default grid over every scripted family (47 points): heights are door heights above
-# the body floor in m (the env clips to its 1.8-6.25 m range), rates fractions of the
+# the body floor in m (within the default shovel's 1.8-6.31 m range), rates fractions of the
 # maximum release rate.
 DEFAULT_GRID: dict[str, dict[str, list[float]]] = {
     "impulse": {},
