@@ -96,3 +96,28 @@ def test_hislo_dataset_writes_a_minari_dataset_that_rebuilds_the_env_and_replays
         assert np.array_equal(obs, recorded) and r == pytest.approx(reward, abs=0)
     # Same id again: a clear error, nothing overwritten.
     assert dataset.main(argv) == 2
+
+
+@pytest.mark.skipif(importlib.util.find_spec("minari") is None, reason="needs the datasets extra (minari)")
+def test_hislo_dataset_refuses_a_bad_target_before_any_episode(tmp_path, monkeypatch, capsys):
+    from hislo_env.cli import dataset
+    from hislo_env.evaluation import dataset as builder
+
+    played = []
+
+    def no_episode(*args, **kwargs):  # an episode played before the refusal is a failure
+        played.append(args)
+        raise AssertionError("an episode ran before the target was checked")
+
+    monkeypatch.setattr(builder, "_episode", no_episode)
+    root = tmp_path / "minari"
+    base = ["--policy", "impulse", "--episodes", "1", "--root", str(root), "--quiet"]
+    assert dataset.main(["--id", "badid", *base]) == 2
+    assert "[namespace/]name-vN" in capsys.readouterr().err
+    (root / "hislo" / "taken-v0").mkdir(parents=True)
+    assert dataset.main(["--id", "hislo/taken-v0", *base]) == 2
+    assert "exists already" in capsys.readouterr().err
+    if importlib.util.find_spec("h5py") is None:
+        assert dataset.main(["--id", "hislo/fresh-v0", "--data-format", "hdf5", *base]) == 2
+        assert "needs h5py" in capsys.readouterr().err
+    assert not played and not (root / "badid").exists() and not (root / "hislo" / "fresh-v0").exists()

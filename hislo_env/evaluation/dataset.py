@@ -64,6 +64,8 @@ def build_dataset(
     from minari.data_collector.episode_buffer import EpisodeBuffer
     from tqdm import tqdm
 
+    target = check_target(dataset_id, data_format)
+
     from hislo_env import ENV_ID
     from hislo_env import __version__ as hislo_version
     from hislo_env.agents.specs import actor_from_spec
@@ -113,18 +115,90 @@ def build_dataset(
             f"Env config overrides: {json.dumps(overrides)}."
         )
     )
-    dataset = minari.create_dataset_from_buffers(
-        dataset_id=dataset_id,
-        buffer=buffers,
-        env=env,
-        eval_env=env.spec,
-        data_format=data_format,
-        algorithm_name="; ".join(spec for spec, _ in actors),
-        author=author,
-        author_email=author_email,
-        code_permalink=code_permalink,
-        description=description,
-        requirements=[f"hislo_env=={hislo_version}", f"mujoco=={prov.get('mujoco')}"],
-    )
-    env.close()
+    try:
+        dataset = _create(
+            minari,
+            target,
+            dataset_id,
+            buffers,
+            env,
+            data_format,
+            actors,
+            author,
+            author_email,
+            code_permalink,
+            description,
+            hislo_version,
+            prov,
+        )
+    finally:
+        env.close()
     return dataset
+
+
+def check_target(dataset_id: str, data_format: str):
+    """Refuse, before any episode runs, what Minari would refuse only after them: an id
+    that is not namespace/name-vN, an id that exists already, a storage format whose
+    library is missing. Returns the dataset's folder."""
+    import re
+
+    from minari.storage import get_dataset_path
+
+    if not re.fullmatch(r"(?:[A-Za-z0-9_.-]+/)*[A-Za-z0-9_.-]+-v\d+", dataset_id):
+        raise ValueError(
+            f"--id {dataset_id!r}: a Minari dataset id is [namespace/]name-vN (e.g. hislo/scripted-v0)"
+        )
+    target = get_dataset_path(dataset_id)
+    if target.exists():
+        raise ValueError(
+            f"--id {dataset_id!r}: a dataset with this id exists already ({target}); choose another"
+        )
+    if data_format == "hdf5":
+        try:
+            import h5py  # noqa: F401
+        except ImportError:
+            raise ValueError(
+                "--data-format hdf5 needs h5py: pip install 'minari[hdf5]' (or use arrow)"
+            ) from None
+    elif data_format != "arrow":
+        raise ValueError(f"--data-format {data_format!r}: expected 'arrow' or 'hdf5'")
+    return target
+
+
+def _create(
+    minari,
+    target,
+    dataset_id,
+    buffers,
+    env,
+    data_format,
+    actors,
+    author,
+    author_email,
+    code_permalink,
+    description,
+    hislo_version,
+    prov,
+):
+    """Minari's writing step; a dataset it leaves half written is removed (a retry would
+    otherwise be refused for an id that exists)."""
+    import shutil
+
+    try:
+        return minari.create_dataset_from_buffers(
+            dataset_id=dataset_id,
+            buffer=buffers,
+            env=env,
+            eval_env=env.spec,
+            data_format=data_format,
+            algorithm_name="; ".join(spec for spec, _ in actors),
+            author=author,
+            author_email=author_email,
+            code_permalink=code_permalink,
+            description=description,
+            requirements=[f"hislo_env=={hislo_version}", f"mujoco=={prov.get('mujoco')}"],
+        )
+    except BaseException:
+        if target.exists():
+            shutil.rmtree(target)
+        raise
