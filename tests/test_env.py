@@ -244,3 +244,28 @@ def test_documented_action_ranges_are_the_envs():
     readme = (Path(__file__).resolve().parents[1] / "README.md").read_text()
     assert f"0-{rate_t} t/s and {lim.min_height_m:g}-{top} m above" in readme
     assert f"[{lim.min_height_m:g}, {top} m]" in GentleDumpEnv.__doc__
+
+
+def test_rgb_array_without_an_opengl_context_says_how_to_get_one():
+    """Without a display and with GLFW chosen, MuJoCo cannot make a context: the env says to
+    set MUJOCO_GL instead of ending in MuJoCo's FatalError (a machine where GLFW does get a
+    context renders, which is fine too)."""
+    import os
+    import subprocess
+    import sys
+
+    code = (
+        "import gymnasium as gym, hislo_env\n"
+        "env = gym.make(hislo_env.ENV_ID, render_mode='rgb_array')\n"
+        "env.reset(seed=0)\n"
+        "try:\n"
+        "    env.render()\n"
+        "    print('rendered')\n"
+        "except gym.error.DependencyNotInstalled as err:\n"
+        "    print('refused:', err)\n"
+    )
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    env["MUJOCO_GL"] = "glfw"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert "rendered" in out.stdout or "MUJOCO_GL=egl" in out.stdout, out.stdout

@@ -3,12 +3,27 @@
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
-from hislo_env.cli.common import actor_from_args, add_policy_arguments
+
+def _offscreen_gl() -> None:
+    """A video needs no window: on a Linux machine without a display, render offscreen with
+    EGL unless the user chose a backend (MuJoCo reads MUJOCO_GL when it is first imported)."""
+    if (
+        sys.platform.startswith("linux")
+        and "mujoco" not in sys.modules
+        and not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    ):
+        os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+_offscreen_gl()  # before anything imports mujoco
+
+from hislo_env.cli.common import actor_from_args, add_policy_arguments  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:

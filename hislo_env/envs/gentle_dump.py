@@ -305,7 +305,14 @@ class GentleDumpEnv(gym.Env, EzPickle):
             return None
         if self.render_mode == "rgb_array":
             if self._renderer is None:
-                self._renderer = mujoco.Renderer(self.sim.model, height=480, width=640)
+                try:
+                    self._renderer = mujoco.Renderer(self.sim.model, height=480, width=640)
+                except mujoco.FatalError as err:  # no OpenGL context (a headless machine)
+                    raise gym.error.DependencyNotInstalled(
+                        f"render_mode='rgb_array' could not create an OpenGL context ({err}). On a "
+                        "headless machine set MUJOCO_GL=egl (or osmesa) before Python starts, e.g. "
+                        "MUJOCO_GL=egl python train.py; hislo-video does so by itself"
+                    ) from err
             # Draw a copy brought up to date by the kinematics: the scene's data may hold
             # the pile's and the dipper's poses of before the truck twin's last steps.
             if self._render_data is None:
