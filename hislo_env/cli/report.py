@@ -1,6 +1,6 @@
 """`hislo-report`: regenerate docs/validation.md, the validation report.
 
-    hislo-report                          # 5 impulse episodes, writes docs/validation.md + figures
+    hislo-report                  # 20 impulse episodes (seeds 1000-1019): docs/validation.md + figures
     hislo-report --episodes 1 --out /tmp/report/validation.md --config short.yaml
 
 Every number in the report is computed by this command: the impulse baseline on the
@@ -491,8 +491,10 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(
         prog="hislo-report", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--episodes", type=int, default=5)
-    ap.add_argument("--seed", type=int, default=1000)
+    ap.add_argument(
+        "--episodes", type=int, default=20, help="impulse episodes (20, as in the published report)"
+    )
+    ap.add_argument("--seed", type=int, default=1000, help="the first episode's seed (the held-out 1000)")
     ap.add_argument("--config", help="YAML of GentleDump settings overriding the default configuration")
     ap.add_argument("--out", type=Path, default=Path("docs/validation.md"))
     ap.add_argument(
