@@ -198,10 +198,16 @@ def test_profiles_show_what_a_policy_does(tmp_path):
         2.5, abs=0.15
     )  # lowered first, then released
     assert p["peak_rate_t_s"] == pytest.approx(25.0, rel=0.05) and p["empty_s"] > p["release_s"] + 4.0
-    (q,) = profiles.pass_summary(profiles.profile(make_policy("impulse"), seed=0, overrides=SHORT)["rows"])
-    assert (
-        q["release_s"] == 0.0 and q["height_m"] == pytest.approx(6.25, abs=0.1) and q["peak_rate_t_s"] > 45.0
-    )
+    # The outflow is the mass ledger's: over the pass the whole 100 t leaves the dipper, at a mean
+    # rate no faster than the door's flow allows.
+    left_kg = sum(r["outflow_kg_s"] * r["step_s"] for r in ltr["rows"])
+    assert left_kg == pytest.approx(100_000.0, rel=1e-9)
+    assert 0.0 < p["mean_outflow_t_s"] <= p["peak_rate_t_s"] * 1.05
+    impulse = profiles.profile(make_policy("impulse"), seed=0, overrides=SHORT)
+    (q,) = profiles.pass_summary(impulse["rows"])
+    top = make_gentle_dump(SHORT).unwrapped.action_limits.max_height_m
+    assert q["release_s"] == 0.0 and q["height_m"] == pytest.approx(top) and q["peak_rate_t_s"] > 45.0
+    assert all(r["outflow_kg_s"] >= 0.0 for r in impulse["rows"])
     assert profiles.main(["--policy", "nonsense:x=1"]) == 2
 
 

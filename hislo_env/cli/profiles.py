@@ -3,8 +3,10 @@
     hislo-profiles --policy impulse --policy lower-then-release:height_m=2.5,rate_fraction=0.5 \\
                    --policy runs/sac-seed0/best/best_model.zip --seeds 1000,1001 --out profiles.png
 
-For every policy and seed, one episode; per pass, the commanded and the delivered release
-rate and the door height above the floor against the time since the pass arrived, the
+For every policy and seed, one episode; per pass, the commanded release rate, the door's
+flow (the rate its opening carries) and the outflow (the mass that left the dipper as lumps,
+which lags the door's flow: a lump leaves only where the opening has room), and the door
+height above the floor against the time since the pass arrived, the
 material under the door, and the seat's running VDV. A ``--json`` file keeps the
 per-step profiles.
 """
@@ -58,8 +60,9 @@ def main(argv: list[str] | None = None) -> int:
                 print(
                     f"    pass {p['pass']}: releases at {p['release_s']:.1f} s from {p['height_m']:.2f} m "
                     f"above the floor ({p['above_material_m']:.2f} m above the material), "
-                    f"{p['first_second_rate_t_s']:.1f} t/s in the first second, "
-                    f"peak {p['peak_rate_t_s']:.1f} t/s, empty at {p['empty_s']:.1f} s"
+                    f"door flow {p['first_second_rate_t_s']:.1f} t/s in the first second, "
+                    f"peak {p['peak_rate_t_s']:.1f} t/s; outflow {p['mean_outflow_t_s']:.1f} t/s on average; "
+                    f"empty at {p['empty_s']:.1f} s"
                 )
     plot(results, args.out)
     print(f"profiles plotted to {args.out}")
