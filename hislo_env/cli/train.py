@@ -1,6 +1,7 @@
 """`hislo-train`: train a PPO or SAC agent on GentleDump from a zoo hyperparameter file.
 
-    hislo-train --algo ppo                                   # configs/train/ppo.yaml
+    hislo-train --algo ppo                                   # on the fast tier: configs/train/ppo_fast.yaml
+    hislo-train --algo ppo --env full                        # on the full env: configs/train/ppo.yaml
     hislo-train --algo sac --config my_sac.yaml --timesteps 20000 --run runs/sac-try
     hislo-eval --policy runs/ppo-seed0/best/best_model.zip   # evaluate like any policy
     hislo-train --resume runs/ppo-seed0                      # continue a stopped run
@@ -180,6 +181,14 @@ def main(argv: list[str] | None = None) -> int:
         + f" from {config} into {run}/ "
         f"({args.timesteps or hp.n_timesteps} steps, {args.n_envs or hp.n_envs} envs, seed {args.seed})"
     )
+    steps, envs = args.timesteps or hp.n_timesteps, args.n_envs or hp.n_envs
+    if hp.algo == "ppo" and "n_steps" in hp.algo_kwargs:
+        rollout = int(hp.algo_kwargs["n_steps"]) * envs
+        if steps % rollout:
+            print(
+                f"  PPO collects whole rollouts of n_steps x n_envs = {rollout} steps: it stops at "
+                f"{-(-steps // rollout) * rollout} steps, the first whole rollout past {steps}"
+            )
     return _run(
         args,
         run,
