@@ -269,3 +269,20 @@ def test_rgb_array_without_an_opengl_context_says_how_to_get_one():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
     assert out.returncode == 0, out.stderr[-2000:]
     assert "rendered" in out.stdout or "MUJOCO_GL=egl" in out.stdout, out.stdout
+
+
+def test_the_info_table_lists_every_info_key_of_both_tiers():
+    import re
+    from pathlib import Path
+
+    text = (Path(__file__).resolve().parents[1] / "docs" / "environment.md").read_text()
+    section = text.split("## Info (every step)", 1)[1].split("\n## ", 1)[0]
+    documented = set()
+    for row in re.findall(r"^\| (`[^|]+`) \|", section, flags=re.MULTILINE):
+        documented |= set(re.findall(r"`([a-z_0-9]+)`", row))
+    for env_id in (ENV_ID, "hislo/GentleDumpFast-v2"):
+        env = gym.make(env_id)
+        env.reset(seed=0)
+        *_, info = env.step(env.action_space.sample())
+        env.close()
+        assert set(info) == documented, (env_id, set(info) ^ documented)

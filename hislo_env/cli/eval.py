@@ -30,6 +30,13 @@ def _pct(model: float, ref: float) -> str:
     return f"{100 * (model / ref - 1):+.0f}%"
 
 
+def _comfort(reactions: tuple[str, ...]) -> str:
+    """ISO 2631-1 Annex C's comfort reactions of an a_v: its bands overlap, so there may be two."""
+    if len(reactions) > 1:
+        return f"{' or '.join(reactions)}: ISO 2631-1's comfort bands overlap here"
+    return reactions[0] if reactions else "no comfort band"
+
+
 def _fast_name(fast_cfg: dict) -> str:
     """The name of configs/fast/ whose values these are, or "custom"."""
     from hislo_env.config import loader
@@ -106,7 +113,7 @@ def render(res: dict) -> str:
             + "/".join(f"{v['mean']:.2f}" for v in sw["aw_mps2"])
             + (
                 f" m/s^2, a_v = {sw['a_v_mps2']['mean']:.2f} m/s^2 "
-                f"({', '.join(comfort_reactions(sw['a_v_mps2']['mean']))}); VDV x/y/z = "
+                f"({_comfort(comfort_reactions(sw['a_v_mps2']['mean']))}); VDV x/y/z = "
             )
             + "/".join(f"{v['mean']:.2f}" for v in sw["vdv"])
             + " m/s^1.75; MTVV z = "

@@ -99,11 +99,20 @@ def main(argv: list[str] | None = None) -> int:
     console = Console(width=max(Console().width, 150))
     table = Table(
         title=(
-            f"{len(points)} policies x {len(seeds)} seeds ({n} episodes, "
+            f"{len(points)} {'policy' if len(points) == 1 else 'policies'} x {len(seeds)} "
+            f"{'seed' if len(seeds) == 1 else 'seeds'} ({n} {'episode' if n == 1 else 'episodes'}, "
             f"{wall / 60:.1f} min on {args.workers} workers)"
         )
     )
-    for col in ("policy", "seat VDV", "loading time, s", "return", "spilled, t", "peak force, MN", "front"):
+    for col in (
+        "policy",
+        "seat VDV, m/s^1.75",
+        "loading time, s",
+        "return",
+        "spilled, t",
+        "peak force, MN",
+        "front",
+    ):
         table.add_column(col, justify="right" if col != "policy" else "left")
     for s in summaries:
         table.add_row(

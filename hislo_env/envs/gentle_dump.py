@@ -100,7 +100,8 @@ class GentleDumpEnv(gym.Env, EzPickle):
     - time = -``time_cost_per_s`` x seconds the dipper spent over the truck in the step.
     - spill = -``spill_cost_per_t`` x tonnes of material spilled in the step.
 
-    **Info** (every step): ``mass_dipper_kg``, ``mass_airborne_kg``, ``mass_body_kg``,
+    **Info** (every step; docs/environment.md has the table with units): ``mass_dug_kg``,
+    ``mass_dipper_kg``, ``mass_airborne_kg``, ``mass_body_kg``,
     ``mass_spilled_kg``, ``mass_total_kg`` (= dug; the four add up to it),
     ``mass_loose_kg``, ``seat_acc_mps2`` (gravity removed, seat frame, last physics step),
     ``seat_aw_mps2`` and ``seat_vdv`` (x, y, z, total with the health factors, since the
@@ -108,7 +109,8 @@ class GentleDumpEnv(gym.Env, EzPickle):
     force of the loose material on the body: last physics step, largest in the step),
     ``dipper_height_m``, ``release_rate_kg_s``, ``time_s``, ``pass_index``,
     ``cycle_time_s`` (loading time: from the first arrival until the last pass left the
-    dipper, or until now), ``over_truck_s``, the reward terms ``reward_exposure``,
+    dipper, or until now), ``over_truck_s`` and ``step_over_truck_s`` (since reset, in this
+    step), the reward terms ``reward_exposure``,
     ``reward_time``, ``reward_spill``, and ``phase``, ``step_duration_s``,
     ``fast_forward_s``, ``pool_waits``, ``forced_release`` (the pass time limit opened
     the door fully in this step: a pass still in the dipper ``pass_time_limit_s`` after

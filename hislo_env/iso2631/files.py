@@ -68,7 +68,7 @@ def _check_magnitude(path: str, name: str, values: np.ndarray, first_row: int) -
         row = first_row + int(big[0])
         raise InputError(
             f"{path}: data row {row} (line {row + 1}), column {name!r}: "
-            f"{values[big[0]]!r} m/s^2 is beyond +-{MAX_ABS_ACCELERATION_MPS2:g} m/s^2 (10,000 g): "
+            f"{float(values[big[0]])!r} m/s^2 is beyond +-{MAX_ABS_ACCELERATION_MPS2:g} m/s^2 (10,000 g): "
             "not a seat acceleration (wrong unit or column?)"
         )
 
@@ -241,7 +241,7 @@ class _TimeSteps:
             row = first_row + k + (1 if self.last is None else 0)
             raise InputError(
                 f"{self.path}: time column {self.name!r} does not increase at data row {row} "
-                f"(t = {joined[k + 1]!r} s)"
+                f"(t = {float(joined[k + 1])!r} s)"
             )
         if steps.size:
             self.min_step, self.max_step = min(self.min_step, steps.min()), max(self.max_step, steps.max())
