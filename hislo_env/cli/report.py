@@ -602,8 +602,8 @@ def main(argv: list[str] | None = None) -> int:
     lines += [
         "![r.m.s. by site and axis](figures/validation_rms_bars.png)",
         "",
-        "![seat z, running r.m.s. against the comfort bands, "
-        "impact force](figures/validation_impulse_episode.png)",
+        "![seat x, y, z, weighted running r.m.s. against the comfort bands, impact force, around each "
+        "pass](figures/validation_impulse_episode.png)",
         "",
     ]
     lines += scripted_load_section(dirac, streamed)

@@ -142,51 +142,99 @@ def summarise(results: list[dict]) -> dict:
     return out
 
 
+def _pass_windows(res: dict, t_end_s: float, before_s: float = 1.0, after_s: float = 12.0) -> list:
+    """A time window (s) around each pass of the first episode: from ``before_s`` ahead of its
+    first impact to ``after_s`` past it, or the next pass, or the record's end. The swing
+    between passes, half a minute of a truck ringing down, is what the windows leave out."""
+    starts = [float(p["window_s"][0]) for p in res["episodes"][0]["passes"]]
+    out = []
+    for k, t0 in enumerate(starts):
+        nxt = starts[k + 1] - before_s if k + 1 < len(starts) else t_end_s
+        out.append((max(0.0, t0 - before_s), min(t0 + after_s, nxt, t_end_s)))
+    return out or [(0.0, t_end_s)]
+
+
 def plot(history: dict, res: dict, path: Path) -> None:
+    """The first episode at the seat, a column per pass: the acceleration on all three axes,
+    its weighted 1 s running r.m.s. (x and y with the health factor 1.4, as the printed a_v
+    and A(8)) and their total against ISO 2631-1's comfort bands, and the material's force on
+    the body."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     from hislo_env.iso2631 import running_rms
-    from hislo_env.iso2631.exposure import COMFORT_BANDS
+    from hislo_env.iso2631.exposure import COMFORT_BANDS, K_FACTORS
     from hislo_env.model.truck_mjcf import SENSOR_SITES
 
     t = history["t_s"]
     fs = 1.0 / float(t[1] - t[0])
-    seat_z = history["acc_mps2"][:, SENSOR_SITES.index("seat"), 2]
-    fig, axes = plt.subplots(3, 1, figsize=(12, 9), sharex=True)
-    axes[0].plot(t, seat_z, lw=0.4, color="tab:blue")
-    axes[0].set_ylabel("seat z, m/s$^2$")
-    axes[0].set_title(
-        f"{res['policy']['name']}: seat vertical acceleration (unweighted, gravity removed), first episode"
+    seat = history["acc_mps2"][:, SENSOR_SITES.index("seat"), :]
+    k = np.asarray(K_FACTORS["health"])
+    rw = np.stack(
+        [running_rms(history["seat_weighted_mps2"][:, i], fs, 1.0, method="linear") for i in range(3)]
     )
-    rr = running_rms(seat_z, fs, 1.0, method="linear")
-    rw = running_rms(history["seat_weighted_mps2"][:, 2], fs, 1.0, method="linear")
+    total = np.sqrt(((k[:, None] * rw) ** 2).sum(axis=0))
+    windows = _pass_windows(res, float(t[-1]))
+    fig, axes = plt.subplots(
+        3, len(windows), figsize=(7 * len(windows), 9), sharey="row", squeeze=False, constrained_layout=True
+    )
+    axis_style = {"x": ("tab:green", 0.6), "y": ("tab:purple", 0.6), "z": ("tab:blue", 0.9)}
+    top = max(2.0, float(np.nanmax(total)) * 1.15)
     bands = [
         (
+            name if name in ("uncomfortable", "not uncomfortable") else name.removesuffix(" uncomfortable"),
             lo,
             hi,
-            name if name in ("not uncomfortable", "uncomfortable") else name.removesuffix(" uncomfortable"),
         )
         for name, lo, hi in COMFORT_BANDS
     ]
     colors = plt.cm.RdYlGn_r(np.linspace(0.05, 0.95, len(bands)))
-    top = max(3.0, float(np.nanmax(rr)) * 1.1)
-    for (lo, hi, name), col in zip(bands, colors, strict=True):
-        axes[1].axhspan(lo, min(hi, top), color=col, alpha=0.18, lw=0)
-        axes[1].text(
-            t[-1], min((lo + min(hi, top)) / 2, top * 0.97), f" {name}", va="center", fontsize=7, color="0.3"
-        )
-    axes[1].plot(t, rr, lw=1.2, label="unweighted z, 1 s running r.m.s.")
-    axes[1].plot(t, rw, lw=1.2, label="Wk-weighted z, 1 s running r.m.s.")
-    axes[1].set_ylim(0, top)
-    axes[1].set_ylabel("running r.m.s., m/s$^2$")
-    axes[1].legend(loc="upper right", fontsize=8)
-    axes[1].set_title("against the ISO 2631-1 Annex C comfort bands (overlapping)")
-    axes[2].plot(t, history["bed_force_n"] / 1e6, lw=0.4, color="tab:brown")
-    axes[2].set_ylabel("impact force on body, MN")
-    axes[2].set_xlabel("time, s")
-    fig.tight_layout()
+    for j, (a, b) in enumerate(windows):
+        sel = (t >= a) & (t <= b)
+        ts = t[sel]
+        ax = axes[0, j]
+        for i, name in enumerate("xyz"):
+            color, lw = axis_style[name]
+            ax.plot(
+                ts, seat[sel, i], lw=lw * 0.6, color=color, label=f"{name}", alpha=0.9 if name == "z" else 0.7
+            )
+        ax.set_title(f"pass {j + 1} ({a:.0f}-{b:.0f} s)")
+        ax = axes[1, j]
+        for (_, lo, hi), col in zip(bands, colors, strict=True):
+            ax.axhspan(lo, min(hi, top), color=col, alpha=0.16, lw=0)
+        for i, name in enumerate("xyz"):
+            color, _ = axis_style[name]
+            ax.plot(ts, k[i] * rw[i, sel], lw=1.0, color=color, label=f"{k[i]:g} x a_w{name}")
+        ax.plot(ts, total[sel], lw=1.8, color="black", label="total a_v")
+        ax.set_ylim(0, top)
+        axes[2, j].plot(ts, history["bed_force_n"][sel] / 1e6, lw=0.5, color="tab:brown")
+        axes[2, j].set_xlabel("time, s")
+        for row in axes[:, j]:
+            row.grid(alpha=0.25)
+    last = axes[1, -1]
+    for name, lo, hi in bands:  # band names at the right edge, inside
+        mid = (lo + min(hi, top)) / 2
+        if mid < top:
+            last.text(
+                0.995,
+                mid / top,
+                name,
+                transform=last.transAxes,
+                ha="right",
+                va="center",
+                fontsize=7,
+                color="0.25",
+            )
+    axes[0, 0].set_ylabel("seat acceleration, m/s$^2$\n(unweighted, gravity removed)")
+    axes[1, 0].set_ylabel("weighted 1 s running r.m.s., m/s$^2$\n(ISO 2631-1 comfort bands, overlapping)")
+    axes[2, 0].set_ylabel("force of the material\non the body, MN")
+    axes[0, 0].legend(loc="upper right", fontsize=8, ncol=3)
+    axes[1, 0].legend(loc="upper left", fontsize=8)
+    fig.suptitle(
+        f"{res['policy']['name']} on {res.get('env', 'GentleDump')}: the seat in the first episode, "
+        "around each pass (the swing between them left out)"
+    )
     fig.savefig(path, dpi=120)
     plt.close(fig)
