@@ -23,10 +23,19 @@ def rows(kind: str, name: str) -> list[tuple[str, str, str]]:
                 else f"{value:g}"
                 if isinstance(value, float)
                 else str(value),
-                loader.source_of(sources, path),
+                _source(cfg, sources, path),
             )
         )
     return out
+
+
+def _source(cfg, sources: dict[str, str], path: str) -> str:
+    """The citation of a field; one the file leaves out takes the schema's default, whose
+    comment in hislo_env/config/schema.py is its source."""
+    try:
+        return loader.source_of(sources, path)
+    except KeyError:
+        return f"not set in the file: the default of {type(cfg).__name__}.{path} (config/schema.py)"
 
 
 def markdown(kind: str, name: str) -> str:

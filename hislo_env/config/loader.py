@@ -69,16 +69,7 @@ def load_with_sources(kind: str, name_or_path: str | Path) -> tuple[BaseModel, d
     """Like `load`, and also return the resolved ``sources`` mapping."""
     data, sources, where = _read_resolved(kind, name_or_path)
     _check_sources(data, sources, where)
-    cfg = validate(kind, data, where=where)
-    # A field the file leaves out takes the schema's default, whose comment there is its source.
-    given = {p for p, _ in leaves(data)}
-    sources = dict(sources)
-    for path, _ in leaves(cfg.model_dump()):
-        if path not in given and not any(path == k or path.startswith(k + ".") for k in sources):
-            sources[path] = (
-                f"not set in the file: the default of {type(cfg).__name__}.{path} (config/schema.py)"
-            )
-    return cfg, sources
+    return validate(kind, data, where=where), sources
 
 
 def load_overrides(path: str | None) -> dict:
