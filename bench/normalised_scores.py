@@ -121,7 +121,7 @@ def main(argv=None) -> int:
     ref = scores.load_reference(PACKAGED)
     seeds = ref.seeds
     policies = _rows(args.rows, set(seeds))
-    scripted = set(policies)
+    scripted = list(policies)  # in the rows file's order: a set's order changes with PYTHONHASHSEED
     for path in args.eval:
         name, by_seed = _eval_file(path, set(seeds))
         policies[name] = by_seed
