@@ -41,7 +41,12 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--quick", action="store_true", help="a 7-point grid instead of the default 47")
     ap.add_argument("--seeds", type=int, default=2, help="episodes per point (seeds --seed .. --seed+N-1)")
-    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--seed",
+        type=int,
+        default=0,
+        help="first seed (default 0: the sweep explores; hislo-eval's held-out seeds start at 1000)",
+    )
     ap.add_argument("--config", help="YAML of GentleDump settings overriding the default configuration")
     ap.add_argument("--workers", type=int, default=usable_cores())
     ap.add_argument("--ray", action="store_true", help="run the grid as Ray Tune trials")
@@ -100,7 +105,9 @@ def main(argv: list[str] | None = None) -> int:
     table = Table(
         title=(
             f"{len(points)} {'policy' if len(points) == 1 else 'policies'} x {len(seeds)} "
-            f"{'seed' if len(seeds) == 1 else 'seeds'} ({n} {'episode' if n == 1 else 'episodes'}, "
+            f"{'seed' if len(seeds) == 1 else 'seeds'} "
+            f"({seeds[0]}{'' if len(seeds) == 1 else f'-{seeds[-1]}'}; "
+            f"{n} {'episode' if n == 1 else 'episodes'}, "
             f"{wall / 60:.1f} min on {args.workers} workers)"
         )
     )
