@@ -63,9 +63,9 @@ def env_label(data: dict) -> str:
     env = str(data.get("env", UNKNOWN_ENV))
     fast = data.get("fast_config")
     if fast:
-        from hislo_env.cli.eval import _fast_name
+        from hislo_env.config.loader import embedded_name
 
-        env += f" ({_fast_name(fast)})"
+        env += f" ({embedded_name('fast', fast)})"
     return env
 
 

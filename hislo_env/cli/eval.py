@@ -20,7 +20,7 @@ import sys
 from pathlib import Path
 
 from hislo_env.cli.common import actor_from_args, add_policy_arguments, site_rms_table
-from hislo_env.config.loader import load_overrides
+from hislo_env.config.loader import embedded_name, load_overrides
 from hislo_env.evaluation.policy_eval import SITES, Z_SITES, evaluate, plot
 from hislo_env.evaluation.results import write_json
 from hislo_env.reference import dissertation as diss
@@ -35,16 +35,6 @@ def _comfort(reactions: tuple[str, ...]) -> str:
     if len(reactions) > 1:
         return f"{' or '.join(reactions)}: ISO 2631-1's comfort bands overlap here"
     return reactions[0] if reactions else "no comfort band"
-
-
-def _fast_name(fast_cfg: dict) -> str:
-    """The name of configs/fast/ whose values these are, or "custom"."""
-    from hislo_env.config import loader
-
-    for name in loader.available("fast"):
-        if loader.load("fast", name).model_dump() == fast_cfg:
-            return name
-    return "custom"
 
 
 def render(res: dict) -> str:
@@ -68,7 +58,7 @@ def render(res: dict) -> str:
         else "seeds " + ", ".join(map(str, seeds))
     )
     fast_cfg = res.get("fast_config")
-    tier = f"{res['env']}" + (f" (fast tier config: {_fast_name(fast_cfg)})" if fast_cfg else "")
+    tier = f"{res['env']}" + (f" (fast tier config: {embedded_name('fast', fast_cfg)})" if fast_cfg else "")
     console.print(
         f"[bold]Policy {pol['name']}[/bold] {('(' + params + ')') if params else ''}: "
         f"{n} {'episode' if n == 1 else 'episodes'} on {tier}, {seed_text}; mean ± std"

@@ -177,6 +177,15 @@ def _check_env(cfg: schema.EnvConfig, where: str) -> None:
         )
 
 
+def embedded_name(kind: str, values: Mapping[str, Any]) -> str:
+    """The name of the embedded config of ``kind`` whose values these are (a results file
+    records the values, not the name), or ``"custom"``."""
+    for name in available(kind):
+        if load(kind, name).model_dump() == dict(values):
+            return name
+    return "custom"
+
+
 def source_of(sources: Mapping[str, str], path: str) -> str:
     """The citation that covers a dotted field path (the longest matching prefix)."""
     parts = path.split(".")
