@@ -60,7 +60,6 @@ def build_dataset(
 ):
     """Collect the episodes and write the dataset; returns the Minari dataset."""
     import gymnasium as gym
-    import minari
     from minari.data_collector.episode_buffer import EpisodeBuffer
     from tqdm import tqdm
 
@@ -116,24 +115,22 @@ def build_dataset(
         )
     )
     try:
-        dataset = _create(
-            minari,
+        return _create(
             target,
-            dataset_id,
-            buffers,
-            env,
-            data_format,
-            actors,
-            author,
-            author_email,
-            code_permalink,
-            description,
-            hislo_version,
-            prov,
+            dataset_id=dataset_id,
+            buffer=buffers,
+            env=env,
+            eval_env=env.spec,
+            data_format=data_format,
+            algorithm_name="; ".join(spec for spec, _ in actors),
+            author=author,
+            author_email=author_email,
+            code_permalink=code_permalink,
+            description=description,
+            requirements=[f"hislo_env=={hislo_version}", f"mujoco=={prov.get('mujoco')}"],
         )
     finally:
         env.close()
-    return dataset
 
 
 def check_target(dataset_id: str, data_format: str):
@@ -165,39 +162,15 @@ def check_target(dataset_id: str, data_format: str):
     return target
 
 
-def _create(
-    minari,
-    target,
-    dataset_id,
-    buffers,
-    env,
-    data_format,
-    actors,
-    author,
-    author_email,
-    code_permalink,
-    description,
-    hislo_version,
-    prov,
-):
-    """Minari's writing step; a dataset it leaves half written is removed (a retry would
-    otherwise be refused for an id that exists)."""
+def _create(target, **minari_args):
+    """Minari's writing step (``minari.create_dataset_from_buffers``); a dataset it leaves
+    half written is removed (a retry would otherwise be refused for an id that exists)."""
     import shutil
 
+    import minari
+
     try:
-        return minari.create_dataset_from_buffers(
-            dataset_id=dataset_id,
-            buffer=buffers,
-            env=env,
-            eval_env=env.spec,
-            data_format=data_format,
-            algorithm_name="; ".join(spec for spec, _ in actors),
-            author=author,
-            author_email=author_email,
-            code_permalink=code_permalink,
-            description=description,
-            requirements=[f"hislo_env=={hislo_version}", f"mujoco=={prov.get('mujoco')}"],
-        )
+        return minari.create_dataset_from_buffers(**minari_args)
     except BaseException:
         if target.exists():
             shutil.rmtree(target)

@@ -147,24 +147,9 @@ def plot(results: dict[str, list[dict]], out: Path) -> None:
                     else None,
                 }
                 axes[0, p].plot(t + rows[0]["step_s"], smoothed_outflow(rows) / 1000, **kw)
-                axes[0, p].step(
-                    t,
-                    [r["rate_kg_s"] / 1000 for r in rows],
-                    where="post",
-                    color=color,
-                    ls="--",
-                    lw=0.8,
-                    alpha=kw["alpha"],
-                )
-                axes[0, p].step(
-                    t,
-                    [r["rate_cmd_kg_s"] / 1000 for r in rows],
-                    where="post",
-                    color=color,
-                    ls=":",
-                    lw=0.8,
-                    alpha=kw["alpha"],
-                )
+                for key, ls in (("rate_kg_s", "--"), ("rate_cmd_kg_s", ":")):  # door flow, command
+                    rate_t_s = [r[key] / 1000 for r in rows]
+                    axes[0, p].step(t, rate_t_s, where="post", color=color, ls=ls, lw=0.8, alpha=kw["alpha"])
                 axes[1, p].plot(t, [r["height_m"] for r in rows], **kw)
                 axes[1, p].plot(
                     t, [r["pile_under_door_m"] for r in rows], color=color, ls=":", lw=0.8, alpha=kw["alpha"]
