@@ -60,3 +60,14 @@ def site_rms_table(title: str, reference_columns: tuple[str, ...]):
     for column in (*(f"model {axis}" for axis in "xyz"), *reference_columns):
         table.add_column(column, justify="right")
     return table
+
+
+def seeds_text(seeds: list[int]) -> str:
+    """Seeds as a reader wants them: "seed 7", "seeds 1000-1019", or listed if not a range."""
+    if not seeds:
+        return "no episodes"
+    if len(seeds) == 1:
+        return f"seed {seeds[0]}"
+    if list(seeds) == list(range(seeds[0], seeds[0] + len(seeds))):
+        return f"seeds {seeds[0]}-{seeds[-1]}"
+    return "seeds " + ", ".join(map(str, seeds))

@@ -28,6 +28,7 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
+from hislo_env.cli.common import seeds_text
 from hislo_env.evaluation.results import write_json
 
 VDV_SAVING_BAR = 0.50  # at least this fraction of the reference's seat VDV saved ...
@@ -67,14 +68,6 @@ def env_label(data: dict) -> str:
 
         env += f" ({embedded_name('fast', fast)})"
     return env
-
-
-def _seed_text(seeds: list[int]) -> str:
-    if not seeds:
-        return "no episodes"
-    if seeds == list(range(seeds[0], seeds[0] + len(seeds))):
-        return f"seeds {seeds[0]}-{seeds[-1]}" if len(seeds) > 1 else f"seed {seeds[0]}"
-    return "seeds " + ", ".join(map(str, seeds))
 
 
 def paired(data: dict, reference: dict, key: str) -> tuple[float, float] | None:
@@ -192,7 +185,7 @@ def main(argv: list[str] | None = None) -> int:
         results = [load(p) for p in args.results]
         seeds = [sorted(e["seed"] for e in r["episodes"]) for r in results]
         if any(s != seeds[0] for s in seeds):
-            held = "; ".join(f"{p}: {_seed_text(s)}" for p, s in zip(args.results, seeds, strict=True))
+            held = "; ".join(f"{p}: {seeds_text(s)}" for p, s in zip(args.results, seeds, strict=True))
             raise ValueError(
                 f"the results were not evaluated on the same seeds ({held}): compare like with like"
             )
@@ -210,7 +203,7 @@ def main(argv: list[str] | None = None) -> int:
     table = rows(results)
     out = Table(
         title=(
-            f"Against {table[0]['policy']} ({table[0]['episodes']} episodes, {_seed_text(seeds[0])}, "
+            f"Against {table[0]['policy']} ({table[0]['episodes']} episodes, {seeds_text(seeds[0])}, "
             f"on {table[0]['env']})"
         )
     )

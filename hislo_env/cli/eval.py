@@ -19,7 +19,7 @@ import io
 import sys
 from pathlib import Path
 
-from hislo_env.cli.common import actor_from_args, add_policy_arguments, site_rms_table
+from hislo_env.cli.common import actor_from_args, add_policy_arguments, seeds_text, site_rms_table
 from hislo_env.config.loader import embedded_name, load_overrides
 from hislo_env.evaluation.policy_eval import SITES, Z_SITES, evaluate, plot
 from hislo_env.evaluation.results import write_json
@@ -49,14 +49,7 @@ def render(res: dict) -> str:
     pol = res["policy"]
     params = ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in pol["params"].items())
     seeds = [int(e["seed"]) for e in res["episodes"]]
-    contiguous = seeds == list(range(seeds[0], seeds[0] + len(seeds)))
-    seed_text = (
-        f"seed {seeds[0]}"
-        if len(seeds) == 1
-        else f"seeds {seeds[0]}-{seeds[-1]}"
-        if contiguous
-        else "seeds " + ", ".join(map(str, seeds))
-    )
+    seed_text = seeds_text(seeds)
     fast_cfg = res.get("fast_config")
     tier = f"{res['env']}" + (f" (fast tier config: {embedded_name('fast', fast_cfg)})" if fast_cfg else "")
     console.print(
