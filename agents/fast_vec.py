@@ -11,11 +11,13 @@ TimeLimit ended it.
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
 import numpy as np
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
+from hislo_env.envs.contract import check_reset_options
 from hislo_env.envs.gentle_dump_fast import FastBatch
 
 
@@ -32,14 +34,31 @@ class FastVecEnv(VecEnv):
         self._rng = np.random.default_rng()
 
     def reset(self) -> np.ndarray:
+        """New episodes in every env, with the seeds and options SB3's ``seed()`` and
+        ``set_options()`` gave (the options as on the single env: ``{"conditions": ...}``,
+        which needs ``randomize``); their reset infos in ``reset_infos``."""
         seeds = [s if s is not None else int(self._rng.integers(2**31 - 1)) for s in self._seeds]
-        obs, _ = self.batch.reset(self.batch.all, seeds)
+        conds = [check_reset_options(o, "FastVecEnv").get("conditions") for o in self._options]
+        groups: dict[str, list[int]] = {}  # envs that take the same conditions reset together
+        for k, c in enumerate(conds):
+            groups.setdefault(json.dumps(c, sort_keys=True, default=str), []).append(k)
+        obs = np.zeros((self.num_envs, *self.observation_space.shape), dtype=np.float32)
+        self.reset_infos = [{} for _ in range(self.num_envs)]
+        for ks in groups.values():
+            idx = np.array(ks) if len(groups) > 1 else self.batch.all
+            o, info = self.batch.reset(idx, [seeds[k] for k in ks], conds[ks[0]])
+            obs[ks] = o
+            for j, k in enumerate(ks):
+                self.reset_infos[k] = {key: (v[j] if np.ndim(v) else v) for key, v in info.items()}
         self._reset_seeds()
         self._reset_options()
         return obs
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = np.asarray(actions, dtype=np.float64).reshape(self.num_envs, 2)
+        a = np.asarray(actions, dtype=np.float64)
+        if a.shape not in ((self.num_envs, 2), (self.num_envs * 2,)):  # SB3 may pass them flat
+            raise ValueError(f"FastVecEnv: actions must have shape ({self.num_envs}, 2), got {a.shape}")
+        self._actions = a.reshape(self.num_envs, 2)
 
     def step_wait(self):
         obs, rewards, terminated, truncated, info = self.batch.step(self.batch.all, self._actions)

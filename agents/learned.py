@@ -18,7 +18,7 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from hislo_env import ENV_ID
+from hislo_env import ENV_ID, FAST_ENV_ID
 from hislo_env.envs.contract import ActionLimits
 
 # Policy-class module inside the zip's "data" -> algorithm class.
@@ -63,6 +63,9 @@ def algorithm_of(path: str | Path) -> str:
     )
 
 
+ENV_IDS = (ENV_ID, FAST_ENV_ID)
+
+
 def find_vecnormalize(path: str | Path) -> Path | None:
     """The VecNormalize statistics saved with the model: a checkpoint's own
     (``<prefix>_vecnormalize_<N>_steps.json`` beside ``<prefix>_<N>_steps.zip``), else
@@ -76,7 +79,8 @@ def find_vecnormalize(path: str | Path) -> Path | None:
     if sep and rest == "steps":
         head, _, steps = prefix.rpartition("_")
         stems.append(folder / f"{head}_vecnormalize_{steps}_steps")
-    stems += [folder / "vecnormalize", folder / ENV_ID.replace("/", "-") / "vecnormalize"]
+    # rl-zoo names the folder after the env it trained on: the full env's or the fast tier's id.
+    stems += [folder / "vecnormalize"] + [folder / env.replace("/", "-") / "vecnormalize" for env in ENV_IDS]
     candidates = [stem.with_suffix(ext) for stem in stems for ext in (".json", ".pkl")]
     return next((c for c in candidates if c.is_file()), None)
 
@@ -165,9 +169,13 @@ class LearnedPolicy:
                 )
             if expects is None:
                 raise ValueError(
-                    f"{path}: no {sidecar_path.name} and no vecnormalize.json beside it, so nothing says "
-                    "whether it was trained on normalised observations; pass --no-normalize "
-                    "(normalize=False) if it was not"
+                    f"{path}: no {sidecar_path.name} and no vecnormalize.json or .pkl beside it "
+                    f"(nor in {' or '.join(e.replace('/', '-') + '/' for e in ENV_IDS)} there), so "
+                    "nothing says whether it was trained on normalised observations. If it was, put "
+                    "its statistics beside it as vecnormalize.json (python -m "
+                    "hislo_env.agents.sb3_files converts a .pkl); only if it was not, pass "
+                    "--no-normalize (normalize=False): a normalised model run on raw observations "
+                    "acts wrongly without any error"
                 )
             return cls(model, name=str(path))
         if norm_path.suffix == ".json":

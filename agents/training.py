@@ -118,8 +118,18 @@ def _algo_parameters(algo: str) -> set[str]:
     return set(inspect.signature(getattr(sb3, algo.upper()).__init__).parameters) - reserved
 
 
-def load_hyperparameters(path: str | Path, algo: str, env_id: str = ENV_ID) -> Hyperparameters:
-    """Read ``env_id``'s entry of a zoo hyperparameter file, with clear errors.
+def hyperparameter_ids(tier: str) -> tuple[str, ...]:
+    """The entries of a zoo file that hold a tier's hyperparameters, in order of preference: a
+    fast-tier file may be keyed by the fast tier's id (what rl-zoo looks up) or by the
+    contract's env id (the fast tier has GentleDump-v2's action, observation and reward)."""
+    return (FAST_ENV_ID, ENV_ID) if tier == "fast" else (ENV_ID,)
+
+
+def load_hyperparameters(
+    path: str | Path, algo: str, env_id: str | tuple[str, ...] = ENV_ID
+) -> Hyperparameters:
+    """Read ``env_id``'s entry of a zoo hyperparameter file (with several ids, the first the
+    file has), with clear errors.
 
     Everything is checked here, before any env starts or any run folder exists: the
     zoo keys' types, every other key against the algorithm's own parameters, the
@@ -136,8 +146,10 @@ def load_hyperparameters(path: str | Path, algo: str, env_id: str = ENV_ID) -> H
         raise ValueError(
             f"{path}: expected a mapping of env ids to hyperparameters, got {type(data).__name__}"
         )
-    if env_id not in data:
-        raise ValueError(f"{path}: no entry for {env_id!r}; entries: {sorted(data)}")
+    ids = (env_id,) if isinstance(env_id, str) else tuple(env_id)
+    env_id = next((i for i in ids if i in data), None)
+    if env_id is None:
+        raise ValueError(f"{path}: no entry for {' or '.join(map(repr, ids))}; entries: {sorted(data)}")
     if not isinstance(data[env_id], dict):
         raise ValueError(f"{path}: the entry for {env_id!r} must be a mapping, got {data[env_id]!r:.80}")
     return parse_hyperparameters(dict(data[env_id]), algo, path)

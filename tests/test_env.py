@@ -285,4 +285,5 @@ def test_the_info_table_lists_every_info_key_of_both_tiers():
         env.reset(seed=0)
         *_, info = env.step(env.action_space.sample())
         env.close()
-        assert set(info) == documented, (env_id, set(info) ^ documented)
+        optional = {"mass_initial_kg"}  # only with material in the truck at reset (the table says so)
+        assert set(info) == documented - optional, (env_id, set(info) ^ (documented - optional))

@@ -360,7 +360,7 @@ def test_the_fast_tiers_training_files_are_the_defaults_there():
     for algo in ("ppo", "sac"):
         path = training.default_config(algo, "fast")
         assert path.name == f"{algo}_fast.yaml"
-        hp = training.load_hyperparameters(path, algo)
+        hp = training.load_hyperparameters(path, algo, training.hyperparameter_ids("fast"))
         assert hp.n_envs >= 8
     assert training.default_config("sac").name == "sac.yaml"
     with pytest.raises(ValueError, match="tier"):

@@ -1,11 +1,12 @@
 # PPO for the fast tier's batched vector env (`hislo-train --algo ppo --env fast --config
-# configs/train/ppo_fast.yaml`), keyed like the full env's file by the contract's env id
-# (the fast tier has GentleDump-v2's action, observation and reward).
+# configs/train/ppo_fast.yaml`), keyed by the fast tier's id, so that rl-zoo's
+# `python -m rl_zoo3.train --env hislo/GentleDumpFast-v2 -conf <this file>` finds it too
+# (hislo-train also reads a fast-tier entry keyed by the contract's env id, hislo/GentleDump-v2).
 #
 # Why these values: the batch steps 32 envs at once for about the cost of a few single envs,
 # so a rollout of 32 x 256 steps is cheap; 10 epochs of minibatches of 1,024 on it; otherwise
 # the full env's PPO settings (configs/train/ppo.yaml: gamma 0.999, VecNormalize, 64x64 tanh).
-hislo/GentleDump-v2:
+hislo/GentleDumpFast-v2:
   n_envs: 32
   n_timesteps: !!float 1.5e6
   policy: 'MlpPolicy'

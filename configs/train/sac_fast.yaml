@@ -1,6 +1,7 @@
 # SAC for the fast tier's batched vector env (`hislo-train --algo sac --env fast --config
-# configs/train/sac_fast.yaml`), keyed like the full env's file by the contract's env id
-# (the fast tier has GentleDump-v2's action, observation and reward).
+# configs/train/sac_fast.yaml`), keyed by the fast tier's id, so that rl-zoo's
+# `python -m rl_zoo3.train --env hislo/GentleDumpFast-v2 -conf <this file>` finds it too
+# (hislo-train also reads a fast-tier entry keyed by the contract's env id, hislo/GentleDump-v2).
 #
 # Why these values: the full env's SAC settings (configs/train/sac.yaml: gamma 0.999, 10-step
 # returns, VecNormalize on the observations, 128x128), with the batch feeding the replay buffer:
@@ -8,7 +9,7 @@
 # cost (about 15 ms each on one shared core: hislo-train on a 8,000-step smoke run); 4 gradient
 # steps per vector step (16 transitions, a replay ratio of 0.25) and 2e5 steps (about 3,000
 # episodes, four times the full env's run) keep a seed within about 15 minutes of one core.
-hislo/GentleDump-v2:
+hislo/GentleDumpFast-v2:
   n_envs: 16
   n_timesteps: !!float 2e5
   policy: 'MlpPolicy'

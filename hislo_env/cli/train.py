@@ -119,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
 
     config = Path(args.config) if args.config else training.default_config(args.algo, args.env)
     try:
-        hp = training.load_hyperparameters(config, args.algo)
+        hp = training.load_hyperparameters(config, args.algo, training.hyperparameter_ids(args.env))
     except (ValueError, FileNotFoundError) as err:
         print(f"hislo-train: {err}", file=sys.stderr)
         return 2

@@ -233,3 +233,25 @@ def observation_batch(snapshots, scales: Scales, low: np.ndarray, high: np.ndarr
         dtype=np.float64,
     )
     return np.clip(obs.T, low, high).astype(np.float32)
+
+
+RESET_OPTIONS = ("conditions",)  # what reset(options=...) reads, on both tiers and the vector envs
+
+
+def check_reset_options(options, where: str) -> dict:
+    """``reset(options=...)`` as a dict, refusing keys nothing reads (a misspelt key would
+    otherwise change nothing, silently)."""
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise ValueError(f"{where}: reset options must be a dict, got {type(options).__name__}")
+    unknown = sorted(set(options) - set(RESET_OPTIONS))
+    if unknown:
+        hint = (
+            " (time_cost_per_s is read by the preference-conditioned wrapper, "
+            "hislo_env.envs.preference.PreferenceConditioned)"
+            if "time_cost_per_s" in unknown
+            else ""
+        )
+        raise ValueError(f"{where}: unknown reset option(s) {unknown}; known: {list(RESET_OPTIONS)}{hint}")
+    return options

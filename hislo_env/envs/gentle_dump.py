@@ -14,7 +14,7 @@ from hislo_env.config import conditions as conditions_lib
 from hislo_env.config import loader
 from hislo_env.config.schema import Conditions, EnvConfig
 from hislo_env.envs import contract
-from hislo_env.envs.contract import OBSERVATION_NAMES, SEAT_TOTAL, ActionLimits
+from hislo_env.envs.contract import OBSERVATION_NAMES, SEAT_TOTAL, ActionLimits, check_reset_options
 from hislo_env.simulation.loading import LoadingSim, Phase
 from hislo_env.simulation.snapshot import Snapshot
 
@@ -222,7 +222,7 @@ class GentleDumpEnv(gym.Env, EzPickle):
     def _episode_conditions(self, options: dict[str, Any] | None) -> Conditions | None:
         """This episode's conditions: explicit ones from ``options``, else drawn from the
         spec with the env's generator, else None (the configured env)."""
-        explicit = (options or {}).get("conditions")
+        explicit = check_reset_options(options, type(self).__name__).get("conditions")
         if explicit is not None:
             cond = conditions_lib.conditions(explicit)
         elif self.randomize is not None:

@@ -28,7 +28,7 @@ from hislo_env.config import conditions as conditions_lib
 from hislo_env.config import loader
 from hislo_env.config.schema import Conditions, EnvConfig, FastTierConfig
 from hislo_env.envs import contract
-from hislo_env.envs.contract import SEAT_TOTAL, ActionLimits
+from hislo_env.envs.contract import SEAT_TOTAL, ActionLimits, check_reset_options
 from hislo_env.envs.gentle_dump import GentleDumpEnv
 from hislo_env.simulation import fast as fast_sim
 from hislo_env.simulation.loading import Phase, StepReport
@@ -229,7 +229,7 @@ class GentleDumpFastEnv(GentleDumpEnv):
         **kwargs: Any,
     ):
         if render_mode is not None:
-            raise ValueError("GentleDumpFast has nothing to render: render_mode must be None")
+            raise NothingToRender("GentleDumpFast has nothing to render: render_mode must be None")
         self.fast_cfg = fast_config(fast)
         self._conditioned: _SingleSim | None = None
         super().__init__(config, render_mode=None, record=record, **kwargs)
@@ -258,6 +258,12 @@ class GentleDumpFastEnv(GentleDumpEnv):
     def render(self):
         gym.logger.warn("GentleDumpFast has nothing to render")
         return None
+
+
+class NothingToRender(ValueError, TypeError):
+    """A render mode given to the fast tier, which has no scene to draw. A TypeError too, as
+    for an argument an env does not take: Stable-Baselines3's ``make_vec_env`` asks for
+    ``render_mode="rgb_array"`` and falls back to no render mode on a TypeError."""
 
 
 def make_gentle_dump_fast(
@@ -478,19 +484,20 @@ class GentleDumpFastVectorEnv(gym.vector.VectorEnv):
         self._was_reset = False
 
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict | None = None):
-        super().reset(seed=seed)
-        if seed is None:
-            seeds = [None] * self.num_envs
-        elif isinstance(seed, int):
-            seeds = [seed + k for k in range(self.num_envs)]
-        else:
-            if len(seed) != self.num_envs:
-                raise ValueError(f"seed list must have num_envs = {self.num_envs} entries, got {len(seed)}")
+        options = check_reset_options(options, type(self).__name__)
+        if seed is None or isinstance(seed, (int, np.integer)):
+            super().reset(seed=None if seed is None else int(seed))
+            seeds = [None if seed is None else int(seed) + k for k in range(self.num_envs)]
+        else:  # one seed per env, as gymnasium's vector envs take them (None: drawn)
             seeds = list(seed)
-        if seeds[0] is None:
-            seeds = [int(s) for s in self.np_random.integers(0, 2**31 - 1, size=self.num_envs)]
+            if len(seeds) != self.num_envs:
+                raise ValueError(f"seed list must have num_envs = {self.num_envs} entries, got {len(seeds)}")
+            super().reset(seed=next((int(s) for s in seeds if s is not None), None))
+        if any(s is None for s in seeds):  # drawn only then: the generator's later draws (autoresets) stay
+            drawn = iter(int(s) for s in self.np_random.integers(0, 2**31 - 1, size=self.num_envs))
+            seeds = [next(drawn) if s is None else int(s) for s in seeds]
         self._was_reset = True
-        obs, info = self.batch.reset(self.batch.all, seeds, (options or {}).get("conditions"))
+        obs, info = self.batch.reset(self.batch.all, seeds, options.get("conditions"))
         self._needs_reset[:] = False
         return obs, self._merge({}, info, self.batch.all)
 
@@ -498,6 +505,9 @@ class GentleDumpFastVectorEnv(gym.vector.VectorEnv):
         if not self._was_reset:
             raise gym.error.ResetNeeded("GentleDumpFastVectorEnv: call reset() before step()")
         actions = np.asarray(actions)
+        shape = (self.num_envs, *self.single_action_space.shape)
+        if actions.shape != shape:
+            raise ValueError(f"actions must have shape {shape} (one row per env), got {actions.shape}")
         obs = np.zeros((self.num_envs, *self.single_observation_space.shape), dtype=np.float32)
         reward = np.zeros(self.num_envs)
         terminated = np.zeros(self.num_envs, dtype=bool)
