@@ -13,6 +13,8 @@ from pathlib import Path
 from typing import Any
 
 ENV_NAME = "hislo_gentle_dump"
+FAST_ENV_NAME = "hislo_gentle_dump_fast"  # the fast tier, one GentleDumpFast env per runner slot
+FAST_KEY = "fast"  # the fast tier's env config: a fast-tier config name or its values (optional)
 
 
 def env_creator(env_config: dict[str, Any] | None = None):
@@ -23,8 +25,19 @@ def env_creator(env_config: dict[str, Any] | None = None):
     return make_gentle_dump(dict(env_config or {}))
 
 
+def fast_env_creator(env_config: dict[str, Any] | None = None):
+    """GentleDumpFast with its TimeLimit: the same settings, and ``fast`` for the fast tier's
+    config (a name of configs/fast/ or its values)."""
+    from hislo_env.envs.gentle_dump_fast import make_gentle_dump_fast
+
+    settings = dict(env_config or {})
+    fast = settings.pop(FAST_KEY, None)
+    return make_gentle_dump_fast(settings, fast=fast)
+
+
 def build_config(
     env_config: dict[str, Any] | None = None,
+    tier: str = "full",
     env_runners: int = 2,
     train_batch: int = 2000,
     minibatch: int = 250,
@@ -33,14 +46,18 @@ def build_config(
     gamma: float = 0.99,
     seed: int = 0,
 ):
-    """The PPO configuration (RLlib's new API stack)."""
+    """The PPO configuration (RLlib's new API stack), on the full env or (``tier="fast"``)
+    the fast tier."""
     from ray.rllib.algorithms.ppo import PPOConfig
     from ray.tune.registry import register_env
 
-    register_env(ENV_NAME, env_creator)
+    if tier not in ("full", "fast"):
+        raise ValueError(f"tier must be 'full' or 'fast', got {tier!r}")
+    name, creator = (ENV_NAME, env_creator) if tier == "full" else (FAST_ENV_NAME, fast_env_creator)
+    register_env(name, creator)
     return (
         PPOConfig()
-        .environment(ENV_NAME, env_config=dict(env_config or {}))
+        .environment(name, env_config=dict(env_config or {}))
         .framework("torch")
         .env_runners(
             num_env_runners=env_runners,

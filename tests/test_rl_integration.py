@@ -79,3 +79,20 @@ def test_rl_zoo_statistics_are_found_for_either_tier(tmp_path, env_id):
     stats.parent.mkdir()
     stats.write_bytes(b"")
     assert find_vecnormalize(model) == stats
+
+
+def test_rllib_creates_the_fast_tier_and_refuses_a_bad_fast_config(capsys):
+    """hislo-rllib --env fast: each env runner builds GentleDumpFast with its TimeLimit and the
+    fast-tier config named in the env config; a bad name fails before Ray starts."""
+    from gymnasium.wrappers import TimeLimit
+
+    from hislo_env.agents.rllib_ppo import fast_env_creator
+    from hislo_env.cli import rllib
+
+    env = fast_env_creator({"n_passes": 1, "fast": "slope"})
+    assert isinstance(env, TimeLimit) and env.unwrapped.fast_cfg.landing_model == "slope"
+    assert env.unwrapped.cfg.n_passes == 1
+    assert rllib.main(["--env", "fast", "--fast", "no_such_config", "--iterations", "1"]) == 2
+    assert "no_such_config" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        rllib.main(["--fast", "slope"])  # --fast without --env fast
