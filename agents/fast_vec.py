@@ -21,6 +21,11 @@ from hislo_env.envs.contract import check_reset_options
 from hislo_env.envs.gentle_dump_fast import FastBatch
 
 
+def _one_env(info: dict[str, Any], j: int) -> dict[str, Any]:
+    """Row ``j`` of a batch's info (arrays over its envs; scalars are every env's)."""
+    return {key: (v[j] if np.ndim(v) else v) for key, v in info.items()}
+
+
 class FastVecEnv(VecEnv):
     """``num_envs`` GentleDumpFast-v2 envs as one SB3 ``VecEnv`` (config and fast-tier
     parameters as `GentleDumpFastEnv`'s). Env k of ``seed(s)`` plays the episodes a single
@@ -45,11 +50,10 @@ class FastVecEnv(VecEnv):
         obs = np.zeros((self.num_envs, *self.observation_space.shape), dtype=np.float32)
         self.reset_infos = [{} for _ in range(self.num_envs)]
         for ks in groups.values():
-            idx = np.array(ks) if len(groups) > 1 else self.batch.all
-            o, info = self.batch.reset(idx, [seeds[k] for k in ks], conds[ks[0]])
+            o, info = self.batch.reset(np.array(ks), [seeds[k] for k in ks], conds[ks[0]])
             obs[ks] = o
             for j, k in enumerate(ks):
-                self.reset_infos[k] = {key: (v[j] if np.ndim(v) else v) for key, v in info.items()}
+                self.reset_infos[k] = _one_env(info, j)
         self._reset_seeds()
         self._reset_options()
         return obs
@@ -63,9 +67,7 @@ class FastVecEnv(VecEnv):
     def step_wait(self):
         obs, rewards, terminated, truncated, info = self.batch.step(self.batch.all, self._actions)
         dones = terminated | truncated
-        infos: list[dict[str, Any]] = [
-            {k: (v[i] if np.ndim(v) else v) for k, v in info.items()} for i in range(self.num_envs)
-        ]
+        infos: list[dict[str, Any]] = [_one_env(info, i) for i in range(self.num_envs)]
         ended = np.flatnonzero(dones)
         if ended.size:
             seeds = [int(s) for s in self._rng.integers(0, 2**31 - 1, size=ended.size)]

@@ -71,3 +71,17 @@ def seeds_text(seeds: list[int]) -> str:
     if list(seeds) == list(range(seeds[0], seeds[0] + len(seeds))):
         return f"seeds {seeds[0]}-{seeds[-1]}"
     return "seeds " + ", ".join(map(str, seeds))
+
+
+def check_against_env(actors, overrides: dict | None = None) -> None:
+    """Refuse, before any episode runs, an actor whose door height the env configured with
+    ``overrides`` would clip (its results would not say what it did): the env is built once
+    to read its action ranges, which follow from the shovel and the truck."""
+    from hislo_env.envs import make_gentle_dump
+
+    env = make_gentle_dump(overrides)
+    limits = env.unwrapped.action_limits
+    env.close()
+    for actor in actors:
+        if hasattr(actor, "check_limits"):
+            actor.check_limits(limits)

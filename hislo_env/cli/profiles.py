@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 from hislo_env.agents.specs import actor_from_spec
-from hislo_env.cli.common import add_model_arguments
+from hislo_env.cli.common import add_model_arguments, check_against_env
 from hislo_env.evaluation.profiles import pass_summary, plot, profile
 from hislo_env.evaluation.results import write_json
 
@@ -36,14 +36,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         seeds = [int(s) for s in args.seeds.split(",") if s.strip()]
         actors = [(spec, actor_from_spec(spec, args.trust_pickle, args.no_normalize)) for spec in args.policy]
-        from hislo_env.envs import make_gentle_dump
-
-        env = make_gentle_dump()
-        limits = env.unwrapped.action_limits
-        env.close()
-        for _, actor in actors:  # a door height the env would clip fails here, not mid-run
-            if hasattr(actor, "check_limits"):
-                actor.check_limits(limits)
+        check_against_env([actor for _, actor in actors])  # fails here, not mid-run
     except (ValueError, FileNotFoundError) as err:
         print(f"hislo-profiles: {err}", file=sys.stderr)
         return 2

@@ -23,6 +23,7 @@ from rich.console import Console
 from rich.table import Table
 from tqdm import tqdm
 
+from hislo_env.cli.common import check_against_env, seeds_text
 from hislo_env.config.loader import load_overrides
 from hislo_env.evaluation import sweep as sw
 from hislo_env.evaluation.episode import usable_cores
@@ -78,13 +79,7 @@ def main(argv: list[str] | None = None) -> int:
         from hislo_env.config import loader
 
         loader.check_env_config(overrides)  # bad settings fail here, with the field named, not in a worker
-        from hislo_env.envs import make_gentle_dump
-
-        env = make_gentle_dump(overrides)  # the configured shovel's ranges, so that every point is
-        limits = env.unwrapped.action_limits  # checked against them before any episode runs
-        env.close()
-        for p in points:
-            make_policy(p.policy, **p.params).check_limits(limits)
+        check_against_env([make_policy(p.policy, **p.params) for p in points], overrides)
     except (ValueError, FileNotFoundError) as err:
         print(f"hislo-sweep: {err}", file=sys.stderr)
         return 2
@@ -105,8 +100,7 @@ def main(argv: list[str] | None = None) -> int:
     table = Table(
         title=(
             f"{len(points)} {'policy' if len(points) == 1 else 'policies'} x {len(seeds)} "
-            f"{'seed' if len(seeds) == 1 else 'seeds'} "
-            f"({seeds[0]}{'' if len(seeds) == 1 else f'-{seeds[-1]}'}; "
+            f"{'seed' if len(seeds) == 1 else 'seeds'} ({seeds_text(seeds)}; "
             f"{n} {'episode' if n == 1 else 'episodes'}, "
             f"{wall / 60:.1f} min on {args.workers} workers)"
         )
